@@ -1,0 +1,194 @@
+"""Per-frame solves for the contact wrenches of the sagittal human (paper eqs. 12–17).
+
+Notation of one frame: ``b = M(q) q̈ + h(q, q̇)`` (from RNEA), ``J_r``, ``J_l`` the (3, 10)
+sagittal rows (vx, vz, ωy) of the LOCAL_WORLD_ALIGNED Jacobians of the sole points, and the foot
+wrench ``F = (Fx, Fz, My)`` at the sole point in world axes. The equations of motion are
+
+    b = B τ + J_rᵀ F_r + J_lᵀ F_l,      B = [0₃ₓ₇; I₇]                      (eq. 12/16)
+
+Their first three rows (the unactuated PX·PZ·RY base) say that the contact wrenches carry the
+total external load: ``b_base = J_r,baseᵀ F_r + J_l,baseᵀ F_l``; the other seven then give
+``τ = b_joint − J_r,jointᵀ F_r − J_l,jointᵀ F_l``.
+
+* SSP (one foot): the 3×3 block ``J_baseᵀ`` is always invertible (unit diagonal for the base's
+  translations and pitch), so eq. 14's 10×10 system ``[B Jᵀ][τ; F] = b`` is solved exactly by a
+  3×3 solve and a back-substitution.
+* DSP (two feet): 13 unknowns, 10 equations. Three distributions:
+
+  - :func:`solve_min_norm` — the minimum-norm solution ``x = Aᵀ(AAᵀ)⁻¹b`` of ``A = [B Jᵀ_r Jᵀ_l]``
+    (the paper's eq. 17 writes ``A(AᵀA)⁻¹``, which is not a pseudo-inverse of a wide matrix; it
+    mixes N and N·m, kept for reproduction);
+  - :func:`solve_smooth` — the trailing foot carries a share ``s`` of the total force that
+    decays smoothly from 1 to 0 over the double-support interval, its centre of pressure held at
+    its lowest contact point (push-off on the toe); the leading foot carries the rest;
+  - :class:`TorqueQP` — minimum Σ τ_j² subject to the base equations, Fz ≥ 0, friction cone
+    ``|Fx| ≤ μ Fz`` and centre of pressure between heel and toe, solved with ``proxsuite``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "B_MATRIX",
+    "solve_single",
+    "solve_min_norm",
+    "solve_smooth",
+    "transition_share",
+    "TorqueQP",
+    "wrench_for_cop",
+    "cop_from_wrench",
+]
+
+#: The selection matrix of eq. 12 (10 × 7).
+B_MATRIX = np.vstack([np.zeros((3, 7)), np.eye(7)])
+
+
+def solve_single(b: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """SSP: the foot wrench F (3,) from the base rows ``b[:3] = J[:, :3]ᵀ F`` (eq. 14)."""
+    return np.linalg.solve(J[:, :3].T, b[:3])
+
+
+def solve_min_norm(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """DSP: minimum-norm [τ; F_r; F_l] of ``A x = b``, ``A = [B J_rᵀ J_lᵀ]``: x = Aᵀ(AAᵀ)⁻¹b.
+
+    Returns:
+        (F_r, F_l), each (3,).
+    """
+    A = np.hstack([B_MATRIX, Jr.T, Jl.T])
+    x = A.T @ np.linalg.solve(A @ A.T, b)
+    return x[7:10], x[10:13]
+
+
+def cop_from_wrench(F: np.ndarray, point: np.ndarray, ground: float = 0.0, min_fz: float = 1.0) -> float:
+    """Centre of pressure x on the ground z = ``ground`` of wrench F = (Fx, Fz, My) applied at ``point``.
+
+    The moment about y of the wrench vanishes at the CoP c = (cx, ground):
+    ``My + (p_z − ground) Fx − (p_x − c_x) Fz = 0`` ⇒ ``c_x = p_x − (My + (p_z − ground) Fx) / Fz``.
+    NaN when Fz < ``min_fz`` [N].
+    """
+    if F[1] < min_fz:
+        return math.nan
+    return float(point[0] - (F[2] + (point[1] - ground) * F[0]) / F[1])
+
+
+def wrench_for_cop(fx: float, fz: float, cop_x: float, point: np.ndarray, ground: float = 0.0) -> np.ndarray:
+    """Wrench at ``point`` of a ground force (fx, fz) acting at (cop_x, ground) with no free moment."""
+    my = (point[0] - cop_x) * fz - (point[1] - ground) * fx
+    return np.array([fx, fz, my])
+
+
+def transition_share(tau: np.ndarray | float, kind: str = "cosine") -> np.ndarray:
+    """Share s(τ) of the total force on the trailing foot at DSP progress τ ∈ [0, 1].
+
+    ``"cosine"``: s = (1 + cos πτ)/2 (zero slope at both ends); ``"linear"``: s = 1 − τ.
+    """
+    t = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
+    if kind == "cosine":
+        return 0.5 * (1.0 + np.cos(np.pi * t))
+    if kind == "linear":
+        return 1.0 - t
+    raise ValueError(f"unknown transition kind {kind!r}; use 'cosine' or 'linear'")
+
+
+def solve_smooth(b: np.ndarray, J_trail: np.ndarray, J_lead: np.ndarray, share: float,
+                 trail_point: np.ndarray, trail_cop_x: float, ground: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """DSP smooth transition: trailing foot takes ``share`` of the total force at ``trail_cop_x``.
+
+    The total force is (b[0], b[1]) (base rows: ΣFx, ΣFz). The leading foot's wrench then follows
+    exactly from the base rows: ``J_lead,baseᵀ F_lead = b_base − J_trail,baseᵀ F_trail``.
+
+    Returns:
+        (F_trail, F_lead), each (3,).
+    """
+    F_trail = wrench_for_cop(share * b[0], share * b[1], trail_cop_x, trail_point, ground)
+    rhs = b[:3] - J_trail[:, :3].T @ F_trail
+    return F_trail, np.linalg.solve(J_lead[:, :3].T, rhs)
+
+
+class TorqueQP:
+    """DSP distribution by a small QP (proxsuite), reused across frames.
+
+    Variables x = (F_r, F_l) (6). Minimise ``‖τ(x)‖² + ε‖x‖²`` with ``τ(x) = b_j − A_j x``
+    (the 7 joint torques) subject to
+
+    * ``J_r,baseᵀ F_r + J_l,baseᵀ F_l = b_base`` (3 equalities),
+    * per foot: ``Fz ≥ fz_min``, ``|Fx| ≤ μ Fz``, and the centre of pressure
+      ``c = p_x − (My + (p_z − g) Fx)/Fz`` within [heel_x, toe_x]: linear in F once multiplied by Fz.
+
+    The equalities are then re-imposed exactly by solving the left foot from the right one
+    (the QP's tolerance is ~1e-9, the Newton check wants round-off).
+
+    Args:
+        friction: Coulomb coefficient μ of the cone.
+        regularization: ε, relative weight of the wrench norm [N·m²/N²].
+        fz_min: lower bound of each vertical force [N].
+    """
+
+    def __init__(self, friction: float = 0.6, regularization: float = 1e-6, fz_min: float = 0.0):
+        """Create the proxsuite solver (6 variables, 3 equalities, 10 inequalities)."""
+        import proxsuite
+
+        self.friction = float(friction)
+        self.regularization = float(regularization)
+        self.fz_min = float(fz_min)
+        self._proxsuite = proxsuite
+        self._qp = proxsuite.proxqp.dense.QP(6, 3, 10)
+        self._qp.settings.eps_abs = 1e-9
+        self._qp.settings.eps_rel = 0.0
+        self._qp.settings.max_iter = 1000
+        self._initialised = False
+        self._C = np.zeros((10, 6))
+        self._l = np.full(10, -1e20)
+        self._u = np.zeros(10)
+
+    def solve(self, b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, feet: tuple[tuple[np.ndarray, float, float], ...],
+              ground: float = 0.0) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Solve one frame.
+
+        Args:
+            b: (10,) RNEA generalised forces.
+            Jr: (3, 10) sagittal Jacobian of the right sole point.
+            Jl: (3, 10) sagittal Jacobian of the left sole point.
+            feet: per foot (right, left): (sole point (x, z), heel_x, toe_x) on the ground.
+            ground: ground height [m].
+
+        Returns:
+            (F_r, F_l, ok): ``ok`` is False when the QP did not converge or is infeasible.
+        """
+        A_j = np.hstack([Jr[:, 3:].T, Jl[:, 3:].T])  # (7, 6)
+        b_j = b[3:]
+        H = 2.0 * (A_j.T @ A_j + self.regularization * np.eye(6))
+        g = -2.0 * A_j.T @ b_j
+        A_eq = np.hstack([Jr[:, :3].T, Jl[:, :3].T])
+        C, lo, up = self._C, self._l, self._u
+        C[:] = 0.0
+        mu = self.friction
+        for k, (point, heel_x, toe_x) in enumerate(feet):
+            o, r = 3 * k, 5 * k
+            px, pz = float(point[0]), float(point[1]) - ground
+            C[r, o + 1] = -1.0
+            up[r] = -self.fz_min  # −Fz ≤ −fz_min
+            C[r + 1, o], C[r + 1, o + 1] = 1.0, -mu  # Fx − μFz ≤ 0
+            C[r + 2, o], C[r + 2, o + 1] = -1.0, -mu  # −Fx − μFz ≤ 0
+            # c ≤ toe:  (p_x − toe) Fz − My − p_z Fx ≤ 0 ;  c ≥ heel: (heel − p_x) Fz + My + p_z Fx ≤ 0
+            C[r + 3, o], C[r + 3, o + 1], C[r + 3, o + 2] = -pz, px - toe_x, -1.0
+            C[r + 4, o], C[r + 4, o + 1], C[r + 4, o + 2] = pz, heel_x - px, 1.0
+            up[r + 1: r + 5] = 0.0
+        if not self._initialised:
+            self._qp.init(H, g, A_eq, b[:3], C, lo, up)
+            self._initialised = True
+        else:
+            self._qp.update(H, g, A_eq, b[:3], C, lo, up)
+        self._qp.solve()
+        status = self._qp.results.info.status
+        ok = status == self._proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+        x = np.array(self._qp.results.x)
+        F_r = x[:3]
+        F_l = np.linalg.solve(Jl[:, :3].T, b[:3] - Jr[:, :3].T @ F_r)
+        if ok:
+            slack = C @ np.concatenate([F_r, F_l]) - up
+            ok = bool(np.max(slack) <= 1e-6 * max(1.0, float(np.abs(b[:3]).max())))
+        return F_r, F_l, ok

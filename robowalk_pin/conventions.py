@@ -1,0 +1,107 @@
+"""Coordinate names, joint sign conventions and the OpenSim mapping — the one place they live.
+
+World frame: x forward (walking direction), z up, y to the left. Sagittal angles are rotations
+about y. The generalised coordinates follow the paper's eq. 1 (DESIGN.md §3)::
+
+    q = [x_p, z_p, θ_pelvis, lumbar, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l]
+
+``x_p, z_p`` [m] is the pelvis centre of mass in the world; ``θ_pelvis`` [rad] is the pelvis pitch
+about +y (positive = the pelvis top tips forward, anterior tilt). The joint angles [rad] use the
+clinical signs, realised by the sign of each URDF joint axis:
+
+============  ==========  ===========================================  ==============
+coordinate    URDF axis   positive means                               OpenSim (sign)
+============  ==========  ===========================================  ==============
+pelvis        +y (base)   anterior tilt (top of pelvis forward)        pelvis_tilt (−1)
+lumbar        +y          trunk flexes forward relative to pelvis      lumbar_extension (−1)
+hip_*         −y          hip flexion (thigh swings forward)           hip_flexion_* (+1)
+knee_*        +y          knee flexion (shank swings backward)         knee_angle_* (−1)
+ankle_*       −y          dorsiflexion (toes up)                       ankle_angle_* (+1)
+============  ==========  ===========================================  ==============
+
+``pelvis_tx``/``pelvis_ty`` map to ``x_p``/``z_p`` with sign +1. The same signs map the generalised
+forces: ``<coordinate>_moment`` of OpenSim equals ``sign × τ``. The absolute (world) pitch of each
+segment about +y is then (the paper's eq. 2 with signed axes)::
+
+    trunk = θ + lumbar,  thigh = θ − hip,  shank = θ − hip + knee,  foot = θ − hip + knee − ankle
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = [
+    "COORDINATES",
+    "BASE_COORDINATES",
+    "JOINT_COORDINATES",
+    "AXIS_SIGN",
+    "OpenSimCoordinate",
+    "OPENSIM_COORDINATES",
+    "SIDES",
+    "CONTACT_POINTS",
+    "SOLE_FRAMES",
+    "GRAVITY",
+]
+
+#: The 10 generalised coordinates in the paper's eq. 1 order.
+COORDINATES: tuple[str, ...] = (
+    "pelvis_x",
+    "pelvis_z",
+    "pelvis_pitch",
+    "lumbar",
+    "hip_r",
+    "knee_r",
+    "ankle_r",
+    "hip_l",
+    "knee_l",
+    "ankle_l",
+)
+BASE_COORDINATES: tuple[str, ...] = COORDINATES[:3]
+#: The 7 actuated coordinates; their generalised forces are τ_p, τ_rh, … τ_la of eq. 13.
+JOINT_COORDINATES: tuple[str, ...] = COORDINATES[3:]
+
+#: Sign of each joint's URDF axis relative to +y (see the table above).
+AXIS_SIGN: dict[str, int] = {
+    "lumbar": +1,
+    "hip_r": -1,
+    "knee_r": +1,
+    "ankle_r": -1,
+    "hip_l": -1,
+    "knee_l": +1,
+    "ankle_l": -1,
+}
+
+SIDES: tuple[str, ...] = ("r", "l")
+
+#: Contact points of the paper: p1 heel and p2 toe of the right foot, p3 heel and p4 toe of the left.
+CONTACT_POINTS: tuple[str, ...] = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l")
+#: Per-foot reference point of the contact wrench: on the sole, directly below the ankle.
+SOLE_FRAMES: tuple[str, ...] = ("sole_r", "sole_l")
+
+#: Standard gravity [m/s²].
+GRAVITY: float = 9.81
+
+
+@dataclass(frozen=True)
+class OpenSimCoordinate:
+    """How one OpenSim coordinate maps to ours: ``ours = sign × opensim`` (angles in rad)."""
+
+    opensim: str
+    ours: str
+    sign: int
+    is_angle: bool
+
+
+#: OpenSim sagittal coordinate names (Gait10dof18musc, gait2392, Rajagopal) → ours.
+OPENSIM_COORDINATES: tuple[OpenSimCoordinate, ...] = (
+    OpenSimCoordinate("pelvis_tx", "pelvis_x", +1, False),
+    OpenSimCoordinate("pelvis_ty", "pelvis_z", +1, False),
+    OpenSimCoordinate("pelvis_tilt", "pelvis_pitch", -1, True),
+    OpenSimCoordinate("lumbar_extension", "lumbar", -1, True),
+    OpenSimCoordinate("hip_flexion_r", "hip_r", +1, True),
+    OpenSimCoordinate("knee_angle_r", "knee_r", -1, True),
+    OpenSimCoordinate("ankle_angle_r", "ankle_r", +1, True),
+    OpenSimCoordinate("hip_flexion_l", "hip_l", +1, True),
+    OpenSimCoordinate("knee_angle_l", "knee_l", -1, True),
+    OpenSimCoordinate("ankle_angle_l", "ankle_l", +1, True),
+)

@@ -1,0 +1,116 @@
+"""Exceptions of robowalk-pin: one base class, subclasses that carry context.
+
+Every error raised for bad user input is a :class:`RobowalkError`, so callers (and the CLI) can
+catch one type. Each subclass keeps the context a user needs to fix the input: the file and line,
+the column or frame, the element at fault, the valid names.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "RobowalkError",
+    "ParameterError",
+    "ModelFileError",
+    "DataFileError",
+    "GaitDataError",
+    "ContactError",
+]
+
+
+class RobowalkError(Exception):
+    """Base class of every error the toolkit raises for bad input or an impossible request."""
+
+
+class ParameterError(RobowalkError, ValueError):
+    """A physical parameter is invalid (negative mass, non-physical inertia, bad length).
+
+    Args:
+        field: dotted name of the parameter, e.g. ``"thigh.mass"``.
+        message: what is wrong and what was expected.
+        source: file the parameter came from, if any.
+    """
+
+    def __init__(self, field: str, message: str, source: str | None = None):
+        self.field = field
+        self.source = source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}parameter '{field}': {message}")
+
+
+class ModelFileError(RobowalkError):
+    """A model file (URDF, TOML, .osim) is malformed or misses an element.
+
+    Args:
+        path: the file.
+        element: the element (XML tag/name or TOML key) at fault.
+        message: what is wrong.
+    """
+
+    def __init__(self, path: str, element: str | None, message: str):
+        self.path = str(path)
+        self.element = element
+        at = f" [{element}]" if element else ""
+        super().__init__(f"{self.path}{at}: {message}")
+
+
+class DataFileError(RobowalkError):
+    """A data file (.mot, .sto, CSV) cannot be read.
+
+    Args:
+        path: the file.
+        message: what is wrong.
+        line: 1-based line number, if known.
+        column: column name (or 1-based index), if known.
+    """
+
+    def __init__(self, path: str, message: str, line: int | None = None, column: str | None = None):
+        self.path = str(path)
+        self.line = line
+        self.column = column
+        where = self.path
+        if line is not None:
+            where += f":{line}"
+        if column is not None:
+            where += f" (column '{column}')"
+        super().__init__(f"{where}: {message}")
+
+
+class GaitDataError(RobowalkError):
+    """Gait data are inconsistent: NaN, non-increasing time, wrong shape, unknown coordinate.
+
+    Args:
+        message: what is wrong.
+        frames: offending frame indices (0-based), if any.
+        column: offending column, if any.
+        source: file the data came from, if any.
+    """
+
+    def __init__(self, message: str, frames=None, column: str | None = None, source: str | None = None):
+        self.frames = [] if frames is None else [int(f) for f in frames]
+        self.column = column
+        self.source = source
+        parts = []
+        if source:
+            parts.append(str(source))
+        if column:
+            parts.append(f"column '{column}'")
+        if self.frames:
+            shown = ", ".join(str(f) for f in self.frames[:10])
+            more = f" (+{len(self.frames) - 10} more)" if len(self.frames) > 10 else ""
+            parts.append(f"frames {shown}{more}")
+        prefix = ": ".join([", ".join(parts)]) + ": " if parts else ""
+        super().__init__(prefix + message)
+
+
+class ContactError(RobowalkError):
+    """A contact configuration cannot be solved (e.g. a singular contact system).
+
+    Args:
+        message: what is wrong.
+        frames: offending frame indices.
+    """
+
+    def __init__(self, message: str, frames=None):
+        self.frames = [] if frames is None else [int(f) for f in frames]
+        shown = ", ".join(str(f) for f in self.frames[:10])
+        super().__init__(f"frames {shown}: {message}" if self.frames else message)
