@@ -53,10 +53,10 @@ __all__ = ["normal_gait", "GaitPlan", "STANCE_FRACTION", "DEFAULT_CADENCE", "DEF
 
 #: Fraction of the cycle a foot is on the ground.
 STANCE_FRACTION = 0.62
-#: Default cadence [steps/min] and step length [m] (1.1 m/s): normal adult walking for the
+#: Default cadence [steps/min] and step length [m] (0.96 m/s): comfortable walking for the
 #: paper's subject, whose legs (hip to sole) are 0.85 m long.
-DEFAULT_CADENCE = 110.0
-DEFAULT_STEP = 0.60
+DEFAULT_CADENCE = 105.0
+DEFAULT_STEP = 0.55
 _SAMPLES = 512
 
 
@@ -181,6 +181,17 @@ def _quintic(p0, v0, a0, p1, v1, a1, T, s):
     return p0 + v0 * T * s + 0.5 * a0 * T**2 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
 
 
+def _heel_phase_foot(phi: np.ndarray, g: _Geometry, plan: type[GaitPlan]):
+    """Ankle (x, z), pitch β of the right foot from contact to heel rise (heel at x = 0), and its mask."""
+    n = phi.size
+    ax, az, beta = np.zeros(n), np.zeros(n), np.zeros(n)
+    rocker = phi < plan.foot_flat
+    beta[rocker] = math.radians(plan.contact_pitch) * (1.0 - phi[rocker] / plan.foot_flat) ** 2
+    heel_phase = phi <= plan.heel_rise
+    ax[heel_phase], az[heel_phase] = g.ankle_on_heel(0.0, beta[heel_phase])
+    return ax, az, beta, heel_phase
+
+
 def _right_foot(phi, hip_x, hip_z, step: float, period: float, g: _Geometry, plan: type[GaitPlan]):
     """Ankle (x, z) and pitch β of the right foot over the cycle grid, heel contact at x = 0.
 
@@ -190,11 +201,7 @@ def _right_foot(phi, hip_x, hip_z, step: float, period: float, g: _Geometry, pla
     """
     n = phi.size
     dphi = 1.0 / n
-    ax, az, beta = np.zeros(n), np.zeros(n), np.zeros(n)
-    rocker = phi < plan.foot_flat
-    beta[rocker] = math.radians(plan.contact_pitch) * (1.0 - phi[rocker] / plan.foot_flat) ** 2
-    heel_phase = phi <= plan.heel_rise
-    ax[heel_phase], az[heel_phase] = g.ankle_on_heel(0.0, beta[heel_phase])
+    ax, az, beta, heel_phase = _heel_phase_foot(phi, g, plan)
     # forefoot rocker: knee from its heel-rise value to the toe-off value
     i_hr = int(np.searchsorted(phi, plan.heel_rise, side="right")) - 1
     p1, p2, _ = _leg_ik(hip_x[i_hr], hip_z[i_hr], ax[i_hr], az[i_hr], g.thigh, g.shank)
@@ -280,11 +287,33 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
         # z(0) = z_low, z(peak) = z_high for z = z̄ + A·wave
         amplitude = (z_high - z_low) / (1.0 - wave[0])
         hz = z_high - amplitude + amplitude * wave
+        hz = _within_reach(g, phi, hx, hz, step, plan)
         q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, step, period, plan)
         com = np.array([human.com(qi)[0] for qi in q])
         offset = com[:, 0] - xp
         height = float(np.mean(com[:, 2]))
     return q, reach, stride / period
+
+
+def _within_reach(g: _Geometry, phi, hx, hz, step: float, plan: type[GaitPlan], limit: float = 0.9995,
+                  width: float = 0.002) -> np.ndarray:
+    """Lower the planned hip height smoothly wherever a heel-down stance leg could not reach it.
+
+    z ← −w·log(exp(−z/w) + exp(−z_max/w)) (a smooth minimum, width w), with z_max the height a leg of
+    reach ``limit``·(L1 + L2) attains over its ankle while the heel is down (contact to heel rise).
+    """
+    ax, az, _beta, mask = _heel_phase_foot(phi, g, plan)
+    half = phi.size // 2
+    z_max = np.full_like(hz, np.inf)
+    legs = limit * (g.thigh + g.shank)
+    for x, z, m in ((ax, az, mask), (np.roll(ax, half) + step, np.roll(az, half), np.roll(mask, half))):
+        dx = hx - x
+        ok = m & (np.abs(dx) < legs)
+        z_max[ok] = np.minimum(z_max[ok], z[ok] + np.sqrt(legs**2 - dx[ok] ** 2))
+    finite = np.isfinite(z_max)
+    out = hz.copy()
+    out[finite] = -width * np.logaddexp(-hz[finite] / width, -z_max[finite] / width)
+    return out
 
 
 def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, step, period, plan):
@@ -365,8 +394,8 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
                 harmonics: int = 10) -> Gait:
     """Generate steady normal walking (the built-in default gait).
 
-    Give any two of speed, cadence and step length (defaults: 110 steps/min, 0.60 m step,
-    1.1 m/s). The trial starts at right initial contact.
+    Give any two of speed, cadence and step length (defaults: 105 steps/min, 0.55 m step,
+    0.96 m/s). The trial starts at right initial contact.
 
     Args:
         human: the model whose geometry the legs reach with (default: the paper's subject).
@@ -375,7 +404,7 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
         step_length: heel-to-heel distance of one step [m].
         cycles: number of strides.
         rate_hz: sample rate [Hz].
-        harmonics: Fourier harmonics kept per signal (10 ≈ 9 Hz at 110 steps/min).
+        harmonics: Fourier harmonics kept per signal (10 ≈ 9 Hz at 105 steps/min).
 
     Returns:
         A :class:`Gait` with its pelvis translation, exact q̇, q̈ and its :class:`GaitEvents`.

@@ -1,0 +1,94 @@
+"""The `robowalk` command line: main([...]) and the installed entry point."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+import robowalk_pin as rw
+from robowalk_pin.cli import get_parser, main
+
+SUMMARY_KEYS = {"frames", "duration_s", "dsp_method", "peak_joint_torque_Nm", "max_newton_residual_N",
+                "phase_fraction", "peak_vertical_grf_N", "body_mass_kg"}
+
+
+def test_compare_default_gait(tmp_path, capsys):
+    t0 = time.perf_counter()
+    code = main(["compare", "--out", str(tmp_path / "out")])
+    wall = time.perf_counter() - t0
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "hip_r" in out and "PASS" in out
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert SUMMARY_KEYS <= set(summary)
+    assert summary["frames"] == rw.Gait.default().n_frames
+    assert summary["max_newton_residual_N"] < 1e-8
+    # the table prints the same numbers the report stores
+    assert f"{summary['peak_joint_torque_Nm']['knee_r']:.2f}" in out
+    csv = (tmp_path / "out" / "joint_torques.csv").read_text().splitlines()
+    assert csv[0].startswith("time,tau_pelvis_x") and len(csv) == summary["frames"] + 1
+    print(f"\nrobowalk compare (in-process) wall time: {wall:.2f} s")
+
+
+def test_compare_json_and_options(tmp_path, capsys):
+    code = main(["compare", "--dsp", "qp", "--cycles", "2", "--cadence", "100", "--step-length", "0.55",
+                 "--json", "--out", str(tmp_path)])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == 0 and summary["dsp_method"] == "qp"
+    assert summary["duration_s"] == pytest.approx(2 * 120 / 100, abs=0.011)
+
+
+def test_compare_model_from_toml(tmp_path, capsys):
+    path = tmp_path / "subject.toml"
+    rw.HumanParams.paper().replace(name="heavier").to_toml(path)
+    text = path.read_text().replace("mass = 30.39", "mass = 40.0")
+    path.write_text(text)
+    assert main(["compare", "--model", str(path), "--json", "--out", str(tmp_path / "o")]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["body_mass_kg"] == pytest.approx(56.7 - 30.39 + 40.0)
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["compare", "/nonexistent/walk.mot"], "not found"),
+    (["compare", "--model", "/nonexistent.toml"], "cannot read"),
+    (["compare", "--step-length", "3.0"], "outside the walking range"),
+])
+def test_bad_input_exits_2_with_one_line(argv, fragment, tmp_path, capsys):
+    assert main([*argv, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and "\n" not in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv", [["compare", "--dsp", "magic"], ["compare", "--cycles", "0"], ["nosuch"], []])
+def test_bad_usage_exits_2(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+
+
+def test_help_is_complete():
+    text = get_parser().format_help()
+    assert "compare" in text
+    sub = get_parser()._subparsers._group_actions[0].choices["compare"].format_help()
+    for option in ("--model", "--dsp", "--out", "--json", "--lowpass", "--speed", "--cadence", "--step-length"):
+        assert option in sub
+
+
+def test_installed_entry_point(tmp_path):
+    exe = shutil.which("robowalk")
+    if exe is None:
+        pytest.skip("robowalk entry point not on PATH (package not installed with pip)")
+    t0 = time.perf_counter()
+    proc = subprocess.run([exe, "compare", "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
+    wall = time.perf_counter() - t0
+    assert proc.returncode == 0, proc.stderr
+    assert "self-check" in proc.stdout
+    print(f"\n`robowalk compare` wall time (fresh process): {wall:.2f} s")
+    proc = subprocess.run([sys.executable, "-m", "robowalk_pin", "compare", "--help"], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0 and "--dsp" in proc.stdout
