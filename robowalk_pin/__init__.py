@@ -35,7 +35,7 @@ from .phases import (
     phase_from_contacts,
 )
 from .storage import Table, read_storage, read_table, write_storage
-from .urdf import human_urdf, load_pinocchio_model, write_human_urdf
+from .urdf import human_urdf, load_pinocchio_model, validate_urdf, write_human_urdf
 
 __version__ = "0.1.0"
 
@@ -76,6 +76,7 @@ __all__ = [
     "read_storage",
     "read_table",
     "solve_min_norm",
+    "validate_urdf",
     "write_human_urdf",
     "write_storage",
     "__version__",

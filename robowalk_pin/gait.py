@@ -238,6 +238,10 @@ class Gait:
         q[:, _BASE], v[:, _BASE], a[:, _BASE] = p, dp, ddp
         return replace(self, q=q, v=v, a=a, has_base_translation=True)
 
+    def with_events(self, events: GaitEvents | None) -> Gait:
+        """Copy with user-given heel-strike / toe-off times (they then define the support phases)."""
+        return replace(self, events=events)
+
     def slice(self, start: int, stop: int) -> Gait:
         """Frames [start, stop) as a new gait (events kept)."""
         s = np.s_[start:stop]

@@ -15,7 +15,7 @@ import pinocchio as pin
 from .conventions import CONTACT_POINTS, COORDINATES, JOINT_COORDINATES, SOLE_FRAMES
 from .errors import ModelFileError
 from .params import HumanParams
-from .urdf import human_urdf, load_pinocchio_model
+from .urdf import human_urdf, load_pinocchio_model, validate_urdf
 
 __all__ = ["HumanModel", "SAGITTAL_ROWS"]
 
@@ -82,7 +82,11 @@ class HumanModel:
 
     @classmethod
     def from_urdf(cls, path: str | Path) -> HumanModel:
-        """Load a URDF with the joints and frames of :mod:`robowalk_pin.urdf` (params unknown)."""
+        """Load a URDF with the joints and frames of :mod:`robowalk_pin.urdf` (params unknown).
+
+        The file is validated by a second parser (yourdfpy) before Pinocchio builds the model.
+        """
+        validate_urdf(path)
         model = load_pinocchio_model(path, joint_order=JOINT_COORDINATES)
         return cls(model, None, source=str(path))
 

@@ -33,6 +33,7 @@ __all__ = [
     "sagittal_root_joint",
     "load_pinocchio_model",
     "reorder_joints",
+    "validate_urdf",
 ]
 
 #: Folder of the checked-in URDF files (``models/urdf`` at the repository top, or inside the package).
@@ -292,6 +293,34 @@ def _check_urdf_xml(text: str, where: str) -> None:
                 target = None if sub is None else sub.get("link")
                 raise ModelFileError(where, f"<joint name=\"{name}\"><{tag}>",
                                      f"refers to unknown link {target!r}")
+
+
+def validate_urdf(urdf: str | Path) -> dict[str, object]:
+    """Load a URDF with ``yourdfpy`` (an independent parser) and summarise it.
+
+    Args:
+        urdf: path of the URDF file.
+
+    Returns:
+        ``{"links": [...], "joints": [...], "actuated_joints": [...], "mass": total [kg]}``.
+
+    Raises:
+        ModelFileError: the file is missing, malformed, or yourdfpy rejects it.
+    """
+    import yourdfpy
+
+    path = Path(urdf)
+    if not path.is_file():
+        raise ModelFileError(str(path), None, "URDF file not found")
+    _check_urdf_xml(path.read_text(encoding="utf-8"), str(path))
+    try:
+        robot = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False)
+    except Exception as exc:  # yourdfpy raises assorted types; wrap them all with the file name
+        raise ModelFileError(str(path), None, f"yourdfpy cannot load the URDF: {exc}") from None
+    links = [link.name for link in robot.robot.links]
+    mass = sum(link.inertial.mass for link in robot.robot.links if link.inertial is not None)
+    return {"links": links, "joints": [j.name for j in robot.robot.joints],
+            "actuated_joints": list(robot.actuated_joint_names), "mass": float(mass)}
 
 
 def joint_q_indices(model: pin.Model) -> dict[str, int]:
