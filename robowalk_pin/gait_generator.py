@@ -259,14 +259,14 @@ def _soft_reach(hx, hz, ax, az, legs: float, swing: np.ndarray, limit: float = 0
 
 
 def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
-    """Q over one cycle (x_p absolute) on the uniform grid, the legs' reach, and the mean speed."""
+    """Joint coordinates over one cycle (x_p absolute) on the uniform grid, the legs' reach, the mean speed."""
     g = _Geometry(human)
     phi = np.arange(_SAMPLES) / _SAMPLES
     stride = 2 * step
     theta = np.radians(plan.pelvis_tilt_mean + plan.pelvis_tilt_amplitude * np.cos(4 * math.pi * (phi - 0.40)))
     ox, oz = _rot(theta, *g.hip)
     cop = _cop_plan(phi, step, g, plan)
-    # highest at mid single support (31 %, 81 %), lowest at mid double support (6 %, 56 %)
+    # pelvis height: a sinusoid twice per stride, highest at plan.height_peak (and half a cycle later)
     peak = plan.height_peak
     wave = np.cos(4 * math.pi * (phi - peak))
     i_mid = int(round(peak * _SAMPLES))
@@ -275,7 +275,7 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
     for _ in range(4):
         xp = _lipm_com(phi, cop, stride, period, height, human.gravity) - offset
         hx = xp + ox
-        # valley: leading knee at contact; peak: stance knee at 25 % (foot flat)
+        # at contact: leading knee at knee_at_contact; at the peak: stance knee at knee_mid_stance
         a0x, a0z = g.ankle_on_heel(0.0, math.radians(plan.contact_pitch))
         amx, amz = g.ankle_on_heel(0.0, 0.0)
         d0 = g.reach(math.radians(plan.knee_at_contact))

@@ -26,6 +26,7 @@ Radii of gyration are fractions of the segment length, about the segment's centr
 
 from __future__ import annotations
 
+import json
 import math
 import tomllib
 from dataclasses import asdict, dataclass, field, fields, replace
@@ -343,7 +344,8 @@ class HumanParams:
         """Serialise to TOML; write atomically to ``path`` if given. Returns the text."""
         d = self.to_dict()
         lines = ["# robowalk-pin human parameters: SI units (kg, m); radii of gyration and CoM as fractions of length",
-                 f'name = "{d["name"]}"', f"gravity = {d['gravity']!r}", f"hip_width = {d['hip_width']!r}"]
+                 f"name = {json.dumps(d['name'], ensure_ascii=False)}",
+                 f"gravity = {d['gravity']!r}", f"hip_width = {d['hip_width']!r}"]
         for s in (*_SEGMENTS, "foot"):
             lines.append("")
             lines.append(f"[{s}]")
