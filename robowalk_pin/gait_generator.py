@@ -27,13 +27,17 @@ gets the joint angles by inverse kinematics of each leg:
   knee that flexes smoothly from its mid-stance value to 45° at toe off (Perry: ~40°). The swing foot
   ankle follows a quintic path from its toe-off pose to the next contact pose that matches
   position, velocity and acceleration at both ends, lifted 6 cm at mid swing; the swing ankle
-  returns from its toe-off plantarflexion to neutral by 80 % (Perry) and on to its contact value.
+  returns from its toe-off angle to neutral by 80 % (Perry) and on to its contact value.
 * **Trunk**: ~4° forward lean with ±1° oscillation.
 
 Speed, cadence and step length are linked by speed = step length × cadence / 60; give any two.
 Every signal is finally represented by its Fourier series up to ``harmonics``, so q, q̇, q̈ are
 exact derivatives of one smooth periodic trajectory. The tests check the resulting joint angles
 against normative ranges and the kinematic closure (no slip, both feet down in double support).
+
+Known limitations: with the knee driving push-off, the ankle is still ~5° dorsiflexed at toe off
+where measured walking shows 15–20° of plantarflexion, the swing knee peaks near 80° (60–65°
+measured), and peak joint moments exceed measured ones (the plan is kinematic, not dynamic).
 """
 
 from __future__ import annotations
@@ -363,6 +367,28 @@ def _swing_ankle(ph: np.ndarray, ankle: np.ndarray, plan: type[GaitPlan]) -> np.
     return out
 
 
+def _check_ground(human: HumanModel, series: _Fourier, period: float, speed: float, step: float) -> None:
+    """Refuse a plan whose smooth (Fourier) trajectory puts a foot through the ground.
+
+    Checks, on one cycle: the swing foot's lowest point stays above the ground from 5 % after toe
+    off to 5 % before contact, and the stance foot's lowest point stays within 5 mm of the ground.
+    """
+    ph = np.arange(256) / 256
+    q = series(ph * period)
+    q[:, 0] += speed * period * ph
+    low_r = human.frame_positions(q, ("p1_heel_r", "p2_toe_r"))[:, :, 2].min(axis=1)
+    swing = (ph > STANCE_FRACTION + 0.05) & (ph < 0.95)
+    stance = ph < STANCE_FRACTION
+    below = float(-low_r[swing].min())
+    if below > 0.0:
+        raise GaitDataError(f"step length {step} m is too long for this model's legs: the swing foot would pass "
+                            f"{1000 * below:.1f} mm below the ground; use a shorter step")
+    lift = float(np.abs(low_r[stance]).max())
+    if lift > 0.005:
+        raise GaitDataError(f"step length {step} m cannot be planned for this model: the stance foot leaves the "
+                            f"ground by {1000 * lift:.1f} mm; use a shorter step")
+
+
 def _resolve(speed, cadence, step_length) -> tuple[float, float, float]:
     given = sum(v is not None for v in (speed, cadence, step_length))
     if given == 0:
@@ -426,6 +452,7 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
         raise GaitDataError(f"step length {step_length} m needs a leg {100 * (worst - 1):.1f} % longer than this "
                             "model's thigh + shank; use a shorter step")
     series = _Fourier(q_cyc, period, harmonics)
+    _check_ground(human, series, period, vel, step_length)
     n = int(round(cycles * period * rate_hz)) + 1
     time = np.arange(n) / rate_hz
     q, v, a = series(time, 0), series(time, 1), series(time, 2)
