@@ -178,6 +178,11 @@ class Gait:
             if not table.has(name):
                 continue
             col = table.column(name)
+            bad = np.flatnonzero(~np.isfinite(col))
+            if bad.size:
+                shown = ", ".join(f"{i} (t = {table.time[i]:.4f} s)" for i in bad[:5])
+                more = f" and {bad.size - 5} more" if bad.size > 5 else ""
+                raise DataFileError(src, f"NaN/inf values (gaps in the data?) at frames {shown}{more}", column=name)
             if is_angle and not in_degrees:
                 big = np.flatnonzero(np.abs(col) > 2 * math.pi)
                 if big.size:
