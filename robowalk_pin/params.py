@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import math
 import tomllib
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -354,8 +354,3 @@ class HumanParams:
         if path is not None:
             atomic_write_text(path, text)
         return text
-
-
-def segment_fields() -> tuple[str, ...]:
-    """Names of the per-segment parameters (for documentation and tests)."""
-    return tuple(f.name for f in fields(Segment) if not f.name.startswith("_"))

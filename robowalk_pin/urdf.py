@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from .atomic import atomic_write_text
-from .conventions import AXIS_SIGN, JOINT_COORDINATES
+from .conventions import AXIS_SIGN
 from .errors import ModelFileError
 from .params import Foot, HumanParams, Segment
 
@@ -331,9 +331,3 @@ def validate_urdf(urdf: str | Path) -> dict[str, object]:
     mass = sum(link.inertial.mass for link in robot.robot.links if link.inertial is not None)
     return {"links": links, "joints": [j.name for j in robot.robot.joints],
             "actuated_joints": list(robot.actuated_joint_names), "mass": float(mass)}
-
-
-def joint_q_indices(model: pin.Model) -> dict[str, int]:
-    """Index in q of each named single-DoF joint of ``model`` (used to check the q order)."""
-    return {model.names[j]: model.joints[j].idx_q for j in range(1, model.njoints)
-            if model.names[j] in JOINT_COORDINATES}
