@@ -275,6 +275,15 @@ def test_subject01_floating_base_vs_measured(data_dir, subject, subject_model):
     assert abs(offset) < 0.06
     assert 0.8 < belt < 1.6
     assert belt == pytest.approx(belt_fk, rel=0.10)
+    # the paper's eq. 4 as written (lowest of all four points, no force plates) does as well here
+    x4, z4, _ = rw.estimate_floating_base(human, hidden.q, contact=None)
+    dz4 = z4 - hip[0] * np.sin(th) + hip[1] * np.cos(th) - osim_y
+    dx4 = x4 + hip[0] * np.cos(th) + hip[1] * np.sin(th) - osim_x
+    rms_z4 = float(np.sqrt(np.mean((dz4 - dz4.mean()) ** 2)))
+    rms_x4 = float(np.sqrt(np.mean((dx4 - np.polyval(np.polyfit(hidden.time, dx4, 1), hidden.time)) ** 2)))
+    print(f"subject01 floating base, eq. 4 without force plates: hip height RMS {1000 * rms_z4:.1f} mm, "
+          f"forward RMS {1000 * rms_x4:.1f} mm")
+    assert rms_z4 <= rms_z_bound and rms_x4 <= rms_x_bound
     # the bound can fail: with the pelvis pitch of the wrong sign the height is far off
     q_bad = hidden.q.copy()
     q_bad[:, 2] = -q_bad[:, 2]
