@@ -74,19 +74,21 @@ def get_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _load_gait(args):
+def _load_gait(args, human):
+    """The gait file given on the command line, or the built-in gait with the given parameters."""
     from .gait import Gait
+    from .gait_generator import normal_gait
 
     if args.gait is None:
-        return None, {"speed": args.speed, "cadence": args.cadence, "step_length": args.step_length,
-                      "cycles": args.cycles}
-    return Gait.from_file(args.gait, cutoff_hz=args.lowpass), None
+        return normal_gait(human, speed=args.speed, cadence=args.cadence, step_length=args.step_length,
+                           cycles=args.cycles)
+    return Gait.from_file(args.gait, cutoff_hz=args.lowpass)
 
 
 def _table(summary: dict) -> str:
     lines = [f"robowalk compare — {summary['gait']}",
              f"model: {summary['model']}   frames: {summary['frames']}   duration: {summary['duration_s']:.3f} s   "
-             f"DSP: {summary['dsp_method']}",
+             f"DSP: {summary['dsp_method']}   pelvis translation: {summary['pelvis_translation']}",
              "",
              f"{'joint':<10}{'peak |τ| [N·m]':>16}{'peak |τ| [N·m/kg]':>20}"]
     mass = summary["body_mass_kg"]
@@ -112,23 +114,20 @@ def _cmd_compare(args) -> int:
 
     from .atomic import atomic_write_text
     from .checks import newton_residuals
-    from .dynamics import inverse_dynamics, prepare_gait
-    from .gait_generator import normal_gait
+    from .dynamics import inverse_dynamics
     from .model import HumanModel
     from .storage import write_csv
 
     t0 = time.perf_counter()
     human = HumanModel.load(args.model)
-    gait, builtin = _load_gait(args)
-    if gait is None:
-        gait = normal_gait(human, **builtin)
-    gait_with_base, _ground = prepare_gait(human, gait)
-    result = inverse_dynamics(human, gait_with_base, dsp=args.dsp)
-    residual = newton_residuals(human, gait_with_base, result.wrenches, result.sole_positions)
+    gait = _load_gait(args, human)
+    result = inverse_dynamics(human, gait, dsp=args.dsp)
+    residual = newton_residuals(human, result.gait, result.wrenches, result.sole_positions)
     supported = result.phase != 0
     res_f = float(np.abs(residual[supported, :2]).max()) if supported.any() else 0.0
     res_m = float(np.abs(residual[supported, 2]).max()) if supported.any() else 0.0
     summary = {"gait": gait.source, "model": human.source, "body_mass_kg": human.total_mass,
+               "pelvis_translation": "from the gait" if gait.has_base_translation else "estimated (paper eqs. 3-6)",
                "body_weight_N": human.weight, **result.summary(),
                "max_newton_residual_N": res_f, "max_newton_residual_Nm": res_m,
                "newton_check_passed": bool(res_f <= NEWTON_TOLERANCE_N and res_m <= NEWTON_TOLERANCE_N),

@@ -58,6 +58,7 @@ class InverseDynamicsResult:
         dsp_method: the double-support distribution used.
         flags: name → frame indices needing attention (e.g. ``"flight"``, ``"qp_fallback"``,
             ``"cop_outside_foot"``, ``"negative_fz"``).
+        gait: the motion actually solved (with its pelvis translation, estimated if it was missing).
     """
 
     time: np.ndarray
@@ -71,6 +72,7 @@ class InverseDynamicsResult:
     ground_height: float
     dsp_method: str
     flags: dict[str, np.ndarray] = field(default_factory=dict)
+    gait: Gait | None = None
 
     @property
     def grf(self) -> np.ndarray:
@@ -273,5 +275,5 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
     return InverseDynamicsResult(
         time=gait.time.copy(), tau=tau, joint_names=COORDINATES, wrenches=wrenches, sole_positions=soles,
         cop=cop, phase=phase, contact=contact, ground_height=ground, dsp_method=dsp,
-        flags={k: np.unique(np.asarray(v, dtype=int)) for k, v in flags.items()},
+        flags={k: np.unique(np.asarray(v, dtype=int)) for k, v in flags.items()}, gait=gait,
     )
