@@ -26,7 +26,7 @@ gets the joint angles by inverse kinematics of each leg:
   rocker), stays flat, then rotates about the toe (forefoot rocker) as far as the leg needs for a
   knee that flexes smoothly from its mid-stance value to 45° at toe off (Perry: ~40°). The swing foot
   ankle follows a quintic path from its toe-off pose to the next contact pose that matches
-  position, velocity and acceleration at both ends, lifted 6 cm at mid swing; the swing ankle
+  position, velocity and acceleration at both ends, lifted 2 cm at mid swing; the swing ankle
   returns from its toe-off angle to neutral by 80 % (Perry) and on to its contact value.
 * **Trunk**: ~4° forward lean with ±1° oscillation.
 
@@ -36,7 +36,7 @@ exact derivatives of one smooth periodic trajectory. The tests check the resulti
 against normative ranges and the kinematic closure (no slip, both feet down in double support).
 
 Known limitations: with the knee driving push-off, the ankle is still ~5° dorsiflexed at toe off
-where measured walking shows 15–20° of plantarflexion, the swing knee peaks near 80° (60–65°
+where measured walking shows 15–20° of plantarflexion, the swing knee peaks near 73° (60–65°
 measured), and peak joint moments exceed measured ones (the plan is kinematic, not dynamic).
 """
 
@@ -79,7 +79,7 @@ class GaitPlan:
     cop_end = 0.90  # ... at its end (push-off over the toes)
     pelvis_tilt_mean = 10.0
     pelvis_tilt_amplitude = 2.0
-    swing_lift = 0.06
+    swing_lift = 0.02
     ankle_neutral_at = 0.80  # cycle fraction at which the swing ankle is back at neutral
     trunk_lean = 4.0
     trunk_amplitude = 1.0
