@@ -26,11 +26,6 @@ TOTAL_MASS = 56.7
 FRAMES = (*CONTACT_POINTS, *SOLE_FRAMES, "seat_arc_center")
 
 
-@pytest.fixture(scope="module")
-def human() -> rw.HumanModel:
-    return rw.HumanModel.paper()
-
-
 def _random_q(rng: np.random.Generator) -> np.ndarray:
     return np.concatenate([rng.uniform(-1.0, 1.0, 2), rng.uniform(-math.pi, math.pi, 1), rng.uniform(-1.5, 1.5, 7)])
 

@@ -23,11 +23,6 @@ J = {name: COORDINATES.index(name) for name in COORDINATES}
 
 
 @pytest.fixture(scope="module")
-def human() -> rw.HumanModel:
-    return rw.HumanModel.paper()
-
-
-@pytest.fixture(scope="module")
 def gait() -> rw.Gait:
     return rw.Gait.default()
 

@@ -13,8 +13,6 @@ import robowalk_pin as rw
 from robowalk_pin.conventions import COORDINATES, OPENSIM_COORDINATES
 from robowalk_pin.errors import DataFileError, GaitDataError, RobowalkError
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "opensim_gait10dof18musc_subject01"
-
 # The OpenSim -> ours mapping written out by hand from the table in conventions.py's docstring
 # (ours = sign * opensim; angles in degrees in the file, radians in a Gait). Kept independent of
 # OPENSIM_COORDINATES so that a wrong sign or a swapped name in that table makes a test fail.
@@ -30,13 +28,6 @@ EXPECTED_MAPPING = {
     "knee_angle_l": ("knee_l", -1, True),
     "ankle_angle_l": ("ankle_l", +1, True),
 }
-
-
-@pytest.fixture(scope="module")
-def data_dir() -> Path:
-    if not DATA.is_dir():
-        pytest.skip(f"reference data not found at {DATA} (../shared/data)")
-    return DATA
 
 
 @pytest.fixture(scope="module")

@@ -14,11 +14,6 @@ ROWS = [0, 2, 4]
 
 
 @pytest.fixture(scope="module")
-def human():
-    return rw.HumanModel.paper()
-
-
-@pytest.fixture(scope="module")
 def gait(human):
     return rw.Gait.default()
 

@@ -34,11 +34,6 @@ G = 9.81
 FRAMES = (*CONTACT_POINTS, *SOLE_FRAMES, "seat_arc_center")
 
 
-@pytest.fixture(scope="module")
-def human() -> rw.HumanModel:
-    return rw.HumanModel.paper()
-
-
 def _ry(angle: float) -> np.ndarray:
     """Rotation about +y, written out."""
     c, s = math.cos(angle), math.sin(angle)

@@ -8,7 +8,6 @@ give the reference contact states, its measured pelvis translation the reference
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,7 +16,6 @@ import robowalk_pin as rw
 from robowalk_pin.errors import GaitDataError
 from robowalk_pin.phases import Phase, support_intervals
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "opensim_gait10dof18musc_subject01"
 CONTACTS = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l")
 # Hip joint centre in the OpenSim pelvis frame (subject01.osim, hip_r location), x forward, y up [m].
 OSIM_HIP_IN_PELVIS = (-0.0724378, -0.0677247)
@@ -157,16 +155,6 @@ def test_floating_base_recovers_default_gait_pelvis():
 
 
 # --------------------------------------------------------------------------- subject01 (treadmill)
-
-
-@pytest.fixture(scope="module")
-def data_dir() -> Path:
-    if not DATA.is_dir():
-        pytest.skip(f"reference data not found at {DATA} (../shared/data)")
-    for name in ("subject01_walk_IK.mot", "subject01_walk_grf.mot"):
-        if not (DATA / name).is_file():
-            pytest.skip(f"reference data not found at {DATA / name} (../shared/data)")
-    return DATA
 
 
 @pytest.fixture(scope="module")

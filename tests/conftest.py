@@ -1,0 +1,27 @@
+"""Shared fixtures: the paper's human model and the reference data folder (../shared/data)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import robowalk_pin as rw
+
+#: OpenSim's example trial, read from ../shared/data beside the repository (never copied into it).
+SUBJECT01 = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "opensim_gait10dof18musc_subject01"
+
+
+@pytest.fixture(scope="session")
+def human() -> rw.HumanModel:
+    """The paper's subject (Tables 1–2)."""
+    return rw.HumanModel.paper()
+
+
+@pytest.fixture(scope="session")
+def data_dir() -> Path:
+    """The subject01 folder; tests skip with the reason when it (or a file it needs) is absent."""
+    for path in (SUBJECT01, SUBJECT01 / "subject01_walk_IK.mot", SUBJECT01 / "subject01_walk_grf.mot"):
+        if not path.exists():
+            pytest.skip(f"reference data not found at {path} (../shared/data)")
+    return SUBJECT01
