@@ -11,10 +11,10 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_lines", "atomic_path"]
 
 
 def _target_mode(target: Path) -> int:
@@ -155,3 +155,19 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         if not done:
             _remove_quietly(tmp)
     _fsync_dir(target.parent)
+
+
+def atomic_write_lines(path: str | os.PathLike[str], blocks: Iterable[str], encoding: str = "utf-8") -> None:
+    """Write the text ``blocks`` one after the other to ``path`` atomically, without joining them first.
+
+    For large files (a 100 000-frame CSV): memory stays at one block. As :func:`atomic_write_bytes`, a
+    failure (also inside the iterator) leaves ``path`` untouched and no temporary file.
+
+    Args:
+        path: target file.
+        blocks: the content, in pieces (written as given: include the newlines).
+        encoding: text encoding.
+    """
+    with atomic_path(path) as tmp, open(tmp, "w", encoding=encoding, newline="") as fh:
+        for block in blocks:
+            fh.write(block)

@@ -4,18 +4,20 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from robowalk_pin.atomic import atomic_write_text
+from robowalk_pin.atomic import atomic_write_lines
 from robowalk_pin.errors import DataFileError, GaitDataError
 from robowalk_pin.table import (
     _KEY_VALUE,
     Table,
     _check_labels,
+    _check_time,
     _format_rows,
     _in_degrees,
     _parse_row,
@@ -74,6 +76,7 @@ def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> T
     labels: list[str] | None = None
     label_lineno = 0
     rows: list[list[float]] = []
+    row_lines: list[int] = []
     for index, line in enumerate(lines):
         stripped = line.strip()
         if not stripped:
@@ -91,6 +94,7 @@ def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> T
             continue
         fields = _drop_trailing_empty(_split_csv(stripped), width=len(labels))
         rows.append(_parse_row(fields, labels, where, index + 1))
+        row_lines.append(index + 1)
     if labels is None:
         raise DataFileError(
             where, "no header row with column labels (only comments)", line=len(lines)
@@ -116,6 +120,7 @@ def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> T
         )
     in_degrees = _in_degrees(header, lines_of, where)
     array = np.array(rows, dtype=float).reshape(len(rows), len(labels))
+    _check_time(array[:, t_index], row_lines, where, labels[t_index])
     keep = [i for i in range(len(labels)) if i != t_index]
     name = header.get("name", Path(where).stem)
     return Table(
@@ -163,6 +168,6 @@ def write_csv(
         comments.append(f"# {text}")
     buffer = io.StringIO()
     csv.writer(buffer, lineterminator="\n").writerow(("time", *labels))
-    lines = [*comments, buffer.getvalue().rstrip("\n"), *_format_rows(t, values, ",")]
-    atomic_write_text(path, "\n".join(lines) + "\n")
+    head = "\n".join([*comments, buffer.getvalue().rstrip("\n")]) + "\n"
+    atomic_write_lines(path, itertools.chain([head], _format_rows(t, values, ",")))
 

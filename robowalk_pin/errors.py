@@ -32,27 +32,38 @@ class ParameterError(RobowalkError, ValueError):
         source: file the parameter came from, if any.
     """
 
-    def __init__(self, field: str, message: str, source: str | None = None):
+    def __init__(self, field: str, message: str, source: str | None = None, line: int | None = None):
         self.field = field
         self.source = source
-        where = f"{source}: " if source else ""
+        self.line = line
+        self.reason = message
+        where = f"{source}{'' if line is None else f':{line}'}: " if source else ""
         super().__init__(f"{where}parameter '{field}': {message}")
 
 
 class ModelFileError(RobowalkError):
     """A model file (URDF, TOML, .osim) is malformed or misses an element.
 
+    The message reads ``path:line:column [element]: message`` (line and column when known).
+
     Args:
         path: the file.
         element: the element (XML tag/name or TOML key) at fault.
         message: what is wrong.
+        line: 1-based line of the fault, if known.
+        column: 1-based column, if known.
     """
 
-    def __init__(self, path: str, element: str | None, message: str):
+    def __init__(self, path: str, element: str | None, message: str, line: int | None = None,
+                 column: int | None = None):
         self.path = str(path)
         self.element = element
+        self.line = line
+        self.column = column
+        self.reason = message
         at = f" [{element}]" if element else ""
-        super().__init__(f"{self.path}{at}: {message}")
+        pos = "" if line is None else f":{line}" + ("" if column is None else f":{column}")
+        super().__init__(f"{self.path}{pos}{at}: {message}")
 
 
 class DataFileError(RobowalkError):
@@ -130,6 +141,7 @@ class UnreachablePoseError(RobowalkError):
     def __init__(self, message: str, frames=None, shortfall=None):
         self.frames = [] if frames is None else [int(f) for f in frames]
         self.shortfall = [] if shortfall is None else [float(s) for s in shortfall]
+        self.reason = message
         shown = ", ".join(f"{f} ({s * 1000:.1f} mm)" for f, s in zip(self.frames[:10], self.shortfall[:10],
                                                                        strict=False))
         more = f" (+{len(self.frames) - 10} more)" if len(self.frames) > 10 else ""

@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
@@ -50,6 +49,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .errors import ModelFileError, ParameterError
+from .toml_file import check_float_range, located, read_toml
 
 __all__ = ["RoboWalkParams", "rotate", "angle_of"]
 
@@ -238,6 +238,8 @@ class RoboWalkParams:
                     raise ModelFileError(src, key, f"must be a string, got {value!r}")
             elif isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ModelFileError(src, key, f"must be a number, got {value!r}")
+            else:
+                check_float_range(value, src, key)
             values[key] = int(value) if key.endswith("_branch") and float(value).is_integer() else value
         try:
             return cls(**values)
@@ -247,16 +249,12 @@ class RoboWalkParams:
     @classmethod
     def from_toml(cls, path: str | Path) -> RoboWalkParams:
         """Load from a TOML file with the keys of :meth:`to_dict` (a ``[robowalk]`` table or top level)."""
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ModelFileError(str(path), None, f"cannot read parameter file: {exc.strerror}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelFileError(str(path), None, f"invalid TOML: {exc}") from None
+        data, text = read_toml(path, "parameter file")
+        table = None
         if "robowalk" in data and isinstance(data["robowalk"], dict):
-            data = data["robowalk"]
-        return cls.from_dict(data, source=str(path))
+            data, table = data["robowalk"], "robowalk"
+        with located(text, table):
+            return cls.from_dict(data, source=str(path))
 
     def to_toml(self, path: str | Path | None = None) -> str:
         """Serialise to TOML (``[robowalk]`` table); write atomically to ``path`` if given."""

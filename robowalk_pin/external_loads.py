@@ -35,6 +35,7 @@ from robowalk_pin.atomic import atomic_write_text
 from robowalk_pin.errors import DataFileError, GaitDataError, ModelFileError, ParameterError
 from robowalk_pin.storage import Table, read_storage, write_storage
 from robowalk_pin.table import _suggest
+from robowalk_pin.xml_file import XmlDocument, read_xml
 
 __all__ = [
     "ExternalForce",
@@ -152,17 +153,17 @@ def _resolve(base: Path, name: str | None) -> str | None:
     return str(p if p.is_absolute() else base / p)
 
 
-def _parse_bool(text: str, where: str, element: str) -> bool:
+def _parse_bool(text: str, doc: XmlDocument, element: str, el: ET.Element | None) -> bool:
     """Parse an OpenSim boolean property ("true"/"false")."""
     word = text.strip().lower()
     if word in ("true", "1"):
         return True
     if word in ("false", "0"):
         return False
-    raise ModelFileError(where, element, f"expected true or false, found {text!r}")
+    raise doc.fail(element, f"expected true or false, found {text!r}", el)
 
 
-def _read_force(element: ET.Element, index: int, where: str) -> ExternalForce:
+def _read_force(element: ET.Element, index: int, doc: XmlDocument) -> ExternalForce:
     """Build an :class:`ExternalForce` from its XML element."""
     name = (element.get("name") or "").strip()
     label = f"ExternalForce '{name}'" if name else f"ExternalForce #{index + 1}"
@@ -170,16 +171,18 @@ def _read_force(element: ET.Element, index: int, where: str) -> ExternalForce:
     for tag in ("applied_to_body", "force_identifier"):
         value = _text(element, tag)
         if value is None:
-            state = "is empty" if element.find(tag) is not None else "is missing"
-            raise ModelFileError(where, f"{label}/{tag}", f"required element <{tag}> {state}")
+            child = element.find(tag)
+            state = "is empty" if child is not None else "is missing"
+            raise doc.fail(f"{label}/{tag}", f"required element <{tag}> {state}",
+                           child if child is not None else element)
         required[tag] = value
     applies = True
     disabled = _text(element, "isDisabled")
     if disabled is not None:
-        applies = not _parse_bool(disabled, where, f"{label}/isDisabled")
+        applies = not _parse_bool(disabled, doc, f"{label}/isDisabled", element.find("isDisabled"))
     enabled = _text(element, "appliesForce")
     if enabled is not None:
-        applies = _parse_bool(enabled, where, f"{label}/appliesForce")
+        applies = _parse_bool(enabled, doc, f"{label}/appliesForce", element.find("appliesForce"))
     return ExternalForce(
         name=name,
         applied_to_body=required["applied_to_body"],
@@ -216,22 +219,13 @@ def read_external_loads(path: str | os.PathLike[str]) -> ExternalLoads:
     """
     p = Path(path)
     where = str(p)
-    try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise ModelFileError(where, None, f"cannot read external loads file: {exc.strerror or exc}") from None
-    try:
-        root = ET.fromstring(raw)
-    except ET.ParseError as exc:
-        line, column = exc.position
-        reason = str(exc).split(":")[0]
-        err = ModelFileError(where, None, f"malformed XML at line {line}, column {column + 1}: {reason}")
-        err.line, err.column = line, column + 1  # type: ignore[attr-defined]
-        raise err from None
+    doc = read_xml(p, "external loads file")
+    root = doc.root
     loads = root if root.tag == "ExternalLoads" else root.find(".//ExternalLoads")
     if loads is None:
-        raise ModelFileError(where, "ExternalLoads", f"no <ExternalLoads> element (the root element is <{root.tag}>)")
-    forces = tuple(_read_force(e, i, where) for i, e in enumerate(loads.iter("ExternalForce")))
+        raise ModelFileError(where, "ExternalLoads", f"no <ExternalLoads> element (the root element is <{root.tag}>)",
+                             line=doc.line(root))
+    forces = tuple(_read_force(e, i, doc) for i, e in enumerate(loads.iter("ExternalForce")))
     base = p.parent
     lowpass_hz = None
     cutoff = _text(loads, "lowpass_cutoff_frequency_for_load_kinematics")
@@ -239,9 +233,8 @@ def read_external_loads(path: str | os.PathLike[str]) -> ExternalLoads:
         try:
             value = float(cutoff)
         except ValueError:
-            raise ModelFileError(
-                where, "lowpass_cutoff_frequency_for_load_kinematics", f"not a number: {cutoff!r}"
-            ) from None
+            raise doc.fail("lowpass_cutoff_frequency_for_load_kinematics", f"not a number: {cutoff!r}",
+                           loads.find("lowpass_cutoff_frequency_for_load_kinematics")) from None
         lowpass_hz = value if math.isfinite(value) and value > 0 else None
     return ExternalLoads(
         forces=forces,

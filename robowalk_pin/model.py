@@ -92,7 +92,14 @@ class HumanModel:
         """
         validate_urdf(path)
         model = load_pinocchio_model(path, joint_order=JOINT_COORDINATES)
-        return cls(model, None, source=str(path), urdf_text=Path(path).read_text(encoding="utf-8"))
+        text = Path(path).read_text(encoding="utf-8")
+        try:
+            return cls(model, None, source=str(path), urdf_text=text)
+        except ModelFileError as exc:  # a joint or frame the toolkit needs is missing: point at <robot>
+            if exc.line is not None:
+                raise
+            line = text[: max(text.find("<robot"), 0)].count("\n") + 1
+            raise ModelFileError(exc.path, exc.element or "<robot>", exc.reason, line=line) from None
 
     @classmethod
     def from_osim(cls, path: str | Path, **options) -> HumanModel:

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -38,6 +37,7 @@ import numpy as np
 
 from .atomic import atomic_path, atomic_write_text
 from .errors import GaitDataError, ModelFileError, ParameterError, RobowalkError
+from .toml_file import check_float_range, key_line, located, read_toml
 
 __all__ = ["EXAMPLE_MOTOR_SPEC", "MotorSpec", "MotorCheck", "check_motor", "plot_motor_check"]
 
@@ -189,26 +189,23 @@ class MotorSpec:
                 given), misses a field, has an unknown key, or a value of the wrong type.
             ParameterError: a value is physically invalid (names the field and the file).
         """
-        path = Path(path)
         src = str(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ModelFileError(src, None, f"cannot read motor spec: {exc.strerror or exc}") from None
-        except UnicodeDecodeError as exc:
-            raise ModelFileError(src, None, f"motor spec is not UTF-8 text: {exc}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelFileError(src, None, f"invalid TOML: {exc}") from None
+        data, text = read_toml(path, "motor spec")
+        table = None
         if "motor" in data:
             if not isinstance(data["motor"], dict):
-                raise ModelFileError(src, "motor", "must be a table ([motor])")
+                raise ModelFileError(src, "motor", "must be a table ([motor])", line=key_line(text, "motor"))
             if len(data) > 1:
-                extra = ", ".join(k for k in data if k != "motor")
-                raise ModelFileError(src, extra, "unknown top-level key(s) beside the [motor] table; "
-                                     "put every field inside [motor]")
-            data = data["motor"]
+                extra = [k for k in data if k != "motor"]
+                raise ModelFileError(src, ", ".join(extra), "unknown top-level key(s) beside the [motor] table; "
+                                     "put every field inside [motor]", line=key_line(text, extra[0]))
+            data, table = data["motor"], "motor"
+        with located(text, table):
+            return cls._from_checked_dict(data, src)
+
+    @classmethod
+    def _from_checked_dict(cls, data: dict[str, object], src: str) -> MotorSpec:
+        """Check the keys and types of a ``[motor]`` table and build the spec (see :meth:`from_toml`)."""
         valid = [f.name for f in fields(cls)]
         for key in data:
             if key not in valid:
@@ -222,6 +219,8 @@ class MotorSpec:
                     raise ModelFileError(src, key, f"must be a string, got {type(value).__name__} {value!r}")
             elif isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ModelFileError(src, key, f"must be a number, got {type(value).__name__} {value!r}")
+            else:
+                check_float_range(value, src, key)
         try:
             return cls(**data)
         except ParameterError as exc:

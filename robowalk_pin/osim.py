@@ -56,6 +56,7 @@ from .conventions import AXIS_SIGN, CONTACT_POINTS, JOINT_COORDINATES, OPENSIM_C
 from .errors import ModelFileError, ParameterError
 from .params import Foot, HumanParams, Segment
 from .urdf import _COLORS, _f, _frame, _vec, _visual
+from .xml_file import XmlDocument, read_xml
 
 __all__ = [
     "Constant",
@@ -493,6 +494,7 @@ class OsimModel:
         bodies: bodies by name (the ground is not a body).
         joints: joints by name, in file order.
         coordinates: coordinates by name, in file order.
+        lines: element name → line of its first element in the file (for messages).
     """
 
     name: str
@@ -502,6 +504,7 @@ class OsimModel:
     bodies: dict[str, OsimBody]
     joints: dict[str, OsimJoint]
     coordinates: dict[str, OsimCoordinate]
+    lines: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def total_mass(self) -> float:
@@ -639,12 +642,21 @@ def _axis_angle(rot: np.ndarray) -> tuple[np.ndarray, float]:
 class _Parser:
     """Parse state for one file: the path (for messages) and the problems found so far."""
 
-    def __init__(self, path: str):
-        self.path = path
+    def __init__(self, doc: XmlDocument):
+        self.doc = doc
+        self.path = doc.path
         self.problems: list[str] = []
+        self.problem_lines: list[int] = []
 
-    def fail(self, element: str, message: str) -> ModelFileError:
-        return ModelFileError(self.path, element, message)
+    def fail(self, element: str, message: str, el: ET.Element | None = None) -> ModelFileError:
+        return self.doc.fail(element, message, el)
+
+    def problem(self, message: str, el: ET.Element | None) -> None:
+        """Record a problem reported later with the others; ``el`` gives its line."""
+        line = self.doc.line(el)
+        self.problems.append(message if line is None else f"{message} (line {line})")
+        if line is not None:
+            self.problem_lines.append(line)
 
     def text(self, el: ET.Element | None) -> str:
         return "" if el is None or el.text is None else el.text.strip()
@@ -654,18 +666,18 @@ class _Parser:
         try:
             vals = tuple(float(v) for v in raw)
         except ValueError:
-            raise self.fail(where, f"expected numbers, got {self.text(el)!r}") from None
+            raise self.fail(where, f"expected numbers, got {self.text(el)!r}", el) from None
         if n is not None and len(vals) != n:
-            raise self.fail(where, f"expected {n} numbers, got {len(vals)} ({self.text(el)!r})")
+            raise self.fail(where, f"expected {n} numbers, got {len(vals)} ({self.text(el)!r})", el)
         if not all(math.isfinite(v) for v in vals):
-            raise self.fail(where, f"non-finite number in {self.text(el)!r}")
+            raise self.fail(where, f"non-finite number in {self.text(el)!r}", el)
         return vals
 
     def number(self, parent: ET.Element, tag: str, where: str, default: float | None = None) -> float:
         el = parent.find(tag)
         if el is None or not self.text(el):
             if default is None:
-                raise self.fail(f"{where}<{tag}>", "missing")
+                raise self.fail(f"{where}<{tag}>", "missing", parent)
             return default
         return self.floats(el, f"{where}<{tag}>", 1)[0]
 
@@ -742,19 +754,13 @@ def read_osim(path: str | Path, sagittal: bool = True) -> OsimModel:
     """
     path = Path(path)
     where = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ModelFileError(where, None, f"cannot read the OpenSim model: {getattr(exc, 'strerror', exc)}") from None
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        line, col = exc.position
-        raise ModelFileError(where, f"line {line}, column {col + 1}", f"malformed XML: {exc}") from None
-    p = _Parser(where)
+    doc = read_xml(path, "OpenSim model")
+    root = doc.root
+    p = _Parser(doc)
     model_el = root if root.tag == "Model" else root.find("Model")
     if model_el is None:
-        raise ModelFileError(where, f"<{root.tag}>", "no <Model> element (expected <OpenSimDocument><Model>)")
+        raise ModelFileError(where, f"<{root.tag}>", "no <Model> element (expected <OpenSimDocument><Model>)",
+                             line=doc.line(root))
     try:
         version = int(root.get("Version", "40000")) if root.tag == "OpenSimDocument" else 40000
     except ValueError:
@@ -773,12 +779,18 @@ def read_osim(path: str | Path, sagittal: bool = True) -> OsimModel:
         joints, coords = _parse_joints_3x(p, body_els, set(bodies))
     else:
         joints, coords = _parse_joints_4x(p, model_el, set(bodies))
+    lines = {}
+    for el in model_el.iter():
+        name = el.get("name")
+        if name and name not in lines and doc.line(el) is not None:
+            lines[name] = doc.line(el)
+    lines.setdefault("<Model>", doc.line(model_el) or 1)
     model = OsimModel(name=model_el.get("name", path.stem), path=where, version=version,
-                      gravity=tuple(gravity), bodies=bodies, joints=joints, coordinates=coords)
+                      gravity=tuple(gravity), bodies=bodies, joints=joints, coordinates=coords, lines=lines)
     if sagittal:
-        check_sagittal(model, p.problems)
+        check_sagittal(model, p.problems, p.problem_lines)
     elif p.problems:
-        raise ModelFileError(where, None, "; ".join(p.problems))
+        raise ModelFileError(where, None, "; ".join(p.problems), line=min(p.problem_lines, default=None))
     return model
 
 
@@ -804,7 +816,8 @@ def _parse_coordinate(p: _Parser, el: ET.Element, joint: str) -> OsimCoordinate:
                           range=(rng[0], rng[1]), locked=p.flag(el, "locked"), clamped=p.flag(el, "clamped"))
 
 
-def _parse_transform(p: _Parser, joint_el: ET.Element, jname: str) -> tuple[TransformAxis, ...]:
+def _parse_transform(p: _Parser, joint_el: ET.Element, jname: str, known: set[str]) -> tuple[TransformAxis, ...]:
+    """The 6 TransformAxis of a CustomJoint; their coordinates must be among the joint's (``known``)."""
     st = joint_el.find("SpatialTransform")
     if st is None:
         raise p.fail(f"<CustomJoint name=\"{jname}\">", "CustomJoint without a <SpatialTransform>")
@@ -814,7 +827,11 @@ def _parse_transform(p: _Parser, joint_el: ET.Element, jname: str) -> tuple[Tran
         here = f"<CustomJoint name=\"{jname}\"><TransformAxis name=\"{aname}\">"
         coords = tuple(p.text(el.find("coordinates")).split())
         if len(coords) > 1:
-            raise p.fail(here, "functions of more than one coordinate are not supported")
+            raise p.fail(here, "functions of more than one coordinate are not supported", el)
+        unknown = [c for c in coords if c not in known]
+        if unknown:
+            raise p.fail(f"{here}<coordinates>", f"unknown coordinate {unknown[0]!r}; the joint's coordinates are: "
+                         + (", ".join(sorted(known)) or "none"), el)
         axis = np.array(p.floats(el.find("axis"), f"{here}<axis>", 3))
         norm = float(np.linalg.norm(axis))
         if norm == 0.0:
@@ -849,13 +866,13 @@ def _parse_joints_4x(p: _Parser, model_el: ET.Element, bodies: set[str]):
         local = {fel.get("name", ""): fel for fel in jel.findall("./frames/PhysicalOffsetFrame")}
 
         def resolve(ref: str, seen: tuple[str, ...], owner: str | None = None, local=local, jname=jname,
-                    here=here) -> OsimFrame | None:
+                    here=here, jel=jel) -> OsimFrame | None:
             """Frame named by a socket path → OsimFrame on its body, following offset-frame chains."""
             parts = _path_parts(ref)
             if not parts:
                 if owner is not None:  # ".." from a frame in a body's <components>
                     return OsimFrame(owner, owner, (0.0, 0.0, 0.0), _IDENTITY)
-                p.problems.append(f"joint '{jname}': empty frame reference {ref!r}")
+                p.problem(f"joint '{jname}': empty frame reference {ref!r}", jel)
                 return None
             name, fel, fowner = parts[-1], None, None
             if len(parts) == 1 and name in local or len(parts) >= 2 and parts[-2] == jname and name in local:
@@ -865,13 +882,13 @@ def _parse_joints_4x(p: _Parser, model_el: ET.Element, bodies: set[str]):
             if fel is None:
                 if name == "ground" or name in bodies:
                     return OsimFrame(name, name, (0.0, 0.0, 0.0), _IDENTITY)
-                p.problems.append(f"joint '{jname}' refers to the unknown body or frame '{name}' ({ref.strip()})")
+                p.problem(f"joint '{jname}' refers to the unknown body or frame '{name}' ({ref.strip()})", jel)
                 return None
             if name in seen:
                 raise p.fail(here, f"cyclic PhysicalOffsetFrame chain at '{name}'")
             parent_ref = p.text(fel.find("socket_parent"))
             if not parent_ref and fowner is None:
-                p.problems.append(f"joint '{jname}': frame '{name}' has no <socket_parent>")
+                p.problem(f"joint '{jname}': frame '{name}' has no <socket_parent>", fel)
                 return None
             base = resolve(parent_ref, (*seen, name), fowner)
             if base is None:
@@ -888,14 +905,15 @@ def _parse_joints_4x(p: _Parser, model_el: ET.Element, bodies: set[str]):
         for tag in ("socket_parent_frame", "socket_child_frame"):
             ref = p.text(jel.find(tag))
             if not ref:
-                p.problems.append(f"joint '{jname}' has no <{tag}>")
+                p.problem(f"joint '{jname}' has no <{tag}>", jel)
                 frames.append(None)
             else:
                 frames.append(resolve(ref, ()))
         jcoords = [_parse_coordinate(p, cel, jname) for cel in jel.findall("./coordinates/Coordinate")]
         for c in jcoords:
             coords[c.name] = c
-        axes = _parse_transform(p, jel, jname) if jel.tag == "CustomJoint" else ()
+        axes = (_parse_transform(p, jel, jname, {c.name for c in jcoords}) if jel.tag == "CustomJoint"
+                else ())
         if frames[0] is not None and frames[1] is not None:
             joints[jname] = OsimJoint(jname, jel.tag, frames[0], frames[1], tuple(c.name for c in jcoords), axes)
     return joints, coords
@@ -915,7 +933,7 @@ def _parse_joints_3x(p: _Parser, body_els: list[ET.Element], bodies: set[str]):
         here = f"<Body name=\"{bname}\"><{jel.tag} name=\"{jname}\">"
         parent = p.text(jel.find("parent_body"))
         if parent != "ground" and parent not in bodies:
-            p.problems.append(f"joint '{jname}' refers to the unknown parent body '{parent}'")
+            p.problem(f"joint '{jname}' refers to the unknown parent body '{parent}'", jel)
             continue
         if p.flag(jel, "reverse"):
             raise p.fail(here, "reversed joints are not supported")
@@ -926,17 +944,21 @@ def _parse_joints_3x(p: _Parser, body_els: list[ET.Element], bodies: set[str]):
         jcoords = [_parse_coordinate(p, cel, jname) for cel in jel.findall("./CoordinateSet/objects/Coordinate")]
         for c in jcoords:
             coords[c.name] = c
-        axes = _parse_transform(p, jel, jname) if jel.tag == "CustomJoint" else ()
+        axes = (_parse_transform(p, jel, jname, {c.name for c in jcoords}) if jel.tag == "CustomJoint"
+                else ())
         joints[jname] = OsimJoint(jname, jel.tag, f_parent, f_child, tuple(c.name for c in jcoords), axes)
     return joints, coords
 
 
-def check_sagittal(model: OsimModel, problems: list[str] | None = None) -> None:
+def check_sagittal(model: OsimModel, problems: list[str] | None = None, problem_lines: list[int] | None = None
+                   ) -> None:
     """Check that ``model`` has what :func:`import_osim` needs; one error lists everything missing.
 
     Args:
         model: the parsed model.
         problems: further problems found while parsing (dangling frame references), reported too.
+        problem_lines: the lines of those problems; the error's line is the first line of any problem
+            (else the ``<Model>`` element's).
 
     Raises:
         ModelFileError: missing bodies (:data:`REQUIRED_BODIES`, ``calcn_<s>`` or ``talus_<s>``),
@@ -960,12 +982,16 @@ def check_sagittal(model: OsimModel, problems: list[str] | None = None) -> None:
         parts.append("missing coordinates: " + ", ".join(
             f"{c} (usually on joint {owners.get(c, c.split('_')[0] + '_' + c.split('_')[-1])})"
             for c in missing_coords))
+    lines = list(problem_lines or [])
     if unjointed:
-        parts.append("bodies without a joint to their parent: " + ", ".join(unjointed))
+        parts.append("bodies without a joint to their parent: " + ", ".join(
+            b if b not in model.lines else f"{b} (line {model.lines[b]})" for b in unjointed))
+        lines += [model.lines[b] for b in unjointed if b in model.lines]
     if problems:
         parts.append("; ".join(problems))
     if parts:
-        raise ModelFileError(model.path, None, "not importable as the sagittal human: " + "; ".join(parts))
+        raise ModelFileError(model.path, None, "not importable as the sagittal human: " + "; ".join(parts),
+                             line=min(lines, default=model.lines.get("<Model>")))
 
 
 # ====================================================================== import
@@ -1152,6 +1178,9 @@ def _segment_plan(model: OsimModel) -> tuple[dict[str, str], dict[str, str]]:
 
 
 #: Our link → (parent link, our joint name).
+#: Joint limit [rad] written for a coordinate without a finite range.
+UNLIMITED_RAD = 1000.0
+
 _TREE = {"torso": ("pelvis", "lumbar"),
          **{f"thigh_{s}": ("pelvis", f"hip_{s}") for s in SIDES},
          **{f"shank_{s}": (f"thigh_{s}", f"knee_{s}") for s in SIDES},
@@ -1165,11 +1194,45 @@ def _knee_points(model: OsimModel, side: str, angles: np.ndarray, values0: dict[
     coord = f"knee_angle_{side}"
     joint = model.joints[model.coordinates[coord].joint]
     out = np.empty((angles.size, 2))
+    # the child frame in ground is X_G_parent-frame · X_FM(knee): when no other joint depends on the knee
+    # coordinate, the parent frame does not move with it and is computed once
+    coupled = any(coord in ax.coordinates for j in model.joints.values() if j is not joint
+                  for ax in j.transform_axes)
+    x_parent = None if coupled else (model.body_transforms(values0, values0)[joint.parent_body]
+                                     @ joint.parent.transform())
+    if x_parent is not None and joint.type == "CustomJoint":
+        x = x_parent @ _custom_joint_motions(model, joint, coord, _OS_SIGN[coord] * angles, values0)
+        p = (x[:, :3, 3] - hip_origin) @ OS_TO_OURS.T
+        return np.stack([p[:, 0], p[:, 2]], axis=1)
     for i, a in enumerate(angles):
         vals = {**values0, coord: _OS_SIGN[coord] * float(a)}
-        x = model.body_transforms(vals, vals)[joint.child_body] @ joint.child.transform()
+        if x_parent is None:
+            x = model.body_transforms(vals, vals)[joint.child_body] @ joint.child.transform()
+        else:
+            x = x_parent @ model.joint_motion(joint, vals, vals)
         p = _map(x[:3, 3] - hip_origin)
         out[i] = (p[0], p[2])
+    return out
+
+
+def _custom_joint_motions(model: OsimModel, joint: OsimJoint, coord: str, values: np.ndarray,
+                          others: Mapping[str, float]) -> np.ndarray:
+    """X_FM of a CustomJoint at every value of ``coord`` (the others fixed): (N, 4, 4), as joint_motion."""
+    vals = model._complete(others)
+    out = np.tile(np.eye(4), (values.size, 1, 1))
+    rot = out[:, :3, :3].copy()
+    for ax in joint.transform_axes:
+        x = values if coord in ax.coordinates else np.full(values.size, float(vals[ax.coordinates[0]])
+                                                            if ax.coordinates else 0.0)
+        f = evaluate_function(ax.function, x)
+        a = np.asarray(ax.axis, dtype=float)
+        if ax.is_rotation:
+            k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+            r = (np.eye(3) + np.sin(f)[:, None, None] * k + (1.0 - np.cos(f))[:, None, None] * (k @ k))
+            rot = rot @ r
+        else:
+            out[:, :3, 3] += f[:, None] * a
+    out[:, :3, :3] = rot
     return out
 
 
@@ -1249,7 +1312,26 @@ def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_
             unknown or a sagittal coordinate.
     """
     model = read_osim(path, sagittal=True)
+    try:
+        imported = _import_osim(model, hold, knee_reference_angle, toe_length)
+        imported.human_model()  # the URDF it wrote must build (fails on absurd but finite values)
+    except ModelFileError as exc:
+        if exc.path != model.path:  # the generated URDF: name the .osim instead
+            raise ModelFileError(model.path, exc.element, f"the imported model cannot be built: {exc.reason}",
+                                 line=model.lines.get("<Model>")) from None
+        if exc.line is not None:
+            raise
+        line = next((model.lines[n] for n in re.findall(r"[A-Za-z0-9_]+", exc.element or "") if n in model.lines),
+                    model.lines.get("<Model>"))
+        raise ModelFileError(exc.path, exc.element, exc.reason, line=line) from None
+    return imported
+
+
+def _import_osim(model: OsimModel, hold: Mapping[str, float] | None, knee_reference_angle: float,
+                 toe_length: float | None) -> ImportedModel:
+    """:func:`import_osim` on the parsed model (its errors are located by the caller)."""
     where = model.path
+    path = Path(where)
     hold = dict(hold or {})
     bad = [k for k in hold if k not in model.coordinates or k in REQUIRED_COORDINATES]
     if bad:
@@ -1487,7 +1569,8 @@ def _imported_urdf(model: OsimModel, segments: dict[str, LumpedSegment], axes: d
     for link in _LINK_ORDER[1:]:
         parent, our_joint = _TREE[link]
         coord = model.coordinates[_OS_OF_OURS[our_joint]]
-        lo, hi = sorted(_OS_SIGN[coord.name] * np.array(coord.range))
+        # a coordinate without a (finite) range gets wide finite limits: URDF revolute joints need numbers
+        lo, hi = sorted(np.clip(_OS_SIGN[coord.name] * np.array(coord.range), -UNLIMITED_RAD, UNLIMITED_RAD))
         el = ET.SubElement(robot, "joint", name=our_joint, type="revolute")
         ET.SubElement(el, "origin", xyz=_vec(*(segments[link].origin - segments[parent].origin)), rpy="0 0 0")
         ET.SubElement(el, "parent", link=parent)

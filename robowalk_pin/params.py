@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -36,6 +35,7 @@ from typing import Any
 from .atomic import atomic_write_text
 from .conventions import GRAVITY
 from .errors import ModelFileError, ParameterError
+from .toml_file import check_float_range, located, read_toml
 
 __all__ = ["Segment", "Foot", "HumanParams"]
 
@@ -306,11 +306,14 @@ class HumanParams:
                         )
                     if isinstance(v, bool) or not isinstance(v, (int, float)):
                         raise ModelFileError(src, f"{key}.{k}", f"must be a number, got {v!r}")
+                    check_float_range(v, src, f"{key}.{k}")
                     base[key][k] = float(v)
             else:
                 expected = type(base[key])
                 if expected is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
                     raise ModelFileError(src, key, f"must be a number, got {value!r}")
+                if expected is float:
+                    check_float_range(value, src, key)
                 if expected is str and not isinstance(value, str):
                     raise ModelFileError(src, key, f"must be a string, got {value!r}")
                 base[key] = float(value) if expected is float else value
@@ -329,16 +332,9 @@ class HumanParams:
             ModelFileError: the file is missing, not valid TOML (line/column given), or has unknown keys.
             ParameterError: a value is physically invalid.
         """
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ModelFileError(str(path), None, f"cannot read parameter file: {exc.strerror}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelFileError(str(path), None, f"invalid TOML: {exc}") from None
-        return cls.from_dict(data, source=str(path))
+        data, text = read_toml(path, "parameter file")
+        with located(text):
+            return cls.from_dict(data, source=str(path))
 
     def to_toml(self, path: str | Path | None = None) -> str:
         """Serialise to TOML; write atomically to ``path`` if given. Returns the text."""

@@ -20,13 +20,14 @@ through, and time is not checked for monotonicity (see :mod:`robowalk_pin.signal
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from robowalk_pin.atomic import atomic_write_text
+from robowalk_pin.atomic import atomic_write_lines
 from robowalk_pin.csv_table import CSV_SUFFIXES, read_csv_table, write_csv
 from robowalk_pin.errors import DataFileError, GaitDataError
 from robowalk_pin.table import (
@@ -35,6 +36,7 @@ from robowalk_pin.table import (
     _WRITTEN_KEYS,
     Table,
     _check_labels,
+    _check_time,
     _format_rows,
     _in_degrees,
     _parse_row,
@@ -145,11 +147,13 @@ def read_storage(path: str | os.PathLike[str]) -> Table:
     _check_labels(labels, where, label_index + 1, first_is_time=True)
 
     rows: list[list[float]] = []
+    row_lines: list[int] = []
     for index in range(label_index + 1, len(lines)):
         tokens = lines[index].split()
         if not tokens:
             continue
         rows.append(_parse_row(tokens, labels, where, index + 1))
+        row_lines.append(index + 1)
     if not rows:
         raise DataFileError(
             where, "no data rows after the column labels", line=label_index + 1
@@ -173,6 +177,7 @@ def read_storage(path: str | os.PathLike[str]) -> Table:
     in_degrees = _in_degrees(header, lines_of, where)
 
     array = np.array(rows, dtype=float).reshape(len(rows), len(labels))
+    _check_time(array[:, 0], row_lines, where, labels[0])
     return Table(
         columns=tuple(labels[1:]),
         time=array[:, 0].copy(),
@@ -276,8 +281,7 @@ def write_storage(
         *extra,
         "endheader",
         "\t".join(("time", *labels)),
-        *_format_rows(t, values, "\t"),
     ]
-    atomic_write_text(path, "\n".join(lines) + "\n")
+    atomic_write_lines(path, itertools.chain(["\n".join(lines) + "\n"], _format_rows(t, values, "\t")))
 
 

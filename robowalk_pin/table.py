@@ -12,7 +12,7 @@ from __future__ import annotations
 import difflib
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -260,6 +260,19 @@ def _parse_row(
     return values
 
 
+def _check_time(time: np.ndarray, row_lines: Sequence[int], where: str, label: str = "time") -> None:
+    """Time must be finite and strictly increasing; the error names the first offending row's line."""
+    bad = np.flatnonzero(~np.isfinite(time))
+    if bad.size:
+        raise DataFileError(where, f"time value {float(time[bad[0]])!r} is not finite", line=row_lines[bad[0]],
+                            column=label)
+    step = np.flatnonzero(np.diff(time) <= 0)
+    if step.size:
+        i = step[0] + 1
+        raise DataFileError(where, f"time {float(time[i])!r} does not increase (previous row: {float(time[i - 1])!r}); "
+                            "time must be strictly increasing", line=row_lines[i], column=label)
+
+
 def _check_labels(
     labels: list[str], where: str, lineno: int, first_is_time: bool
 ) -> None:
@@ -354,9 +367,13 @@ def _prepare(
     return labels, t, values
 
 
-def _format_rows(t: np.ndarray, values: np.ndarray, sep: str) -> list[str]:
-    """Format rows with the shortest repr that round-trips exactly."""
-    table = np.column_stack([t, values]).tolist()
-    return [sep.join(map(repr, row)) for row in table]
+def _format_rows(t: np.ndarray, values: np.ndarray, sep: str, block: int = 2000) -> Iterator[str]:
+    """Blocks of rows (each ending in a newline), formatted with the shortest repr that round-trips exactly.
+
+    ``block`` rows at a time, so a long table is never held as text all at once.
+    """
+    for a in range(0, t.shape[0], block):
+        table = np.column_stack([t[a:a + block], values[a:a + block]]).tolist()
+        yield "".join(sep.join(map(repr, row)) + "\n" for row in table)
 
 

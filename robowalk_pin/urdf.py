@@ -14,16 +14,21 @@ In Pinocchio the floating base is the composite joint PX·PZ·RY (:func:`sagitta
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from pathlib import Path
 
-import numpy as np
 import pinocchio as pin
 
 from .atomic import atomic_write_text
 from .conventions import AXIS_SIGN
 from .errors import ModelFileError
 from .params import Foot, HumanParams, Segment
+from .urdf_check import check_urdf
 
 __all__ = [
     "MODELS_DIR",
@@ -210,14 +215,20 @@ def load_pinocchio_model(
             text = Path(urdf).read_text(encoding="utf-8")
         except OSError as exc:
             raise ModelFileError(where, None, f"cannot read URDF: {exc.strerror}") from None
-    _check_urdf_xml(text, where)
+        except UnicodeDecodeError as exc:
+            raise ModelFileError(where, None, f"the URDF is not UTF-8 text: {exc.reason}") from None
+    doc = check_urdf(text, where)
     try:
-        if floating_base:
-            model = pin.buildModelFromXML(text, sagittal_root_joint(), "root")
-        else:
-            model = pin.buildModelFromXML(text)
+        with _stderr_captured() as complaints:
+            if floating_base:
+                model = pin.buildModelFromXML(text, sagittal_root_joint(), "root")
+            else:
+                model = pin.buildModelFromXML(text)
     except (RuntimeError, ValueError) as exc:
-        raise ModelFileError(where, None, f"Pinocchio cannot build the model: {exc}") from None
+        first = next((c.split("Error:", 1)[1].strip() for c in complaints if "Error:" in c), None)
+        reason = f"{first} ({exc})" if first else str(exc)
+        raise ModelFileError(where, None, f"Pinocchio cannot build the model: {reason}",
+                             line=doc.locate(first or "") or doc.line(doc.root)) from None
     if joint_order is not None:
         missing = [n for n in joint_order if not model.existJointName(n)]
         if missing:
@@ -273,37 +284,21 @@ def reorder_joints(model: pin.Model, order: tuple[str, ...]) -> pin.Model:
     return new
 
 
-def _check_urdf_xml(text: str, where: str) -> None:
-    """Structural checks with messages that name the element (Pinocchio's own are terse)."""
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        line, col = exc.position
-        raise ModelFileError(where, f"line {line}, column {col}", f"malformed XML: {exc}") from None
-    if root.tag != "robot":
-        raise ModelFileError(where, f"<{root.tag}>", "the root element must be <robot>")
-    links = {el.get("name") for el in root.findall("link")}
-    for el in root.findall("link"):
-        if not el.get("name"):
-            raise ModelFileError(where, "<link>", "a link has no name attribute")
-        inertial = el.find("inertial")
-        if inertial is not None:
-            mass = inertial.find("mass")
-            try:
-                value = float(mass.get("value")) if mass is not None else None
-            except (TypeError, ValueError):
-                value = None
-            if value is None or not np.isfinite(value) or value < 0:
-                raise ModelFileError(where, f"<link name=\"{el.get('name')}\"><inertial><mass>",
-                                     "missing or invalid mass value")
-    for el in root.findall("joint"):
-        name = el.get("name")
-        for tag in ("parent", "child"):
-            sub = el.find(tag)
-            if sub is None or sub.get("link") not in links:
-                target = None if sub is None else sub.get("link")
-                raise ModelFileError(where, f"<joint name=\"{name}\"><{tag}>",
-                                     f"refers to unknown link {target!r}")
+@contextlib.contextmanager
+def _stderr_captured() -> Iterator[list[str]]:
+    """Capture what C++ code writes to file descriptor 2 (urdfdom's complaints) into the yielded list."""
+    out: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            out.extend(tmp.read().decode("utf-8", "replace").splitlines())
 
 
 def validate_urdf(urdf: str | Path) -> dict[str, object]:
@@ -323,7 +318,11 @@ def validate_urdf(urdf: str | Path) -> dict[str, object]:
     path = Path(urdf)
     if not path.is_file():
         raise ModelFileError(str(path), None, "URDF file not found")
-    _check_urdf_xml(path.read_text(encoding="utf-8"), str(path))
+    try:
+        text = path.read_bytes()
+    except OSError as exc:
+        raise ModelFileError(str(path), None, f"cannot read URDF: {exc.strerror or exc}") from None
+    check_urdf(text, str(path))
     try:
         robot = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False)
     except Exception as exc:  # yourdfpy raises assorted types; wrap them all with the file name

@@ -412,7 +412,7 @@ def test_malformed_xml_reports_line_and_column(tmp_path):
     err = info.value
     assert str(path) in str(err)
     assert (err.line, err.column) == (4, 16)  # the '</object>' closing tag, 1-based column
-    assert "line 4, column 16" in str(err) and "mismatched tag" in str(err)
+    assert str(err).startswith(f"{path}:4:16: ") and "mismatched tag" in str(err)
 
 
 def test_missing_external_loads_element(tmp_path):

@@ -237,7 +237,7 @@ def test_malformed_toml(tmp_path):
     with pytest.raises(ModelFileError) as info:
         MotorSpec.from_toml(path)
     assert "invalid TOML" in str(info.value)
-    assert "line 3" in str(info.value)
+    assert str(info.value).startswith(f"{path}:3:") and info.value.line == 3
 
 
 def test_missing_file(tmp_path):

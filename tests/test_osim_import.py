@@ -506,8 +506,8 @@ def test_malformed_xml_names_line_and_column(osim_path, tmp_path):
     path.write_text(bad, encoding="utf-8")
     with pytest.raises(rw.ModelFileError) as exc:
         read_osim(path)
-    assert exc.value.element.startswith(f"line {line}, column ")
-    assert str(path) in str(exc.value) and "malformed XML" in str(exc.value)
+    assert exc.value.line == line and exc.value.column is not None
+    assert str(exc.value).startswith(f"{path}:{line}:") and "malformed XML" in str(exc.value)
     with pytest.raises(rw.ModelFileError, match="cannot read"):
         read_osim(tmp_path / "missing.osim")
 
@@ -584,3 +584,22 @@ def test_held_non_sagittal_coordinates_are_exact(osim, osim_path, tmp_path):
     assert worst < 1e-9
     # the adducted thigh: its lumped inertia in the world-aligned link frame is no longer diagonal
     assert abs(imported.segments["thigh_r"].inertia[1, 2]) > 1e-4
+
+
+def test_knee_points_equal_the_whole_model_kinematics(imported):
+    """The knee report's fast path (parent frame once, the knee CustomJoint vectorised) equals posing every
+    body of the model at each angle (OsimModel.body_transforms), the way it was computed before."""
+    from robowalk_pin.osim import _OS_SIGN, _knee_points, _map
+
+    model, values0 = imported.osim, imported._values0
+    angles = np.linspace(-2.0, 0.2, 41)
+    for side in "rl":
+        coord = f"knee_angle_{side}"
+        joint = model.joints[model.coordinates[coord].joint]
+        slow = []
+        for a in angles:
+            vals = {**values0, coord: _OS_SIGN[coord] * a}
+            x = model.body_transforms(vals, vals)[joint.child_body] @ joint.child.transform()
+            p = _map(x[:3, 3])
+            slow.append((p[0], p[2]))
+        np.testing.assert_allclose(_knee_points(model, side, angles, values0, np.zeros(3)), slow, rtol=0, atol=1e-12)

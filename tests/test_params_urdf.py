@@ -185,8 +185,8 @@ def test_syntax_error_names_file_and_line(tmp_path):
     with pytest.raises(ModelFileError) as info:
         HumanParams.from_toml(path)
     msg = str(info.value)
-    assert str(path) in msg
-    assert "line 4" in msg
+    assert msg.startswith(f"{path}:4:")
+    assert info.value.line == 4
 
 
 @pytest.mark.parametrize(
@@ -506,9 +506,8 @@ def test_urdf_xml_syntax_error_gives_line_and_column(tmp_path):
     with pytest.raises(ModelFileError) as info:
         load_pinocchio_model(path)
     msg = str(info.value)
-    assert str(path) in msg
-    assert f"line {k + 1}" in msg
-    assert "column" in msg
+    assert msg.startswith(f"{path}:{k + 1}:11: ")  # line and 1-based column of the unquoted value
+    assert (info.value.line, info.value.column) == (k + 1, 11)
 
 
 def test_urdf_joint_with_unknown_child_names_the_joint(tmp_path):

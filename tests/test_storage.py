@@ -519,7 +519,7 @@ _floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
 def _tables(draw):
     labels = draw(st.lists(_labels, min_size=0, max_size=6, unique=True))
     n = draw(st.integers(min_value=1, max_value=15))
-    time = draw(st.lists(_floats, min_size=n, max_size=n))
+    time = sorted(draw(st.lists(_floats, min_size=n, max_size=n, unique=True)))  # readers need increasing time
     data = draw(
         st.lists(
             st.lists(_floats, min_size=len(labels), max_size=len(labels)),
@@ -553,3 +553,26 @@ def test_property_round_trip(table, in_degrees):
         assert back.columns == tuple(labels)
         np.testing.assert_array_equal(back.time, time)
         np.testing.assert_array_equal(back.data, data)
+
+
+def test_every_writer_in_the_package_is_atomic():
+    """Static check: the package writes files only through robowalk_pin.atomic (no bare open(..., 'w'),
+    write_text/write_bytes, or savefig outside ``with atomic_path(...)``), so no output is ever half-written."""
+    import re
+
+    package = Path(__file__).resolve().parents[1] / "robowalk_pin"
+    bare = re.compile(r"open\([^)]*['\"][wa]b?['\"]|\.write_text\(|\.write_bytes\(|np\.save|\.to_csv\(")
+    offenders = []
+    for source in sorted(package.glob("*.py")):
+        if source.name == "atomic.py":
+            continue
+        lines = source.read_text().splitlines()
+        for number, line in enumerate(lines, start=1):
+            code = line.split("#")[0]
+            if "os.devnull" in code or "def to_csv" in code:
+                continue
+            if bare.search(code):
+                offenders.append(f"{source.name}:{number}: {line.strip()}")
+            if "savefig(" in code and not any("atomic_path(" in lines[k] for k in range(max(0, number - 4), number)):
+                offenders.append(f"{source.name}:{number}: savefig outside atomic_path")
+    assert not offenders, "\n".join(offenders)
