@@ -175,7 +175,8 @@ class ComparisonResult:
             "max_newton_residual_N": float(np.abs(self.system_newton_residual[sup]).max()) if sup.any() else 0.0,
             "max_formulation_difference": self.formulation_difference(),
             "max_loop_residual_m": self.motion.max_loop_residual,
-            "flags": {k: int(len(v)) for k, v in self.with_device.flags.items()},
+            "flags": {**{k: int(len(v)) for k, v in self.with_device.flags.items()},
+                      "device_ill_conditioned": int(len(self.seat.ill_conditioned))},
         }
 
 
@@ -200,7 +201,7 @@ def _system_newton(worn: WornModel, gait: Gait, motion: DeviceMotion, wrenches: 
 
 def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float = 1.0 / 3.0, *,
             strategy: PaperStrategy | MotorLimitedStrategy | None = None, dsp: str = "smooth",
-            contact: np.ndarray | None = None) -> ComparisonResult:
+            contact: np.ndarray | None = None, ground: float | None = None) -> ComparisonResult:
     """The user without and with RoboWalk on one gait (module docstring).
 
     Args:
@@ -212,6 +213,7 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
             :class:`~robowalk_pin.seat_force.MotorLimitedStrategy`.
         dsp: ground-reaction distribution in double support (``"smooth"``, ``"min_norm"``, ``"qp"``).
         contact: (N, 2) human stance; default from the gait's events or kinematics.
+        ground: ground height [m]; default from the gait (a chunk of a long trial passes the trial's).
 
     Raises:
         ParameterError: support outside [0, 1).
@@ -223,7 +225,7 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         exo = RoboWalk(exo.params, source=exo.source)  # the device lives in the human's gravity
         exo.model.gravity = human.model.gravity
         exo.data = exo.model.createData()
-    without = inverse_dynamics(human, gait, dsp, contact=contact)
+    without = inverse_dynamics(human, gait, dsp, contact=contact, ground=ground)
     g = without.gait
     pose = exo_ik(exo, human, g.q)
     worn = WornModel(human, exo)
@@ -236,9 +238,10 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
     ankles = np.stack([pose.right.ankle, pose.left.ankle], axis=1)
     loads = shoe_loads_on_human(human, g.q, seat.shoe_wrench, seat.seat_force, ankles)
     known = generalized_forces(human, g.q, loads)
-    with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms)
+    with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms,
+                                   ground=ground)
     augmented = augmented_inverse_dynamics(worn, g, motion, target, dsp, contact=without.contact,
-                                           max_torque=max_torque, terms=without.terms)
+                                           max_torque=max_torque, terms=without.terms, ground=ground)
     felt = with_device.wrenches[:, :, :2] - seat.shoe_wrench[:, :, :2]
     residual = _system_newton(worn, g, motion, with_device.wrenches)
     return ComparisonResult(

@@ -53,7 +53,8 @@ class AugmentedResult:
 
 def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion, target: np.ndarray,
                                dsp: str = "smooth", contact: np.ndarray | None = None,
-                               max_torque: float | None = None, terms: HumanTerms | None = None) -> AugmentedResult:
+                               max_torque: float | None = None, terms: HumanTerms | None = None,
+                               ground: float | None = None) -> AugmentedResult:
     """Solve the worn tree frame by frame (module docstring).
 
     Args:
@@ -65,6 +66,7 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
         contact: (N, 2) human stance; default as :func:`~robowalk_pin.dynamics.inverse_dynamics`.
         max_torque: motor limit [N·m] (``MotorLimitedStrategy``) or None.
         terms: the human's :class:`~robowalk_pin.human_terms.HumanTerms` on ``gait`` if already computed.
+        ground: the ground height [m] (default: as :func:`~robowalk_pin.dynamics.inverse_dynamics`).
     """
     model, data = worn.model, worn.data
     human = worn.human
@@ -100,6 +102,6 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
     lam = x[..., 1:].reshape(n, 8)
     # b_h,worn − J_c,hᵀ λ = b_h,human − known  ⇒  known = J_c,hᵀ λ − (b_h,worn − b_h,human)
     known = np.einsum("nij,ni->nj", G[:, :, :10], lam) - (b[:, :10] - terms.b)
-    result = inverse_dynamics(human, gait, dsp, contact=contact, known_forces=known, terms=terms)
+    result = inverse_dynamics(human, gait, dsp, contact=contact, known_forces=known, terms=terms, ground=ground)
     return AugmentedResult(human=result, motor_torque=x[..., 0].copy(), roller_forces=x[..., 1:3].copy(),
                            transmission_force=x[..., 3:5].copy(), known_forces=known)

@@ -58,8 +58,12 @@ class InverseDynamicsResult:
         contact: (N, 2) contact state of right/left foot.
         ground_height: z of the ground [m].
         dsp_method: the double-support distribution used.
-        flags: name → frame indices needing attention (e.g. ``"flight"``, ``"qp_fallback"``,
-            ``"cop_outside_foot"``, ``"negative_fz"``).
+        flags: name → frame indices needing attention: ``"flight"`` (no contact: zero ground reactions,
+            the whole base force is the residual), ``"qp_fallback"``, ``"cop_outside_foot"``,
+            ``"negative_fz"`` (the ground would have to pull), ``"foot_off_ground"`` (a foot in contact by
+            the contact state is more than :data:`FOOT_OFF_GROUND_M` above the ground),
+            ``"implausible_motion"`` (speeds or accelerations beyond :data:`IMPLAUSIBLE_LIMITS`),
+            ``"dsp_truncated"``/``"dsp_unknown_trailing"`` (double support cut by the trial's ends).
         gait: the motion actually solved (with its pelvis translation, estimated if it was missing).
     """
 
@@ -236,9 +240,28 @@ def generalized_forces(human: HumanModel, q: np.ndarray, loads: dict[str, np.nda
     return out
 
 
+#: A foot said to be in contact whose lowest point is higher than this above the ground is flagged [m].
+FOOT_OFF_GROUND_M = 0.05
+#: Speeds and accelerations beyond these are not human motion (data glitches): (linear [m/s], angular
+#: [rad/s], linear [m/s²], angular [rad/s²]). Sprinting peaks are ~10 m/s, ~25 rad/s, ~100 m/s², ~1000 rad/s².
+IMPLAUSIBLE_LIMITS = (15.0, 40.0, 300.0, 3000.0)
+
+
+def implausible_motion(gait: Gait) -> np.ndarray:
+    """Frames whose base speed, joint speeds or accelerations exceed :data:`IMPLAUSIBLE_LIMITS`.
+
+    The first two coordinates are the base translation [m], the others angles [rad].
+    """
+    v_lin, v_ang, a_lin, a_ang = IMPLAUSIBLE_LIMITS
+    bad = ((np.abs(gait.v[:, :2]) > v_lin).any(axis=1) | (np.abs(gait.v[:, 2:]) > v_ang).any(axis=1)
+           | (np.abs(gait.a[:, :2]) > a_lin).any(axis=1) | (np.abs(gait.a[:, 2:]) > a_ang).any(axis=1))
+    return np.flatnonzero(bad)
+
+
 def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, contact: np.ndarray | None = None,
                      friction: float = 0.6, transition: str = "linear",
-                     known_forces: np.ndarray | None = None, terms: HumanTerms | None = None) -> InverseDynamicsResult:
+                     known_forces: np.ndarray | None = None, terms: HumanTerms | None = None,
+                     ground: float | None = None) -> InverseDynamicsResult:
     """Joint torques and ground reactions from kinematics only (paper eqs. 12–17).
 
     Args:
@@ -258,6 +281,9 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         terms: the motion's :class:`~robowalk_pin.human_terms.HumanTerms` when already computed
             (e.g. ``result.terms`` of a first solve of the same gait); RNEA is linear in the known
             loads, so a second solve with other loads needs no Pinocchio call.
+        ground: the ground height [m] when the gait carries its pelvis translation; default
+            :func:`ground_height` of this gait's contact points (a chunk of a long trial passes the
+            whole trial's value).
 
     Returns:
         :class:`InverseDynamicsResult`.
@@ -274,7 +300,7 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         terms = human_terms(human, gait)
     else:
         terms.check_matches(gait)
-    if measured_base:  # the ground from the contact points of the one Pinocchio pass
+    if measured_base and ground is None:  # the ground from the contact points of the one Pinocchio pass
         ground = ground_height(terms.heel_toe[..., 1])
     if known_forces is not None:
         known_forces = np.asarray(known_forces, dtype=float)
@@ -316,6 +342,9 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         outside = ~np.isnan(cop) & ((cop < lo) | (cop > hi))
     flags["negative_fz"] = np.flatnonzero((contact & (fz < -1.0)).any(axis=1))
     flags["cop_outside_foot"] = np.flatnonzero(outside.any(axis=1))
+    lowest = heel_toe[..., 1].min(axis=2) - ground  # (N, 2) lowest contact point of each foot above the ground
+    flags["foot_off_ground"] = np.flatnonzero((contact & (lowest > FOOT_OFF_GROUND_M)).any(axis=1))
+    flags["implausible_motion"] = implausible_motion(gait)
     for key in ("qp_fallback", "dsp_unknown_trailing"):
         flags.setdefault(key, np.zeros(0, dtype=int))
     flags = {k: np.unique(np.asarray(v, dtype=int)) for k, v in flags.items()}

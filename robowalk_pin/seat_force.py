@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from .contact_solve import transition_share
-from .errors import ParameterError
+from .errors import ContactError, ParameterError
 from .exo_model import RoboWalk
 
 __all__ = [
@@ -155,6 +155,8 @@ class SeatForceResult:
             lower frame from the shoe (ankle), ``a`` on link a from the upper frame (motor bearing),
             ``b`` on link b from link a, ``c`` on the lower frame from link b [N].
         seat_moment_residual: max |moment about E| of the roller forces (0 up to round-off) [N·m].
+        ill_conditioned: frames whose load system has a condition number above :data:`ILL_CONDITIONED`
+            (near a singular device pose: the loads there are sensitive to the input).
     """
 
     roller_forces: np.ndarray
@@ -170,6 +172,7 @@ class SeatForceResult:
     saturated: np.ndarray
     joint_forces: dict[str, np.ndarray]
     seat_moment_residual: float
+    ill_conditioned: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     @property
     def motor_speed_rpm(self) -> np.ndarray:
@@ -201,6 +204,7 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
     A[on, -1, :] = support_row[on]
     A[~on, -1, 0] = 1.0
     rhs[..., -1] = np.where(on, target, 0.0)
+    _check_conditioning(A)
     x = np.linalg.solve(A, rhs[..., None])[..., 0]
     saturated = np.zeros(target.shape, dtype=bool)
     if max_torque is not None:
@@ -210,8 +214,43 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
             A_s[:, -1, :] = 0.0
             A_s[:, -1, 0] = 1.0
             rhs_s[:, -1] = np.copysign(max_torque, x[saturated][:, 0])
-            x[saturated] = np.linalg.solve(A_s, rhs_s[..., None])[..., 0]
+            try:
+                x[saturated] = np.linalg.solve(A_s, rhs_s[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                raise ContactError("the device's load system with the motor at its limit is singular",
+                                   frames=np.unique(np.nonzero(saturated)[0])) from None
     return x, saturated
+
+
+#: Condition number beyond which a device system is treated as singular (its solution is noise).
+SINGULAR_CONDITION = 1e12
+#: Condition number beyond which a device frame is flagged ``device_ill_conditioned``.
+ILL_CONDITIONED = 1e8
+
+
+def condition_numbers(A: np.ndarray) -> np.ndarray:
+    """2-norm condition numbers of the (..., m, m) systems (inf for singular or non-finite ones)."""
+    finite = np.isfinite(A).all(axis=(-2, -1))
+    out = np.full(A.shape[:-2], np.inf)
+    if finite.any():
+        sv = np.linalg.svd(A[finite], compute_uv=False)
+        with np.errstate(divide="ignore"):
+            out[finite] = sv[..., 0] / sv[..., -1]
+    return out
+
+
+def _check_conditioning(A: np.ndarray) -> np.ndarray:
+    """Raise ContactError naming the frames whose system is singular (condition > SINGULAR_CONDITION).
+
+    Returns the condition numbers (shape ``A.shape[:-2]``).
+    """
+    cond = condition_numbers(A)
+    bad = cond > SINGULAR_CONDITION
+    if bad.any():
+        frames = np.unique(np.nonzero(bad)[0]) if bad.ndim > 0 else np.array([0])
+        raise ContactError("the device's load system is singular (a linkage at a singular pose, or non-finite "
+                           f"input); worst condition number {float(cond.max()):.3g}", frames=frames)
+    return cond
 
 
 def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray, target: np.ndarray,
@@ -282,6 +321,7 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     row = np.zeros((n, 2, 6))
     row[..., 2] = 1.0
     x, saturated = solve_with_strategy_batch(A, rhs, row, target + inertial[..., 1], max_torque)
+    ill = np.flatnonzero(condition_numbers(A).max(axis=1) > ILL_CONDITIONED)
     tm = x[..., 0].copy()
     shoe = x[..., 1:4].copy()
     out["seat"] = x[..., 1:3] - inertial
@@ -291,6 +331,10 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     # F1 u1 + F2 u2 = seat force, per frame and leg (2 × 2, Cramer)
     u1, u2, f = dirs[..., 0, :], dirs[..., 1, :], out["seat"]
     det = u1[..., 0] * u2[..., 1] - u2[..., 0] * u1[..., 1]
+    parallel = ~(np.abs(det) > 1e-9)
+    if parallel.any():
+        raise ContactError("the two roller forces of a leg are parallel (rollers in line with the rail centre E): "
+                           "the seat force cannot be split between them", frames=np.unique(np.nonzero(parallel)[0]))
     out["roller"] = np.stack([(f[..., 0] * u2[..., 1] - u2[..., 0] * f[..., 1]) / det,
                               (u1[..., 0] * f[..., 1] - f[..., 0] * u1[..., 1]) / det], axis=-1)
     r = rollers - E[:, None, None, :]
@@ -313,4 +357,5 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
         motor_torque=tm, knee_torque=tm * transmission_ratio, motor_speed=speed, motor_power=tm * speed,
         target=np.asarray(target, dtype=float).copy(), delivered=delivered, saturated=saturated,
         joint_forces={k: out[k] for k in ("A", "B", "a", "b", "c")}, seat_moment_residual=worst_moment,
+        ill_conditioned=ill,
     )
