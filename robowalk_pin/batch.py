@@ -72,6 +72,7 @@ from typing import Any
 
 from .atomic import atomic_write_text
 from .errors import DataFileError, MissingDependencyError, ParameterError, RobowalkError
+from .report_dir import mark_report_dir
 
 __all__ = [
     "BatchResult",
@@ -309,7 +310,7 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
 
     The same computation and report as ``robowalk compare TRIAL --out OUT_DIR`` (without figures:
     the CSV files, then summary.json), then the marker ``batch.json`` listing them. An existing
-    marker is removed first.
+    marker is removed first, and so are temporary files a killed run left behind.
 
     Args:
         trial: the gait file (.mot/.sto/.csv).
@@ -332,6 +333,9 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
         marker.unlink()
     except FileNotFoundError:
         pass
+    for stale in out_dir.glob(".*") if out_dir.is_dir() else ():  # temporary files of a run killed mid-write
+        if stale.is_file():
+            stale.unlink(missing_ok=True)
     source = _fingerprint(trial) if trial.exists() else None
     summary, result = _run_comparison(_namespace(trial, opts))
     files = _write_report(out_dir, summary, result)
@@ -653,7 +657,7 @@ def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLi
     opts = resolve_options(options)
     _check_options(opts)
     names = trial_names(files)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    mark_report_dir(out_dir, "batch")  # the CLI's --out check accepts it on a re-run
 
     todo: list[int] = []
     skipped: list[int] = []
@@ -796,7 +800,10 @@ def command(args: argparse.Namespace) -> int:
     With ``--scheduler ADDRESS`` the trials run on that Dask cluster (:func:`dask_executor`), all
     submitted at once (``--jobs`` is ignored).
     """
+    from .report_dir import check_report_dir
+
     trials = find_trials(args.trials)
+    check_report_dir(args.out)
     scheduler = getattr(args, "scheduler", None)
     if scheduler is None:
         jobs = args.jobs or min(_default_jobs(), len(trials))

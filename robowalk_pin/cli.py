@@ -12,6 +12,8 @@ import sys
 import time
 from pathlib import Path
 
+from .report_dir import check_report_dir, prepare_report_dir
+
 __all__ = ["main", "get_parser"]
 
 #: Whole-system Newton residual above which ``compare`` reports a failed self-check [N].
@@ -80,9 +82,21 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")
 
 
+#: Trials longer than this run chunk by chunk (:func:`robowalk_pin.streaming.compare_long`).
+STREAM_FRAMES = 20_000
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit 2), pointing at ``--help``."""
+
+    def error(self, message: str):
+        """Print ``PROG: error: MESSAGE (see PROG --help)`` and exit 2."""
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
+
+
 def get_parser() -> argparse.ArgumentParser:
     """The argument parser of ``robowalk`` (separate from :func:`main` for testing and docs)."""
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="robowalk",
         description="Sagittal human and RoboWalk exoskeleton inverse dynamics on Pinocchio.",
     )
@@ -224,7 +238,16 @@ def _run_comparison(args):
         strategy = MotorLimitedStrategy(support=args.support, max_torque=args.max_torque, dsp_split=args.dsp_split)
     else:
         strategy = PaperStrategy(support=args.support, dsp_split=args.dsp_split)
-    result = compare(human, exo, gait, strategy=strategy, dsp=args.dsp)
+    if gait.n_frames > STREAM_FRAMES:  # a long trial: chunk by chunk, in bounded memory
+        from .streaming import compare_long
+
+        def _progress(done: int, total: int) -> None:
+            print(f"\rrobowalk: {done}/{total} frames", end="\n" if done == total else "", file=sys.stderr,
+                  flush=True)
+
+        result = compare_long(human, exo, gait, strategy=strategy, dsp=args.dsp, progress=_progress)
+    else:
+        result = compare(human, exo, gait, strategy=strategy, dsp=args.dsp)
     summary = {"gait": gait.source, "model": human.source, "device": exo.source,
                "pelvis_translation": "from the gait" if gait.has_base_translation else "estimated (paper eqs. 3-6)",
                **result.summary()}
@@ -323,8 +346,10 @@ def _write_report(out: Path, summary: dict, result, human=None, figures: bool = 
 
 
 def _cmd_compare(args) -> int:
+    check_report_dir(args.out)  # refuse a foreign --out before computing
     summary, result = _run_comparison(args)
-    files = _write_report(Path(args.out), summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
+    out = prepare_report_dir(args.out, "compare")
+    files = _write_report(out, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -337,11 +362,11 @@ def _cmd_motor(args) -> int:
     from .motor import MotorSpec, check_motor, plot_motor_check
 
     spec = MotorSpec.example() if args.spec is None else MotorSpec.from_toml(args.spec)
+    check_report_dir(args.out)
     summary, result = _run_comparison(args)
     torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
     check = check_motor(spec, torque, rpm)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_report_dir(args.out, "motor")
     figure = out / "motor_check.png"
     plot_motor_check(spec, torque, rpm, figure, check=check)
     print(f"robowalk motor — {spec.name}: required points from {summary['gait']} "
@@ -397,9 +422,9 @@ def _cmd_id(args) -> int:
     from .model import HumanModel
     from .storage import read_storage, write_storage
 
+    out = check_report_dir(args.out)
     human = HumanModel.load(args.model)
     gait = Gait.from_file(args.motion, cutoff_hz=args.lowpass, filter=args.filter)
-    out = Path(args.out)
     if (args.grf is None) != (args.loads is None):
         print("robowalk id: error: --grf and --loads go together (the loads file says which body each plate loads)",
               file=sys.stderr)
@@ -412,6 +437,7 @@ def _cmd_id(args) -> int:
         plates = read_force_plates(args.grf)
         wrenches = body_wrenches(loads, plates, gait.time, _FOOT_BODIES)
         tau = measured_inverse_dynamics(human, gait, wrenches).tau
+        prepare_report_dir(out, "id")
         mode = f"measured ground reactions ({Path(args.grf).name}, {Path(args.loads).name})"
         files = [out / "inverse_dynamics.sto"]
     else:
@@ -420,6 +446,7 @@ def _cmd_id(args) -> int:
 
         result = inverse_dynamics(human, gait, dsp=args.dsp)
         tau = result.tau
+        prepare_report_dir(out, "id")
         mode = f"ground reactions estimated from kinematics (DSP: {args.dsp})"
         files = [out / "inverse_dynamics.sto", out / "grf_estimated.mot", out / "grf_estimated.xml"]
         side = {"r": 0, "l": 1}
@@ -479,6 +506,8 @@ def _cmd_verify(args) -> int:
     from .verify import run_verification
 
     t0 = time.perf_counter()
+    if args.out:
+        check_report_dir(args.out)
     human = HumanModel.load(args.model)
     if human.params is None:
         from .errors import ModelFileError
@@ -495,14 +524,30 @@ def _cmd_verify(args) -> int:
     if args.out:
         from .verify_figures import plot_verification
 
-        files = plot_verification(report, args.out, pdf=args.pdf)
+        files = plot_verification(report, prepare_report_dir(args.out, "verify"), pdf=args.pdf)
         print("figures: " + ", ".join(str(f) for f in files))
     print(f"({time.perf_counter() - t0:.1f} s)")
     return 0 if report.passed else 1
 
 
+#: Exit codes: 0 success, 1 a self-check or motor check failed (or a batch trial failed), 2 bad input
+#: (usage, files, parameters, --out), 3 an internal error (a bug: please report it with --debug's traceback),
+#: 130 interrupted.
+EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
+
+
+def _one_line(text: str) -> str:
+    """Collapse a message to one line."""
+    return " ".join(str(text).split())
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``robowalk`` console script; returns the exit code."""
+    """Entry point of the ``robowalk`` console script; returns the exit code.
+
+    Errors are one line on stderr (``robowalk COMMAND: error: ...``); ``--debug`` re-raises them with the
+    full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be read or written, bad
+    usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
+    """
     from .errors import RobowalkError
 
     parser = get_parser()
@@ -512,11 +557,23 @@ def main(argv: list[str] | None = None) -> int:
     except RobowalkError as exc:
         if args.debug:
             raise
-        print(f"robowalk {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"robowalk {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a path the user gave cannot be read or written
+        if args.debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"robowalk {args.command}: error: {where}{_one_line(exc.strerror or exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"robowalk {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - one line for users; the traceback with --debug
+        if args.debug:
+            raise
+        print(f"robowalk {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              f"(rerun with --debug for the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

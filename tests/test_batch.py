@@ -166,7 +166,8 @@ def test_batch_rows_errors_and_failure(first_batch, trials):
     assert "corrupt.csv" in errors[0]["message"] and "NaN" in errors[0]["message"]
     assert "\n" not in errors[0]["message"]
     assert not (out / "trials" / "corrupt" / batch.MARKER).exists()
-    assert {p.name for p in out.iterdir()} == {"summary.csv", "errors.csv", "trials"}  # no temporary files left
+    # no temporary files left; the marker makes it a report directory for the CLI's --out check
+    assert {p.name for p in out.iterdir()} == {"summary.csv", "errors.csv", "trials", ".robowalk-report"}
 
 
 def test_summary_csv_equals_each_summary_json(first_batch):
@@ -270,17 +271,22 @@ def test_command_line_handler(tmp_path, gait_csv, capsys):
     (folder / "garbage.csv").write_text("hello world\nthis is not a gait\n")
     parser = argparse.ArgumentParser(prog="robowalk")
     batch.add_arguments(parser.add_subparsers(dest="command").add_parser("batch"))
-    args = parser.parse_args(["batch", str(folder), "--jobs", "1", "--out", str(folder)])  # output beside the data
+    out = folder / "results"  # the output inside the data folder
+    args = parser.parse_args(["batch", str(folder), "--jobs", "1", "--out", str(out)])
     assert args.func(args) == 1
     captured = capsys.readouterr()
     assert "1 computed, 0 skipped (complete), 1 failed" in captured.out and "garbage.csv" in captured.out
     assert "[2/2]" in captured.err  # progress on stderr
-    errors = _read_csv(folder / "errors.csv")
+    errors = _read_csv(out / "errors.csv")
     assert [e["name"] for e in errors] == ["garbage"] and errors[0]["error_type"] == "DataFileError"
-    args = parser.parse_args(["batch", str(folder), "--jobs", "1", "--out", str(folder)])
+    args = parser.parse_args(["batch", str(folder), "--jobs", "1", "--out", str(out)])
     assert args.func(args) == 1  # summary.csv / errors.csv inside the folder are not taken as trials
     assert "1 skipped (complete), 1 failed" in capsys.readouterr().out
-    assert len(_read_csv(folder / "summary.csv")) == 1
+    assert len(_read_csv(out / "summary.csv")) == 1
+    args = parser.parse_args(["batch", str(folder), "--jobs", "1", "--out", str(folder)])  # the data folder itself
+    with pytest.raises(rw.RobowalkError, match="refusing to write into a non-empty directory"):
+        args.func(args)
+    assert not (folder / "summary.csv").exists()
 
 
 def test_real_subject01_trial(tmp_path, data_dir):

@@ -116,7 +116,7 @@ def test_corrupt_trial_is_one_error_row(local, on_dask, trials):
     errors = _read_csv(out / "errors.csv")
     assert len(errors) == 1 and errors[0]["name"] == "corrupt" and errors[0]["error_type"] == "DataFileError"
     assert "corrupt.csv" in errors[0]["message"] and "NaN" in errors[0]["message"]
-    assert {p.name for p in out.iterdir()} == {"summary.csv", "errors.csv", "trials"}  # no temporary files left
+    assert {p.name for p in out.iterdir()} == {"summary.csv", "errors.csv", "trials", ".robowalk-report"}  # no tmp
 
 
 def test_rerun_skips_complete_trials(on_dask, trials, client):

@@ -84,7 +84,7 @@ def test_motor_check_fails_with_a_small_motor(tmp_path, capsys):
     spec = rw.MotorSpec.example()
     small = tmp_path / "small.toml"
     rw.MotorSpec(**{**spec.__dict__, "gear_ratio": 20.0, "name": "too small"}).to_toml(small)
-    assert main(["motor", "--cycles", "2", "--spec", str(small), "--out", str(tmp_path)]) == 1
+    assert main(["motor", "--cycles", "2", "--spec", str(small), "--out", str(tmp_path / "report")]) == 1
     assert "FAIL" in capsys.readouterr().out
 
 

@@ -1,0 +1,103 @@
+"""CLI hygiene (issue 8): one-line errors on stderr, tracebacks only with --debug, exit 2 for bad input,
+3 for internal errors, and --out never overwrites a directory that is not a report directory."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from robowalk_pin import cli
+from robowalk_pin.cli import main
+from robowalk_pin.errors import RobowalkError
+from robowalk_pin.report_dir import MARKER
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _one_line_error(err: str, command: str) -> str:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"robowalk {command}: ") or lines[0].startswith("robowalk: "), lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize("argv", [["compare", "--support", "2"], ["nosuch"], ["compare", "--dsp", "magic"],
+                                  ["id"], ["batch"]])
+def test_usage_errors_are_one_line_and_exit_2(argv, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    line = _one_line_error(capsys.readouterr().err, argv[0])
+    assert "--help" in line
+
+
+def test_out_refuses_a_non_report_directory_and_writes_nothing(tmp_path, capsys):
+    folder = tmp_path / "my_data"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("mine\n")
+    before = sorted(p.name for p in folder.iterdir())
+    assert main(["compare", "--cycles", "2", "--no-figures", "--out", str(folder)]) == 2
+    line = _one_line_error(capsys.readouterr().err, "compare")
+    assert "refusing" in line and str(folder) in line
+    assert sorted(p.name for p in folder.iterdir()) == before  # nothing written, not even the marker
+    for command in (["motor"], ["id", "paper", str(ROOT / "README.md")], ["verify", "--no-engines"]):
+        assert main([*command, "--out", str(folder)]) == 2
+        assert "refusing" in capsys.readouterr().err
+    assert sorted(p.name for p in folder.iterdir()) == before
+
+
+def test_out_accepts_new_empty_and_report_directories(tmp_path, capsys):
+    new = tmp_path / "new" / "report"
+    assert main(["compare", "--cycles", "2", "--no-figures", "--out", str(new)]) == 0
+    assert (new / MARKER).is_file() and (new / "summary.json").is_file()
+    assert main(["compare", "--cycles", "2", "--no-figures", "--out", str(new)]) == 0  # a report dir: reused
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["compare", "--cycles", "2", "--no-figures", "--out", str(empty)]) == 0
+    capsys.readouterr()
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("x")
+    assert main(["compare", "--cycles", "2", "--out", str(a_file)]) == 2
+    assert "not a directory" in _one_line_error(capsys.readouterr().err, "compare")
+
+
+def test_debug_shows_the_traceback(tmp_path, capsys):
+    with pytest.raises(RobowalkError):
+        main(["--debug", "compare", str(tmp_path / "missing.mot"), "--out", str(tmp_path / "r")])
+    assert main(["compare", str(tmp_path / "missing.mot"), "--out", str(tmp_path / "r")]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_internal_error_is_one_line_exit_3_and_traceback_with_debug(tmp_path, capsys, monkeypatch):
+    def broken(args):
+        return 1 / 0  # a bug somewhere inside a command
+
+    monkeypatch.setattr(cli, "_cmd_compare", broken)
+    parser = cli.get_parser
+    monkeypatch.setattr(cli, "get_parser", lambda: _with_compare(parser(), broken))
+    assert main(["compare", "--out", str(tmp_path / "r")]) == 3
+    line = _one_line_error(capsys.readouterr().err, "compare")
+    assert "internal error: ZeroDivisionError" in line and "--debug" in line
+    with pytest.raises(ZeroDivisionError):
+        main(["--debug", "compare", "--out", str(tmp_path / "r")])
+
+
+def _with_compare(parser, func):
+    for action in parser._subparsers._group_actions:
+        action.choices["compare"].set_defaults(func=func)
+    return parser
+
+
+def test_installed_entry_point_error_is_one_line(tmp_path):
+    """Through the real console script: bad data file → exit 2, stderr one line naming file and line."""
+    bad = tmp_path / "walk.mot"
+    bad.write_text("walk\nendheader\ntime\tknee_r\n0.0\t1.0\n0.01\tabc\n")
+    run = subprocess.run([sys.executable, "-m", "robowalk_pin", "compare", str(bad), "--out", str(tmp_path / "r")],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2
+    line = _one_line_error(run.stderr, "compare")
+    assert re.search(re.escape(str(bad)) + r":5\b", line), line
