@@ -52,8 +52,10 @@ from .phases import (
     contacts_from_kinematics,
     phase_from_contacts,
 )
+from .report_dir import OutputDirectoryError, prepare_report_dir
 from .seat_force import MotorLimitedStrategy, PaperStrategy, SeatForceResult, solve_seat_forces, support_targets
 from .storage import Table, read_storage, read_table, write_storage
+from .streaming import compare_long
 from .urdf import human_urdf, load_pinocchio_model, validate_urdf, write_human_urdf
 
 __version__ = "0.1.0"
@@ -100,6 +102,9 @@ __all__ = [
     "write_storage",
     "ComparisonResult",
     "compare",
+    "compare_long",
+    "OutputDirectoryError",
+    "prepare_report_dir",
     "AugmentedResult",
     "augmented_inverse_dynamics",
     "generalized_forces",

@@ -15,8 +15,9 @@
 The curves are drawn over the gait cycle [%] when the trial holds at least one complete cycle
 (right-foot contact onset to the next, :func:`gait_cycles`): **every complete cycle is overlaid as
 its own line** (no averaging, so the drawn extremes are the trial's values on those cycles), and
-each cycle's single-support intervals are shaded. Without a complete cycle the curves are drawn over
-time [s] for the whole trial.
+each cycle's single-support intervals are shaded. A trial of more than :data:`MAX_CYCLES_DRAWN` cycles
+has that many drawn, evenly spread over the trial (the axis label says how many of how many). Without a
+complete cycle the curves are drawn over time [s] for the whole trial.
 """
 
 from __future__ import annotations
@@ -68,6 +69,10 @@ _DEFAULT_RAIL_HALF_SPAN = math.radians(70.0)
 
 
 # ---------------------------------------------------------------------------- gait cycles
+#: At most this many gait cycles are overlaid in a figure.
+MAX_CYCLES_DRAWN = 40
+
+
 def gait_cycles(time: np.ndarray, contact: np.ndarray) -> list[tuple[int, int]]:
     """Complete gait cycles: from one right-foot contact onset to the next.
 
@@ -118,11 +123,16 @@ def _abscissae(result: ComparisonResult) -> tuple[list[tuple[np.ndarray, np.ndar
     cycles = gait_cycles(t, result.without.contact)
     if not cycles:
         return [(np.arange(t.size), t.copy())], "time [s]"
+    label = "gait cycle [%] (0 % = right heel strike)"
+    if len(cycles) > MAX_CYCLES_DRAWN:  # a long trial: evenly spread cycles, always the first and the last
+        keep = np.unique(np.round(np.linspace(0, len(cycles) - 1, MAX_CYCLES_DRAWN)).astype(int))
+        label += f"; {keep.size} of {len(cycles)} cycles drawn"
+        cycles = [cycles[k] for k in keep]
     pieces = []
     for a, b in cycles:
         idx = np.arange(a, b + 1)
         pieces.append((idx, 100.0 * (t[idx] - t[a]) / (t[b] - t[a])))
-    return pieces, "gait cycle [%] (0 % = right heel strike)"
+    return pieces, label
 
 
 def _shade_phase(ax, result: ComparisonResult, pieces, phases: tuple[Phase, ...]) -> None:
