@@ -46,7 +46,10 @@ def _markers(out: Path) -> list[Path]:
 
 def _start(trials: list[Path], out: Path) -> subprocess.Popen:
     cmd = [sys.executable, "-m", "robowalk_pin", "batch", *map(str, trials), "--out", str(out), "--jobs", "2"]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # a shell's background job inherits SIGINT ignored (as CI may run us): give the batch the default
+    # disposition, as in a terminal, so that Ctrl-C (SIGINT) reaches it
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _interrupt_after_first_trials(proc: subprocess.Popen, out: Path, sig: int, timeout: float = 300.0) -> None:
