@@ -2,7 +2,8 @@
 
 Pinocchio's URDF parser (urdfdom) prints its complaints to stderr and raises a terse error; yourdfpy
 raises assorted Python exceptions. :func:`check_urdf` checks what both need — a ``<robot>`` root;
-named, unique links and joints; numeric, finite origins, axes, masses, inertias, limits and colours;
+named, unique links and joints; numeric, finite origins, axes, masses, limits and colours; physical
+inertias (principal moments ≥ 0, each at most the sum of the other two);
 known joint types; parent and child links that exist; one root and a tree — and raises a
 :class:`~robowalk_pin.errors.ModelFileError` with the line of the offending element.
 """
@@ -11,6 +12,8 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+
+import numpy as np
 
 from .xml_file import XmlDocument, parse_xml
 
@@ -91,8 +94,18 @@ def _link(doc: XmlDocument, el: ET.Element, materials: set[str]) -> None:
         inertia = inertial.find("inertia")
         if inertia is None:
             raise doc.fail(f"{where}<inertial><inertia>", "missing", inertial)
-        for attr in _INERTIA:
-            _numbers(doc, inertia, attr, 1, f"{where}<inertial><inertia>", required=True)
+        i = {attr: _numbers(doc, inertia, attr, 1, f"{where}<inertial><inertia>", required=True)[0]
+             for attr in _INERTIA}
+        matrix = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]],
+                           [i["ixz"], i["iyz"], i["izz"]]])
+        if np.abs(matrix).max() > 1e100:
+            raise doc.fail(f"{where}<inertial><inertia>", "inertia values out of range (> 1e100 kg·m²)", inertia)
+        moments = np.linalg.eigvalsh(matrix)
+        tol = 1e-9 * max(1.0, float(np.abs(moments).max()))
+        if moments.min() < -tol or moments.max() > moments.sum() - moments.max() + tol:
+            raise doc.fail(f"{where}<inertial><inertia>", "not a physical inertia: the principal moments "
+                           f"{', '.join(f'{m:.6g}' for m in moments)} must be >= 0 and each at most the sum of the "
+                           "other two", inertia)
     for tag in ("visual", "collision"):
         for holder in el.findall(tag):
             _origin(doc, holder, f"{where}<{tag}>")
@@ -161,6 +174,8 @@ def check_urdf(text: str | bytes, where: str) -> XmlDocument:
     root = doc.root
     if root.tag != "robot":
         raise doc.fail(f"<{root.tag}>", "the root element must be <robot>", root)
+    if not root.get("name"):
+        raise doc.fail("<robot>", "the robot has no name attribute", root)
     materials = set()
     for el, name in _named(doc, root, "material"):
         _material(doc, el, f"<material name=\"{name}\">", set())
