@@ -61,7 +61,6 @@ import multiprocessing
 import os
 import sys
 import time
-import traceback
 from collections import Counter, deque
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from concurrent.futures.process import BrokenProcessPool
@@ -71,7 +70,7 @@ from pathlib import Path
 from typing import Any
 
 from .atomic import atomic_write_text
-from .errors import DataFileError, MissingDependencyError, ParameterError, RobowalkError
+from .errors import DataFileError, MissingDependencyError, ParameterError, one_line
 from .report_dir import mark_report_dir
 
 __all__ = [
@@ -105,7 +104,6 @@ ERRORS_CSV = "errors.csv"
 TRIALS_DIR = "trials"
 #: Shortest interval between two rewrites of summary.csv / errors.csv while trials finish [s].
 _UPDATE_INTERVAL_S = 1.0
-_MAX_MESSAGE = 1000
 
 
 # --------------------------------------------------------------------------------------------- trials
@@ -345,24 +343,12 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
     return {"trial": str(trial), **flatten(summary)}
 
 
-def _one_line(exc: BaseException) -> str:
-    """A one-line message: RobowalkError as is; other exceptions with type and raising location."""
-    text = " ".join(str(exc).split())
-    if not isinstance(exc, RobowalkError):
-        tb = traceback.extract_tb(exc.__traceback__)
-        where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
-        text = f"{type(exc).__name__}: {text or repr(exc)}{where}"
-    if len(text) > _MAX_MESSAGE:
-        text = text[:_MAX_MESSAGE - 1] + "…"
-    return text
-
-
 def _worker(trial: str, out_dir: str, options: dict[str, Any]) -> dict[str, Any]:
     """Run one trial in a worker process; never raises (exceptions may not survive pickling)."""
     try:
         return {"ok": True, "row": run_trial(Path(trial), Path(out_dir), options)}
     except Exception as exc:  # every failure of a trial becomes an error row
-        return {"ok": False, "error_type": type(exc).__name__, "message": _one_line(exc)}
+        return {"ok": False, "error_type": type(exc).__name__, "message": one_line(exc)}
 
 
 # --------------------------------------------------------------------------------------------- the batch
@@ -535,7 +521,7 @@ class _Batch:
             message = ("CancelledError: the executor cancelled this trial (with Dask: the client lost the "
                        "connection to the scheduler)")
         elif message is None:
-            message = _one_line(exc)
+            message = one_line(exc)
         self.record(i, {"ok": False, "error_type": type(exc).__name__, "message": message})
 
     def write(self, final: bool = True) -> None:

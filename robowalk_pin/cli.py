@@ -536,11 +536,6 @@ def _cmd_verify(args) -> int:
 EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
 
 
-def _one_line(text: str) -> str:
-    """Collapse a message to one line."""
-    return " ".join(str(text).split())
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``robowalk`` console script; returns the exit code.
 
@@ -548,7 +543,7 @@ def main(argv: list[str] | None = None) -> int:
     full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be read or written, bad
     usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
     """
-    from .errors import RobowalkError
+    from .errors import RobowalkError, one_line
 
     parser = get_parser()
     args = parser.parse_args(argv)
@@ -557,13 +552,14 @@ def main(argv: list[str] | None = None) -> int:
     except RobowalkError as exc:
         if args.debug:
             raise
-        print(f"robowalk {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"robowalk {args.command}: error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # a path the user gave cannot be read or written
         if args.debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"robowalk {args.command}: error: {where}{_one_line(exc.strerror or exc)}", file=sys.stderr)
+        print(f"robowalk {args.command}: error: {where}{' '.join(str(exc.strerror or exc).split())}",
+              file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"robowalk {args.command}: interrupted", file=sys.stderr)
@@ -571,8 +567,8 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - one line for users; the traceback with --debug
         if args.debug:
             raise
-        print(f"robowalk {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
-              f"(rerun with --debug for the traceback)", file=sys.stderr)
+        print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
+              file=sys.stderr)
         return EXIT_INTERNAL
 
 

@@ -7,6 +7,9 @@ the column or frame, the element at fault, the valid names.
 
 from __future__ import annotations
 
+import traceback
+from pathlib import Path
+
 __all__ = [
     "RobowalkError",
     "ParameterError",
@@ -16,7 +19,11 @@ __all__ = [
     "ContactError",
     "UnreachablePoseError",
     "MissingDependencyError",
+    "one_line",
 ]
+
+#: Longest message :func:`one_line` returns [characters].
+MAX_MESSAGE = 1000
 
 
 class RobowalkError(Exception):
@@ -162,3 +169,19 @@ class MissingDependencyError(RobowalkError):
         self.package = package
         self.install = install
         super().__init__(f"the optional dependency '{package}' is not installed; install it with: {install}")
+
+
+def one_line(exc: BaseException) -> str:
+    """A one-line message for the CLI's stderr and batch's errors.csv.
+
+    A RobowalkError's text as is; other exceptions with their type and the file:line that raised them.
+    Whitespace is collapsed and the text cut at :data:`MAX_MESSAGE` characters.
+    """
+    text = " ".join(str(exc).split())
+    if not isinstance(exc, RobowalkError):
+        tb = traceback.extract_tb(exc.__traceback__)
+        where = f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
+        text = f"{type(exc).__name__}: {text or repr(exc)}{where}"
+    if len(text) > MAX_MESSAGE:
+        text = text[:MAX_MESSAGE - 1] + "…"
+    return text
