@@ -197,14 +197,18 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
         max_torque: motor limit [N·m] or None.
 
     Returns:
-        (x (..., m), saturated (...)).
+        (x (..., m), saturated (...), condition numbers of the systems (...)).
+
+    Raises:
+        ContactError: a system is singular (condition number above :data:`SINGULAR_CONDITION`), naming
+            the frames (axis 0).
     """
     on = ~np.isnan(target)
     A[..., -1, :] = 0.0
     A[on, -1, :] = support_row[on]
     A[~on, -1, 0] = 1.0
     rhs[..., -1] = np.where(on, target, 0.0)
-    _check_conditioning(A)
+    cond = _check_conditioning(A)
     x = np.linalg.solve(A, rhs[..., None])[..., 0]
     saturated = np.zeros(target.shape, dtype=bool)
     if max_torque is not None:
@@ -219,7 +223,7 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
             except np.linalg.LinAlgError:
                 raise ContactError("the device's load system with the motor at its limit is singular",
                                    frames=np.unique(np.nonzero(saturated)[0])) from None
-    return x, saturated
+    return x, saturated, cond
 
 
 #: Condition number beyond which a device system is treated as singular (its solution is noise).
@@ -320,8 +324,8 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     # λs_z − [Σ m (a − g)]_z
     row = np.zeros((n, 2, 6))
     row[..., 2] = 1.0
-    x, saturated = solve_with_strategy_batch(A, rhs, row, target + inertial[..., 1], max_torque)
-    ill = np.flatnonzero(condition_numbers(A).max(axis=1) > ILL_CONDITIONED)
+    x, saturated, cond = solve_with_strategy_batch(A, rhs, row, target + inertial[..., 1], max_torque)
+    ill = np.flatnonzero(cond.max(axis=1) > ILL_CONDITIONED)
     tm = x[..., 0].copy()
     shoe = x[..., 1:4].copy()
     out["seat"] = x[..., 1:3] - inertial
