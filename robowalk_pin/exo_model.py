@@ -56,7 +56,11 @@ class RoboWalk:
     @classmethod
     def from_toml(cls, path: str | Path) -> RoboWalk:
         """Load device parameters from TOML (:meth:`RoboWalkParams.from_toml`)."""
-        return cls(RoboWalkParams.from_toml(path), source=str(path))
+        from .toml_file import built_from
+
+        params = RoboWalkParams.from_toml(path)
+        with built_from(path, "device"):
+            return cls(params, source=str(path))
 
     @classmethod
     def load(cls, spec: str | Path | RoboWalk | RoboWalkParams | None) -> RoboWalk:

@@ -70,6 +70,10 @@ def angle_of(v: np.ndarray) -> np.ndarray:
     return np.arctan2(v[..., 0], v[..., 1])
 
 
+#: Tube radius of the device's frames [m] (their inertia about the long axis, and the visuals).
+TUBE_RADIUS = 0.015
+
+
 @dataclass(frozen=True)
 class RoboWalkParams:
     """Geometry and inertia of one RoboWalk leg (both legs are equal) and the seat rail.
@@ -122,6 +126,12 @@ class RoboWalkParams:
         for name in positive:
             if getattr(self, name) <= 0.0:
                 raise ParameterError(name, f"must be > 0, got {getattr(self, name)!r}")
+        for frame in ("lower", "upper"):  # a tube bar is a physical body only if k·L ≥ r/2 (I_axial ≤ 2 I_transverse)
+            k, length = getattr(self, f"{frame}_gyration"), getattr(self, f"{frame}_length")
+            if k * length < 0.5 * TUBE_RADIUS:
+                raise ParameterError(f"{frame}_gyration", f"the {frame} frame is a tube of radius {TUBE_RADIUS} m: its "
+                                     f"radius of gyration gyration·length must be >= {0.5 * TUBE_RADIUS} m for a "
+                                     f"physical inertia, got {k * length:.3g} m")
         for name in ("motor_mass", "crank_mass", "coupler_mass"):
             if getattr(self, name) < 0.0:
                 raise ParameterError(name, f"must be >= 0, got {getattr(self, name)!r}")

@@ -28,7 +28,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .exo_kinematics import rail_reference_pitch
-from .exo_params import RoboWalkParams, rotate
+from .exo_params import TUBE_RADIUS, RoboWalkParams, rotate
 from .params import HumanParams
 from .urdf import MODELS_DIR, _f, _frame, _joint, _vec, _visual, human_urdf
 
@@ -54,7 +54,7 @@ _COLORS = {"exo_frame": (0.75, 0.75, 0.78, 1.0), "exo_motor": (0.10, 0.10, 0.10,
            "exo_link": (0.95, 0.80, 0.10, 1.0), "exo_rail": (0.30, 0.75, 0.35, 1.0),
            "exo_roller": (0.60, 0.10, 0.60, 1.0)}
 _LATERAL = 0.045  # device legs sit this far from the mid-plane (between the legs; viewer only) [m]
-_TUBE = 0.015  # tube radius of the frames (inertia about the long axis, visuals) [m]
+_TUBE = TUBE_RADIUS  # tube radius of the frames (inertia about the long axis, visuals) [m]
 
 
 def _bar(mass: float, length: float, gyration: float) -> tuple[np.ndarray, np.ndarray]:

@@ -82,7 +82,11 @@ class HumanModel:
     @classmethod
     def from_toml(cls, path: str | Path) -> HumanModel:
         """Build from a TOML parameter file (:meth:`HumanParams.from_toml`)."""
-        return cls.from_params(HumanParams.from_toml(path))
+        from .toml_file import built_from
+
+        params = HumanParams.from_toml(path)
+        with built_from(path, "human"):
+            return cls.from_params(params)
 
     @classmethod
     def from_urdf(cls, path: str | Path) -> HumanModel:

@@ -18,7 +18,7 @@ from typing import Any
 
 from .errors import ModelFileError, ParameterError
 
-__all__ = ["read_toml", "key_line", "located", "check_float_range"]
+__all__ = ["read_toml", "key_line", "located", "check_float_range", "built_from"]
 
 _POSITION = re.compile(r"\(at line (\d+), column (\d+)\)")
 _HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]\s*(#.*)?$")
@@ -115,3 +115,15 @@ def check_float_range(value: int | float, source: str, key: str) -> None:
             float(value)
         except OverflowError:
             raise ModelFileError(source, key, f"number out of range ({len(str(abs(value)))} digits)") from None
+
+
+@contextlib.contextmanager
+def built_from(path: str | Path, what: str) -> Iterator[None]:
+    """Errors of the model generated from the parameter file ``path`` name that file (line 1), not the URDF text."""
+    try:
+        yield
+    except ModelFileError as exc:
+        if exc.path == str(path):
+            raise
+        raise ModelFileError(str(path), exc.element, f"these parameters give a {what} model that cannot be built: "
+                             f"{exc.reason}", line=1) from None
