@@ -50,61 +50,40 @@ _DROPPED = ("terms", "jacobians")
 _MAXIMA = ("max_loop_residual", "seat_moment_residual")
 
 
-def _indices(values: np.ndarray, own: slice, start: int) -> np.ndarray:
-    """Chunk-local frame indices inside ``own``, renumbered from the trial's frame ``start``."""
-    values = np.asarray(values, dtype=int)
-    keep = (values >= own.start) & (values < own.stop)
-    return values[keep] - own.start + start
+def _leaves(obj: Any, own: slice, n: int, start: int, path: tuple = (), name: str = ""):
+    """(path, kind, value) of a chunk's tree (``n`` frames; its frames ``own`` start at the trial's ``start``).
 
-
-def _take(obj: Any, own: slice, n: int, start: int, name: str = "") -> Any:
-    """The frames ``own`` of a chunk's result tree (``n`` frames in the chunk; ``start`` in the trial)."""
-    if name in _DROPPED:
-        return None
-    if name in _INDEX_FIELDS:
-        if isinstance(obj, dict):
-            return {k: _indices(v, own, start) for k, v in obj.items()}
-        return _indices(obj, own, start)
-    if isinstance(obj, np.ndarray):
-        return obj[own] if obj.ndim and obj.shape[0] == n else obj
-    if isinstance(obj, (Gait, HumanModel, HumanTerms)):
-        return obj  # the gait is replaced by the trial's; the model is shared
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return dataclasses.replace(obj, **{f.name: _take(getattr(obj, f.name), own, n, start, f.name)
-                                           for f in dataclasses.fields(obj) if f.init})
-    if isinstance(obj, dict):
-        return {k: _take(v, own, n, start) for k, v in obj.items()}
-    return obj
-
-
-def _leaves(obj: Any, path: tuple = (), name: str = ""):
-    """(path, kind, value) of every per-frame array, index array and maximum of a chunk's tree."""
-    if obj is None or isinstance(obj, (Gait, HumanModel, HumanTerms)):
+    Kinds: ``"frames"`` (a per-frame array, its frames ``own``), ``"index"`` (frame indices inside ``own``,
+    renumbered in the trial) and ``"max"`` (a scalar maximum over frames). Dropped fields, the gait and
+    the models yield nothing: :func:`_rebuild` sets or keeps them.
+    """
+    if obj is None or name in _DROPPED or isinstance(obj, (Gait, HumanModel, HumanTerms)):
         return
     if name in _MAXIMA:
         yield path, "max", obj
     elif name in _INDEX_FIELDS:
-        if isinstance(obj, dict):
-            for k, v in obj.items():
-                yield (*path, k), "index", v
-        else:
-            yield path, "index", obj
+        for key, values in (obj.items() if isinstance(obj, dict) else [(None, obj)]):
+            values = np.asarray(values, dtype=int)
+            keep = (values >= own.start) & (values < own.stop)
+            yield (path if key is None else (*path, key)), "index", values[keep] - own.start + start
     elif isinstance(obj, np.ndarray):
-        if obj.ndim:
-            yield path, "frames", obj
+        if obj.ndim and obj.shape[0] == n:
+            yield path, "frames", obj[own]
     elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         for f in dataclasses.fields(obj):
             if f.init:
-                yield from _leaves(getattr(obj, f.name), (*path, f.name), f.name)
+                yield from _leaves(getattr(obj, f.name), own, n, start, (*path, f.name), f.name)
     elif isinstance(obj, dict):
         for k, v in obj.items():
-            yield from _leaves(v, (*path, k))
+            yield from _leaves(v, own, n, start, (*path, k))
 
 
 def _rebuild(obj: Any, values: dict[tuple, Any], gait: Gait, path: tuple = (), name: str = "") -> Any:
     """``obj`` (the first chunk's tree) with the assembled leaves ``values`` (by path) and the trial's gait."""
     if isinstance(obj, Gait):
         return gait
+    if name in _DROPPED:
+        return None
     if name in _INDEX_FIELDS and isinstance(obj, dict):
         return {k: values[(*path, k)] for k in obj}
     if path in values:
@@ -126,11 +105,11 @@ class _Assembly:
         self.template = None
         self.values: dict[tuple, Any] = {}
 
-    def add(self, part: Any, start: int) -> None:
-        """Copy the chunk's tree ``part`` (its frames start at the trial's frame ``start``) in."""
+    def add(self, part: Any, own: slice, n: int, start: int) -> None:
+        """Copy the frames ``own`` of a chunk's tree ``part`` (``n`` frames) in, at the trial's frame ``start``."""
         if self.template is None:
             self.template = part
-        for path, kind, value in _leaves(part):
+        for path, kind, value in _leaves(part, own, n, start):
             if kind == "frames":
                 if path not in self.values:
                     self.values[path] = np.empty((self.n, *value.shape[1:]), dtype=value.dtype)
@@ -194,7 +173,7 @@ def compare_long(human: HumanModel, exo: RoboWalk | None, gait: Gait, *, chunk_f
         except UnreachablePoseError as exc:
             frames = [f + lo for f in exc.frames]
             raise UnreachablePoseError(exc.reason, frames=frames, shortfall=exc.shortfall) from None
-        assembly.add(_take(r, slice(a - lo, b - lo), hi - lo, a), a)
+        assembly.add(r, slice(a - lo, b - lo), hi - lo, a)
         del r
         if progress is not None:
             progress(b, n)
