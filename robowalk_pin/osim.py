@@ -1043,6 +1043,7 @@ class ImportedModel:
     _values0: dict[str, float] = field(repr=False, default_factory=dict)
     _hip_origin: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
     _knee_frame: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
+    _built: Any = field(repr=False, default=None, compare=False)  # the Pinocchio model of ``urdf``, built once
 
     def knee_translation(self, angle, side: str = "r") -> np.ndarray:
         """Where OpenSim puts the knee rotation centre, in the thigh link frame (our x, z) [m].
@@ -1125,9 +1126,11 @@ class ImportedModel:
         from .model import HumanModel
         from .urdf import load_pinocchio_model
 
-        model = load_pinocchio_model(self.urdf, xml=True, joint_order=JOINT_COORDINATES)
-        model.gravity = pin.Motion(np.array([0.0, 0.0, -self.gravity]), np.zeros(3))
-        return HumanModel(model, self.params, source=self.osim.path)
+        if self._built is None:
+            model = load_pinocchio_model(self.urdf, xml=True, joint_order=JOINT_COORDINATES)
+            model.gravity = pin.Motion(np.array([0.0, 0.0, -self.gravity]), np.zeros(3))
+            self._built = model
+        return HumanModel(pin.Model(self._built), self.params, source=self.osim.path)  # a copy per caller
 
     def write(self, directory: str | Path, name: str | None = None) -> tuple[Path, Path]:
         """Write ``<name>.urdf`` and ``<name>.toml`` (the approximate parameters) atomically.
