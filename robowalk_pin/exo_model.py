@@ -40,7 +40,7 @@ class RoboWalk:
         """Build the device model from ``params`` (the same text as the checked-in ``robowalk.urdf``)."""
         self.params = params or RoboWalkParams.paper()
         self.source = source or f"RoboWalkParams '{self.params.name}'"
-        self.model = load_pinocchio_model(robowalk_urdf(self.params), joint_order=DEVICE_JOINTS)
+        self.model = load_pinocchio_model(robowalk_urdf(self.params), joint_order=DEVICE_JOINTS, check=False)
         self.data = self.model.createData()
         self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
         self.joint_ids = {n: self.model.getJointId(n) for n in DEVICE_JOINTS}
@@ -126,7 +126,7 @@ class WornModel:
 def _worn_tree(source, exo_params: RoboWalkParams) -> pin.Model:
     """The worn tree's Pinocchio model, built once per (human parameters or URDF text, device parameters)."""
     return load_pinocchio_model(human_robowalk_urdf(source, exo_params),
-                                joint_order=(*JOINT_COORDINATES, *WORN_DEVICE_JOINTS))
+                                joint_order=(*JOINT_COORDINATES, *WORN_DEVICE_JOINTS), check=False)
 
 
 def human_anchors(human: HumanModel, q: np.ndarray) -> dict[str, np.ndarray]:

@@ -70,7 +70,8 @@ class CoupledKneeModel:
                 side = name[-1]
                 order += [f"knee_tx_{side}", f"knee_tz_{side}"]
             order.append(name)
-        self.model = load_pinocchio_model(ET.tostring(robot, encoding="unicode"), xml=True, joint_order=tuple(order))
+        self.model = load_pinocchio_model(ET.tostring(robot, encoding="unicode"), xml=True, joint_order=tuple(order),
+                                          check=False)  # built from the human's checked model
         self.model.gravity = human.model.gravity
         self.data = self.model.createData()
         self.index = {name: self.model.joints[self.model.getJointId(name)].idx_v for name in order}

@@ -70,7 +70,7 @@ class HumanModel:
     def from_params(cls, params: HumanParams) -> HumanModel:
         """Build from parameters through the generated URDF (the same text as the checked-in file)."""
         text = human_urdf(params)
-        model = load_pinocchio_model(text, joint_order=JOINT_COORDINATES)
+        model = load_pinocchio_model(text, joint_order=JOINT_COORDINATES, check=False)  # validated parameters
         model.gravity = pin.Motion(np.array([0.0, 0.0, -params.gravity]), np.zeros(3))
         return cls(model, params, source=f"HumanParams '{params.name}'", urdf_text=text)
 
@@ -95,7 +95,7 @@ class HumanModel:
         The file is validated by a second parser (yourdfpy) before Pinocchio builds the model.
         """
         validate_urdf(path)
-        model = load_pinocchio_model(path, joint_order=JOINT_COORDINATES)
+        model = load_pinocchio_model(path, joint_order=JOINT_COORDINATES, check=False)  # validate_urdf checked it
         text = Path(path).read_text(encoding="utf-8")
         try:
             return cls(model, None, source=str(path), urdf_text=text)

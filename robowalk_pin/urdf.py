@@ -190,6 +190,7 @@ def load_pinocchio_model(
     floating_base: bool = True,
     xml: bool | None = None,
     joint_order: tuple[str, ...] | None = None,
+    check: bool = True,
 ) -> pin.Model:
     """Build a Pinocchio model from a URDF file or URDF text.
 
@@ -201,6 +202,8 @@ def load_pinocchio_model(
         joint_order: names of the joints in the order wanted in q (after the root). URDF parsers
             visit child joints sorted by name, so a model's q order is alphabetical per branch;
             :func:`reorder_joints` rebuilds it in this order. Default: keep the parser's order.
+        check: run :func:`~robowalk_pin.urdf_check.check_urdf` first (errors with lines). ``False`` for
+            text generated from validated parameters, or a file already checked (it costs ~10 ms).
 
     Raises:
         ModelFileError: the file is missing or the URDF cannot be parsed (the parser's message
@@ -217,7 +220,7 @@ def load_pinocchio_model(
             raise ModelFileError(where, None, f"cannot read URDF: {exc.strerror}") from None
         except UnicodeDecodeError as exc:
             raise ModelFileError(where, None, f"the URDF is not UTF-8 text: {exc.reason}") from None
-    doc = check_urdf(text, where)
+    doc = check_urdf(text, where) if check else None
     try:
         with _stderr_captured() as complaints:
             if floating_base:
@@ -228,7 +231,7 @@ def load_pinocchio_model(
         first = next((c.split("Error:", 1)[1].strip() for c in complaints if "Error:" in c), None)
         reason = f"{first} ({exc})" if first else str(exc)
         raise ModelFileError(where, None, f"Pinocchio cannot build the model: {reason}",
-                             line=doc.locate(first or "") or doc.line(doc.root)) from None
+                             line=None if doc is None else doc.locate(first or "") or doc.line(doc.root)) from None
     if joint_order is not None:
         missing = [n for n in joint_order if not model.existJointName(n)]
         if missing:
