@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from .augmented import AugmentedResult, augmented_inverse_dynamics
 from .dynamics import InverseDynamicsResult, dsp_plan, generalized_forces, inverse_dynamics
@@ -186,17 +185,13 @@ def _integral(time: np.ndarray, y: np.ndarray) -> float:
 
 
 def _system_newton(worn: WornModel, gait: Gait, motion: DeviceMotion, wrenches: np.ndarray) -> np.ndarray:
-    model, data = worn.model, worn.data
+    """ΣF_ground − (m_h + m_d)(a_G − g) per frame (x, z), a_G from the worn tree's trajectory kinematics."""
+    q = np.hstack([gait.q, motion.q])
+    v = np.hstack([gait.v, motion.v])
+    a = np.hstack([gait.a, motion.a])
+    ac = worn.tree.state(q, v, a).com()[2]
     g = worn.human.gravity
-    out = np.empty((gait.n_frames, 2))
-    for i in range(gait.n_frames):
-        q = np.concatenate([gait.q[i], motion.q[i]])
-        v = np.concatenate([gait.v[i], motion.v[i]])
-        a = np.concatenate([gait.a[i], motion.a[i]])
-        pin.centerOfMass(model, data, q, v, a)
-        ac = data.acom[0]
-        out[i] = wrenches[i, :, :2].sum(axis=0) - worn.total_mass * np.array([ac[0], ac[2] + g])
-    return out
+    return wrenches[:, :, :2].sum(axis=1) - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
 
 
 def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float = 1.0 / 3.0, *,

@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from .dynamics import InverseDynamicsResult, inverse_dynamics
 from .exo_model import WornModel
@@ -68,7 +67,6 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
         terms: the human's :class:`~robowalk_pin.human_terms.HumanTerms` on ``gait`` if already computed.
         ground: the ground height [m] (default: as :func:`~robowalk_pin.dynamics.inverse_dynamics`).
     """
-    model, data = worn.model, worn.data
     human = worn.human
     n = gait.n_frames
     R = worn.exo.params.arc_radius
@@ -84,9 +82,7 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
         G, P = motion.jacobians, motion.loop_points
     else:
         P, G = _loop_jacobians(worn, q_full)
-    b = np.empty((n, 18))
-    for i in range(n):
-        b[i] = pin.rnea(model, data, q_full[i], v_full[i], a_full[i])
+    b = worn.tree.rnea(q_full, v_full, a_full)
     A = np.zeros((n, 2, 5, 5))
     A[:, :, 2, 0] = 1.0  # motor coordinate (exo_ankle, exo_knee, motor, coupler)
     rhs = np.zeros((n, 2, 5))

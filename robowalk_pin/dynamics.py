@@ -229,14 +229,11 @@ def generalized_forces(human: HumanModel, q: np.ndarray, loads: dict[str, np.nda
     Returns:
         (N, 10) [N, N·m].
     """
-    model, data = human.model, human.data
-    ids = {name: model.getFrameId(name) for name in loads}
-    out = np.zeros((q.shape[0], 10))
-    for i in range(q.shape[0]):
-        pin.computeJointJacobians(model, data, q[i])
-        pin.updateFramePlacements(model, data)
-        for name, fid in ids.items():
-            out[i] += pin.getFrameJacobian(model, data, fid, _LWA)[SAGITTAL_ROWS].T @ loads[name][i]
+    state = human.tree.state(np.atleast_2d(q))
+    out = np.zeros((state.n, 10))
+    for name, load in loads.items():
+        J = state.jacobian(human.model.getFrameId(name))[:, SAGITTAL_ROWS]
+        out += np.einsum("nij,ni->nj", J, load)
     return out
 
 

@@ -24,6 +24,7 @@ from .exo_kinematics import ExoPose, leg_ik
 from .exo_params import RoboWalkParams
 from .exo_urdf import DEVICE_JOINTS, WORN_DEVICE_JOINTS, human_robowalk_urdf, robowalk_urdf
 from .model import HumanModel
+from .tree_kinematics import TreeKinematics
 from .urdf import load_pinocchio_model
 
 __all__ = ["RoboWalk", "WornModel", "exo_ik", "human_anchors"]
@@ -47,6 +48,11 @@ class RoboWalk:
         self.v_index = {n: self.model.joints[j].idx_v for n, j in self.joint_ids.items()}
         names = [f"{f}_{s}" for s in "rl" for f in ("roller1", "roller2", "point_c", "b_tip", "exo_shoe")]
         self.frame_ids = {n: self.model.getFrameId(n) for n in [*names, "exo_seat"]}
+
+    @functools.cached_property
+    def tree(self) -> TreeKinematics:
+        """The device model's trajectory kinematics (:mod:`robowalk_pin.tree_kinematics`)."""
+        return TreeKinematics(self.model)
 
     @classmethod
     def paper(cls) -> RoboWalk:
@@ -102,6 +108,7 @@ class WornModel:
         if source is None:
             raise ModelFileError(human.source, None, "wearing RoboWalk needs the human's parameters or URDF text")
         self.human, self.exo = human, exo
+        self._source = source
         try:
             self.model = pin.Model(_worn_tree(source, exo.params))  # a copy: gravity is set per instance
         except TypeError:  # parameters that cannot be hashed: build without the cache
@@ -112,6 +119,14 @@ class WornModel:
         names = [f"{f}_{s}" for s in "rl" for f in ("roller1", "roller2", "point_c", "b_tip")]
         self.frame_ids = {n: self.model.getFrameId(n) for n in [*names, "seat_arc_center", "sole_r", "sole_l"]}
         self.device_slice = slice(10, 18)
+
+    @functools.cached_property
+    def tree(self) -> TreeKinematics:
+        """The worn tree's trajectory kinematics (:mod:`robowalk_pin.tree_kinematics`)."""
+        try:
+            return _worn_kinematics(self._source, self.exo.params).for_model(self.model)
+        except TypeError:  # parameters that cannot be hashed
+            return TreeKinematics(self.model)
 
     def full_state(self, q_h: np.ndarray, q_d: np.ndarray) -> np.ndarray:
         """Concatenate human (…, 10) and device (…, 8) coordinates."""
@@ -129,6 +144,12 @@ def _worn_tree(source, exo_params: RoboWalkParams) -> pin.Model:
                                 joint_order=(*JOINT_COORDINATES, *WORN_DEVICE_JOINTS), check=False)
 
 
+@functools.lru_cache(maxsize=16)
+def _worn_kinematics(source, exo_params: RoboWalkParams) -> TreeKinematics:
+    """The worn tree's :class:`TreeKinematics`, read once per (human, device) from the cached model."""
+    return TreeKinematics(_worn_tree(source, exo_params))
+
+
 def human_anchors(human: HumanModel, q: np.ndarray) -> dict[str, np.ndarray]:
     """Where the device closes on the human, per frame of q (N, 10).
 
@@ -137,20 +158,14 @@ def human_anchors(human: HumanModel, q: np.ndarray) -> dict[str, np.ndarray]:
         ``pelvis_pitch`` (N,) — positions (x, z) [m], pitches about +y [rad].
     """
     q = np.atleast_2d(q)
-    model, data = human.model, human.data
-    e_id = human.frame_ids["seat_arc_center"]
-    foot_ids = (model.getFrameId("foot_r"), model.getFrameId("foot_l"))
-    n = q.shape[0]
-    E = np.empty((n, 2))
-    ankle = np.empty((n, 2, 2))
-    pitch = np.empty((n, 2))
-    for i in range(n):
-        pin.framesForwardKinematics(model, data, q[i])
-        E[i] = data.oMf[e_id].translation[[0, 2]]
-        for k, fid in enumerate(foot_ids):
-            M = data.oMf[fid]
-            ankle[i, k] = M.translation[[0, 2]]
-            pitch[i, k] = np.arctan2(M.rotation[0, 2], M.rotation[0, 0])
+    state = human.tree.state(q)
+    E = state.position(human.frame_ids["seat_arc_center"])[:, [0, 2]]
+    ankle = np.empty((q.shape[0], 2, 2))
+    pitch = np.empty((q.shape[0], 2))
+    for k, name in enumerate(("foot_r", "foot_l")):
+        R, t = state.placement(human.model.getFrameId(name))
+        ankle[:, k] = t[:, [0, 2]]
+        pitch[:, k] = np.arctan2(R[:, 0, 2], R[:, 0, 0])
     return {"arc_center": E, "ankle": ankle, "foot_pitch": pitch, "pelvis_pitch": q[:, 2].copy()}
 
 

@@ -71,22 +71,19 @@ def _loop_jacobians(worn: WornModel, q: np.ndarray) -> tuple[np.ndarray, np.ndar
     """J_c over N frames: the loop frames' positions (N, 9, 2) and J_c (N, 8, 18).
 
     Roller rows ``u'ᵀ(J_P − J_E)``, transmission rows ``J_btip − J_c`` (module docstring). One Pinocchio
-    pass per frame stores positions and the (x, z) Jacobian rows; the rows of J_c are
-    then assembled for all frames at once.
+    trajectory-kinematics pass (:mod:`robowalk_pin.tree_kinematics`) gives positions and the (x, z)
+    Jacobian rows for all frames; the rows of J_c are then assembled for all frames at once.
     """
-    model, data = worn.model, worn.data
     fids = _loop_frames(worn)
-    n = q.shape[0]
-    P = np.empty((n, 9, 2))
-    JP = np.empty((n, 9, 2, model.nv))
-    for i in range(n):
-        pin.computeJointJacobians(model, data, q[i])
-        pin.updateFramePlacements(model, data)
-        for j, fid in enumerate(fids):
-            P[i, j] = data.oMf[fid].translation[0:3:2]
-            JP[i, j] = pin.getFrameJacobian(model, data, fid, _LWA)[0:3:2]
+    state = worn.tree.state(q)
+    P = np.empty((q.shape[0], 9, 2))
+    JP = np.empty((q.shape[0], 9, 2, worn.model.nv))
+    for j, fid in enumerate(fids):
+        s = state.position(fid)
+        P[:, j] = s[:, 0:3:2]
+        JP[:, j] = state.point_jacobian(worn.tree.frame(fid)[0], s)[:, 0:3:2]
     R = worn.exo.params.arc_radius
-    J = np.empty((n, 8, model.nv))
+    J = np.empty((q.shape[0], 8, worn.model.nv))
     for k in range(2):
         o = 1 + 4 * k
         for j in range(2):
@@ -98,17 +95,15 @@ def _loop_jacobians(worn: WornModel, q: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 def _loop_drifts(worn: WornModel, q: np.ndarray, v: np.ndarray, P: np.ndarray) -> np.ndarray:
     """The drift J̇_c q̇ over N frames (module docstring; P: the loop frames' positions from :func:`_loop_jacobians`)."""
-    model, data = worn.model, worn.data
     fids = _loop_frames(worn)
     n = q.shape[0]
+    state = worn.tree.state(q, v, np.zeros_like(v))
     V = np.empty((n, 9, 2))
     Acc = np.empty((n, 9, 2))
-    zero = np.zeros(model.nv)
-    for i in range(n):
-        pin.forwardKinematics(model, data, q[i], v[i], zero)
-        for j, fid in enumerate(fids):
-            V[i, j] = pin.getFrameVelocity(model, data, fid, _LWA).linear[0:3:2]
-            Acc[i, j] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).linear[0:3:2]
+    for j, fid in enumerate(fids):
+        motion = state.frame_motion(fid)
+        V[:, j] = motion["linear"][:, 0:3:2]
+        Acc[:, j] = motion["linear_acceleration"][:, 0:3:2]
     R = worn.exo.params.arc_radius
     out = np.empty((n, 8))
     for k in range(2):
@@ -174,24 +169,16 @@ def device_state(worn: WornModel, q_h: np.ndarray, v_h: np.ndarray, a_h: np.ndar
     velocity and acceleration).
     """
     human = worn.human
-    model, data = human.model, human.data
-    eid = human.frame_ids["seat_arc_center"]
-    feet = (model.getFrameId("foot_r"), model.getFrameId("foot_l"))
     beta0 = rail_reference_pitch(worn.exo.params)
     n = q_h.shape[0]
-    kin = np.empty((n, 3, 2))  # E: position, velocity, classical acceleration (x, z)
+    state = human.tree.state(q_h, v_h, a_h)
+    e = state.frame_motion(human.frame_ids["seat_arc_center"])
+    kin = np.stack([e["position"], e["linear"], e["linear_acceleration"]], axis=1)[:, :, 0:3:2]  # E: (N, 3, 2)
     foot = np.empty((n, 2, 4))  # per foot: R[0, 2], R[0, 0], ω_y, ω̇_y
-    for i in range(n):
-        pin.forwardKinematics(model, data, q_h[i], v_h[i], a_h[i])
-        pin.updateFramePlacements(model, data)
-        kin[i, 0] = data.oMf[eid].translation[0:3:2]
-        kin[i, 1] = pin.getFrameVelocity(model, data, eid, _LWA).linear[0:3:2]
-        kin[i, 2] = pin.getFrameClassicalAcceleration(model, data, eid, _LWA).linear[0:3:2]
-        for k, fid in enumerate(feet):
-            R = data.oMf[fid].rotation
-            foot[i, k, 0], foot[i, k, 1] = R[0, 2], R[0, 0]
-            foot[i, k, 2] = pin.getFrameVelocity(model, data, fid, _LWA).angular[1]
-            foot[i, k, 3] = pin.getFrameAcceleration(model, data, fid, _LWA).angular[1]
+    for k, name in enumerate(("foot_r", "foot_l")):
+        f = state.frame_motion(human.model.getFrameId(name))
+        foot[:, k, 0], foot[:, k, 1] = f["rotation"][:, 0, 2], f["rotation"][:, 0, 0]
+        foot[:, k, 2], foot[:, k, 3] = f["angular"][:, 1], f["angular_acceleration"][:, 1]
     out = [np.empty((n, 13)) for _ in range(3)]
     for level, pelvis in enumerate((q_h[:, 2], v_h[:, 2], a_h[:, 2])):
         out[level][:, 0:2] = kin[:, level]

@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from .errors import GaitDataError
 from .gait import Gait
@@ -24,7 +23,6 @@ from .model import SAGITTAL_ROWS, HumanModel
 
 __all__ = ["HumanTerms", "human_terms"]
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _XZ = [0, 2]
 
 
@@ -59,26 +57,26 @@ class HumanTerms:
 
 
 def human_terms(human: HumanModel, gait: Gait) -> HumanTerms:
-    """Compute :class:`HumanTerms` for ``gait`` (which must carry its pelvis translation)."""
-    model, data = human.model, human.data
+    """Compute :class:`HumanTerms` for ``gait`` (which must carry its pelvis translation).
+
+    ``b`` is Pinocchio's RNEA for all frames in one call; the sole Jacobians, points and centre of mass
+    come from the trajectory kinematics of :mod:`robowalk_pin.tree_kinematics` (tested against
+    Pinocchio's per-configuration algorithms).
+    """
+    tree = human.tree
     q, v, a = gait.q, gait.v, gait.a
     n = q.shape[0]
-    b = np.empty((n, 10))
+    b = tree.rnea(q, v, a)
+    state = tree.state(q)
     J = np.empty((n, 2, 3, 10))
     soles = np.empty((n, 2, 2))
     heel_toe = np.empty((n, 2, 2, 2))
-    com = np.empty((n, 3))
-    sole_ids = human.sole_ids
     points = (human.contact_ids[0:2], human.contact_ids[2:4])
-    position = pin.KinematicLevel.POSITION
-    for i in range(n):
-        b[i] = pin.rnea(model, data, q[i], v[i], a[i])
-        pin.computeJointJacobians(model, data, q[i])
-        pin.updateFramePlacements(model, data)
-        for k in range(2):
-            J[i, k] = pin.getFrameJacobian(model, data, sole_ids[k], _LWA)[SAGITTAL_ROWS]
-            soles[i, k] = data.oMf[sole_ids[k]].translation[_XZ]
-            for j in range(2):
-                heel_toe[i, k, j] = data.oMf[points[k][j]].translation[_XZ]
-        com[i] = pin.centerOfMass(model, data, position, False)
+    for k, fid in enumerate(human.sole_ids):
+        s = state.position(fid)
+        soles[:, k] = s[:, _XZ]
+        J[:, k] = state.point_jacobian(tree.frame(fid)[0], s)[:, SAGITTAL_ROWS]
+        for j in range(2):
+            heel_toe[:, k, j] = state.position(points[k][j])[:, _XZ]
+    com = state.com()[0]
     return HumanTerms(q=q, v=v, a=a, b=b, J=J, soles=soles, heel_toe=heel_toe, com=com)

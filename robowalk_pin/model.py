@@ -7,6 +7,7 @@ toolkit on the human go through it, so derived quantities never get patched onto
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ import pinocchio as pin
 from .conventions import CONTACT_POINTS, COORDINATES, JOINT_COORDINATES, SOLE_FRAMES
 from .errors import ModelFileError
 from .params import HumanParams
+from .tree_kinematics import TreeKinematics
 from .urdf import human_urdf, load_pinocchio_model, validate_urdf
 
 __all__ = ["HumanModel", "SAGITTAL_ROWS"]
@@ -192,36 +194,24 @@ class HumanModel:
         return pin.jacobianCenterOfMass(self.model, self.data, q).copy()
 
     # ------------------------------------------------------------------ kinematics over a trajectory
+    @functools.cached_property
+    def tree(self) -> TreeKinematics:
+        """The model's :class:`~robowalk_pin.tree_kinematics.TreeKinematics` (kinematics over whole trajectories)."""
+        return TreeKinematics(self.model)
+
     def frame_positions(self, q: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World positions of ``frames`` over a trajectory: q (N, 10) → (N, len(frames), 3) [m]."""
-        q = np.atleast_2d(q)
-        ids = [self.model.getFrameId(f) for f in frames]
-        out = np.empty((q.shape[0], len(ids), 3))
-        for i, qi in enumerate(q):
-            pin.framesForwardKinematics(self.model, self.data, qi)
-            for k, fid in enumerate(ids):
-                out[i, k] = self.data.oMf[fid].translation
-        return out
+        state = self.tree.state(np.atleast_2d(q))
+        return np.stack([state.position(self.model.getFrameId(f)) for f in frames], axis=1)
 
     def frame_velocities(self, q: np.ndarray, v: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World linear velocities of ``frames`` (N, len(frames), 3) [m/s]."""
-        q, v = np.atleast_2d(q), np.atleast_2d(v)
-        ids = [self.model.getFrameId(f) for f in frames]
-        out = np.empty((q.shape[0], len(ids), 3))
-        for i in range(q.shape[0]):
-            pin.forwardKinematics(self.model, self.data, q[i], v[i])
-            for k, fid in enumerate(ids):
-                out[i, k] = pin.getFrameVelocity(self.model, self.data, fid, _LWA).linear
-        return out
+        state = self.tree.state(np.atleast_2d(q), np.atleast_2d(v))
+        return np.stack([state.frame_motion(self.model.getFrameId(f))["linear"] for f in frames], axis=1)
 
     def com_trajectory(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Whole-body CoM position, velocity and acceleration over a trajectory, each (N, 3)."""
-        n = np.atleast_2d(q).shape[0]
-        c, vc, ac = (np.empty((n, 3)) for _ in range(3))
-        for i in range(n):
-            pin.centerOfMass(self.model, self.data, q[i], v[i], a[i])
-            c[i], vc[i], ac[i] = self.data.com[0], self.data.vcom[0], self.data.acom[0]
-        return c, vc, ac
+        return self.tree.state(np.atleast_2d(q), np.atleast_2d(v), np.atleast_2d(a)).com()
 
     def __repr__(self) -> str:
         """Short description."""

@@ -208,8 +208,8 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
     A[on, -1, :] = support_row[on]
     A[~on, -1, 0] = 1.0
     rhs[..., -1] = np.where(on, target, 0.0)
-    cond = _check_conditioning(A)
-    x = np.linalg.solve(A, rhs[..., None])[..., 0]
+    cond, inverse = _check_conditioning(A)
+    x = np.einsum("...ij,...j->...i", inverse, rhs)
     saturated = np.zeros(target.shape, dtype=bool)
     if max_torque is not None:
         saturated = on & (np.abs(x[..., 0]) > max_torque)
@@ -233,28 +233,52 @@ ILL_CONDITIONED = 1e8
 
 
 def condition_numbers(A: np.ndarray) -> np.ndarray:
-    """2-norm condition numbers of the (..., m, m) systems (inf for singular or non-finite ones)."""
-    finite = np.isfinite(A).all(axis=(-2, -1))
-    out = np.full(A.shape[:-2], np.inf)
-    if finite.any():
-        sv = np.linalg.svd(A[finite], compute_uv=False)
-        with np.errstate(divide="ignore"):
-            out[finite] = sv[..., 0] / sv[..., -1]
-    return out
+    """1-norm condition numbers ``κ₁ = ‖A‖₁ ‖A⁻¹‖₁`` of the (..., m, m) systems (inf: singular or non-finite).
+
+    The 1-norm bounds the 2-norm one within a factor m (κ₂/m ≤ κ₁ ≤ m κ₂) and costs one batched inverse
+    instead of an SVD per system.
+    """
+    return _inverse_and_condition(A)[0]
 
 
-def _check_conditioning(A: np.ndarray) -> np.ndarray:
+def _inverse_and_condition(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(κ₁, A⁻¹) per system; the inverse is NaN where the system is singular or non-finite."""
+    shape = A.shape[:-2]
+    flat = A.reshape(-1, *A.shape[-2:])
+    inverse = np.full(flat.shape, np.nan)
+    cond = np.full(flat.shape[0], np.inf)
+    finite = np.flatnonzero(np.isfinite(flat).all(axis=(1, 2)))
+    try:
+        inverse[finite] = np.linalg.inv(flat[finite])
+        ok = finite
+    except np.linalg.LinAlgError:  # one exactly singular system: invert the others one by one
+        ok = []
+        for i in finite:
+            try:
+                inverse[i] = np.linalg.inv(flat[i])
+                ok.append(i)
+            except np.linalg.LinAlgError:
+                pass
+        ok = np.array(ok, dtype=int)
+    if len(ok):
+        norm = np.abs(flat[ok]).sum(axis=1).max(axis=1)
+        with np.errstate(invalid="ignore"):
+            cond[ok] = np.nan_to_num(norm * np.abs(inverse[ok]).sum(axis=1).max(axis=1), nan=np.inf)
+    return cond.reshape(shape), inverse.reshape(A.shape)
+
+
+def _check_conditioning(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Raise ContactError naming the frames whose system is singular (condition > SINGULAR_CONDITION).
 
-    Returns the condition numbers (shape ``A.shape[:-2]``).
+    Returns the condition numbers (shape ``A.shape[:-2]``) and the inverses.
     """
-    cond = condition_numbers(A)
+    cond, inverse = _inverse_and_condition(A)
     bad = cond > SINGULAR_CONDITION
     if bad.any():
         frames = np.unique(np.nonzero(bad)[0]) if bad.ndim > 0 else np.array([0])
         raise ContactError("the device's load system is singular (a linkage at a singular pose, or non-finite "
                            f"input); worst condition number {float(cond.max()):.3g}", frames=frames)
-    return cond
+    return cond, inverse
 
 
 def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray, target: np.ndarray,
@@ -270,7 +294,7 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
         transmission_ratio: (N, 2) dθ_motor/dθ_knee.
         max_torque: motor limit [N·m] or None.
     """
-    model, data = exo.model, exo.data
+    model = exo.model
     n = q.shape[0]
     R = exo.params.arc_radius
     fr = exo.frame_ids
@@ -294,27 +318,22 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     reported = ("A", "B", "a", "b")
     joints = [[jn[f"rail_{s}"], jn[f"exo_knee_{s}"], jn[f"exo_ankle_{s}"], jn[f"motor_{s}"], jn[f"coupler_{s}"]]
               for s in "rl"]
-    free = np.zeros((n, 2, 5, 2))
+    # one RNEA call over all frames (Pinocchio) and the trajectory kinematics for the rest
+    tree = exo.tree
+    b = tree.rnea(q, v, a)
+    rhs[:, 0, :5] = b[:, ids["r"]["rows"]]
+    rhs[:, 1, :5] = b[:, ids["l"]["rows"]]
+    state = tree.state(q, v, a)
+    forces = state.subtree_forces([jid for leg in joints for jid in leg])  # the linear part of data.f, world axes
+    free = np.stack([np.stack([forces[jid][:, 0:3:2] for jid in leg], axis=1) for leg in joints], axis=1)
+    E[:] = state.position(seat_id)[:, _XZ]
     jac = np.zeros((n, 2, 3, 3, model.nv))  # per leg: shoe (vx, vz, ωy), b tip and point c (vx, vz)
-    local = np.zeros((2, 5, 3))
-    for i in range(n):
-        b = pin.rnea(model, data, q[i], v[i], a[i])
-        rhs[i, 0, :5] = b[ids["r"]["rows"]]
-        rhs[i, 1, :5] = b[ids["l"]["rows"]]
-        for k in range(2):  # local frames; rnea leaves oMi stale
-            for j, jid in enumerate(joints[k]):
-                local[k, j] = data.f[jid].linear
-        pin.computeJointJacobians(model, data, q[i])
-        pin.updateFramePlacements(model, data)
-        E[i] = data.oMf[seat_id].translation[_XZ]
-        for k, s in enumerate("rl"):
-            for j, jid in enumerate(joints[k]):
-                free[i, k, j] = (data.oMi[jid].rotation @ local[k, j])[0:3:2]
-            jac[i, k, 0] = pin.getFrameJacobian(model, data, ids[s]["shoe"], _LWA)[_SAG]
-            jac[i, k, 1, :2] = pin.getFrameJacobian(model, data, ids[s]["b_tip"], _LWA)[0:3:2]
-            jac[i, k, 2, :2] = pin.getFrameJacobian(model, data, ids[s]["c"], _LWA)[0:3:2]
-            for j, fid in enumerate(ids[s]["rollers"]):
-                rollers[i, k, j] = data.oMf[fid].translation[0:3:2]
+    for k, s in enumerate("rl"):
+        jac[:, k, 0] = state.jacobian(ids[s]["shoe"])[:, _SAG]
+        jac[:, k, 1, :2] = state.jacobian(ids[s]["b_tip"])[:, 0:3:2]
+        jac[:, k, 2, :2] = state.jacobian(ids[s]["c"])[:, 0:3:2]
+        for j, fid in enumerate(ids[s]["rollers"]):
+            rollers[:, k, j] = state.position(fid)[:, 0:3:2]
     inertial[:] = free[:, :, 0]
     for k, s in enumerate("rl"):
         rows = ids[s]["rows"]

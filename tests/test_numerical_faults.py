@@ -115,8 +115,10 @@ def test_singular_device_system_is_an_error_with_frames():
     A[3, 1, :, 2] += 1e-10 * rng.normal(size=6)  # nearly singular: solvable, flagged by the caller
     cond = condition_numbers(A)
     assert cond[3, 1] > ILL_CONDITIONED and np.all(np.delete(cond.ravel(), 7) < ILL_CONDITIONED)
-    # the condition number agrees with numpy's own
-    assert np.allclose(cond, np.linalg.cond(A), rtol=1e-6)
+    # the condition number agrees with numpy's own (1-norm), and bounds the 2-norm one within m
+    assert np.allclose(cond, np.linalg.cond(A, 1), rtol=1e-6)
+    kappa2 = np.linalg.cond(A)
+    assert np.all((kappa2 / A.shape[-1] <= cond * (1 + 1e-9)) & (cond <= A.shape[-1] * kappa2 * (1 + 1e-9)))
 
 
 def test_non_finite_device_input_is_an_error():

@@ -1,0 +1,228 @@
+"""The trajectory kinematics of a planar tree (every joint turns about, or slides across, the world y axis).
+
+The sagittal human, RoboWalk and the worn tree are planar: every body frame is a rotation Ry(θ) about
++y and every revolute axis is ±y, so :mod:`robowalk_pin.tree_kinematics`'s recursion reduces to
+scalars per frame (x, z and the pitch θ), which numpy evaluates on (N,) arrays without any 3 × 3
+product. With ``Ry(θ)(x, z) = (c x + s z, −s x + c z)`` and a revolute joint's sign σ (its axis σ e_y):
+
+    θ_j = θ_p + θ₀ + σ q        o_j = o_p + Ry(θ_p) p₀ (+ a_j q, prismatic)
+    ω_j = ω_p + σ q̇             v_j = v_p + ω_p × r (+ a_j q̇)
+    α_j = α_p + σ q̈             a_j = a_p + α_p × r − ω_p² r (+ a_j q̈ + 2 ω_p × a_j q̇),  r = o_j − o_p
+
+where ``ω × r = (ω r_z, −ω r_x)`` for ω along y. The y coordinates are constant (sums of the offsets).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .tree_kinematics import TreeKinematics
+
+__all__ = ["PlanarTreeState", "mass_weighted", "subtree_sums"]
+
+
+def _vec(x, y, z, n: int) -> np.ndarray:
+    out = np.empty((n, 3))
+    out[:, 0], out[:, 1], out[:, 2] = x, y, z
+    return out
+
+
+class PlanarTreeState:
+    """The kinematics of a planar :class:`~robowalk_pin.tree_kinematics.TreeKinematics` over N frames.
+
+    Same interface as :class:`~robowalk_pin.tree_kinematics.TreeState` (positions, frame motions,
+    Jacobians, centres of mass, subtree forces), computed from the module docstring's recursion.
+    """
+
+    def __init__(self, tree: TreeKinematics, q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None):
+        """Run the planar recursion."""
+        self.tree = tree
+        n = q.shape[0]
+        self.n = n
+        pl = tree.planar
+        nd = len(tree.parent_dof)
+        th, c, s = [None] * nd, [None] * nd, [None] * nd
+        ox, oz, ux, uz = [None] * nd, [None] * nd, [None] * nd, [None] * nd
+        has_v, has_a = v is not None, v is not None and a is not None
+        w, vx, vz = [None] * nd, [None] * nd, [None] * nd
+        al, ax, az = [None] * nd, [None] * nd, [None] * nd
+        for d, p in enumerate(tree.parent_dof):
+            theta0, sigma, (ex, ez) = pl.theta0[d], pl.sigma[d], pl.axis_xz[d]
+            px, pz = tree._p0[d][0], tree._p0[d][2]
+            rev = tree._rev[d]
+            if p < 0:
+                rx, rz = np.full(n, px), np.full(n, pz)
+                bx, bz = ex, ez
+                th_p = 0.0
+            else:
+                cp, sp = c[p], s[p]
+                rx, rz = cp * px + sp * pz, cp * pz - sp * px
+                bx, bz = cp * ex + sp * ez, cp * ez - sp * ex
+                th_p = th[p]
+            qd = q[:, d]
+            th[d] = th_p + (theta0 + sigma * qd if rev else theta0)
+            c[d], s[d] = np.cos(th[d]), np.sin(th[d])
+            base_x, base_z = (0.0, 0.0) if p < 0 else (ox[p], oz[p])
+            ox[d], oz[d] = base_x + rx, base_z + rz
+            if not rev:
+                ox[d], oz[d] = ox[d] + bx * qd, oz[d] + bz * qd
+                ux[d], uz[d] = bx, bz
+            if not has_v:
+                continue
+            qv = v[:, d]
+            wp, vxp, vzp = (0.0, 0.0, 0.0) if p < 0 else (w[p], vx[p], vz[p])
+            r_x, r_z = ox[d] - base_x, oz[d] - base_z
+            w[d] = wp + sigma * qv if rev else wp
+            vx[d], vz[d] = vxp + wp * r_z, vzp - wp * r_x
+            if not rev:
+                vx[d], vz[d] = vx[d] + bx * qv, vz[d] + bz * qv
+            if not has_a:
+                continue
+            qa = a[:, d]
+            alp, axp, azp = (0.0, 0.0, 0.0) if p < 0 else (al[p], ax[p], az[p])
+            al[d] = alp + sigma * qa if rev else alp
+            w2 = wp * wp
+            ax[d], az[d] = axp + alp * r_z - w2 * r_x, azp - alp * r_x - w2 * r_z
+            if not rev:  # a_j q̈ + 2 ω_p × a_j q̇
+                ax[d] = ax[d] + bx * qa + 2.0 * wp * bz * qv
+                az[d] = az[d] + bz * qa - 2.0 * wp * bx * qv
+        self._th, self._c, self._s, self._ox, self._oz, self._ux, self._uz = th, c, s, ox, oz, ux, uz
+        self._w, self._vx, self._vz = (w, vx, vz) if has_v else (None, None, None)
+        self._al, self._ax, self._az = (al, ax, az) if has_a else (None, None, None)
+        self._origins: tuple[np.ndarray, ...] | None = None
+
+    # ------------------------------------------------------------------ points and frames
+    def _rotate(self, d: int, lx: float, lz: float) -> tuple[np.ndarray, np.ndarray]:
+        c, s = self._c[d], self._s[d]
+        return c * lx + s * lz, c * lz - s * lx
+
+    def _point_xz(self, d: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rx, rz = self._rotate(d, local[0], local[2])
+        return self._ox[d] + rx, self._oz[d] + rz
+
+    def point(self, d: int, local: np.ndarray) -> np.ndarray:
+        """(N, 3) world position of the point ``local`` fixed in the frame of coordinate d."""
+        if d < 0:
+            return np.broadcast_to(local, (self.n, 3)).copy()
+        x, z = self._point_xz(d, local)
+        return _vec(x, self.tree.planar.y[d] + local[1], z, self.n)
+
+    def position(self, fid: int) -> np.ndarray:
+        """(N, 3) world position of frame ``fid``."""
+        d, _, pf = self.tree.frame(fid)
+        return self.point(d, pf)
+
+    def placement(self, fid: int) -> tuple[np.ndarray, np.ndarray]:
+        """(rotation (N, 3, 3), translation (N, 3)) of frame ``fid`` in the world."""
+        d, Rf, pf = self.tree.frame(fid)
+        if d < 0:
+            return np.broadcast_to(Rf, (self.n, 3, 3)), np.broadcast_to(pf, (self.n, 3))
+        th = self._th[d] + np.arctan2(Rf[0, 2], Rf[0, 0])
+        c, s = np.cos(th), np.sin(th)
+        R = np.zeros((self.n, 3, 3))
+        R[:, 0, 0], R[:, 0, 2], R[:, 1, 1], R[:, 2, 0], R[:, 2, 2] = c, s, 1.0, -s, c
+        return R, self.point(d, pf)
+
+    def point_motion(self, d: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(position, velocity, classical acceleration or None) of a point fixed on coordinate d's body."""
+        s = self.point(d, local)
+        if d < 0:
+            zero = np.zeros((self.n, 3))
+            return s, zero, zero
+        rx, rz = self._rotate(d, local[0], local[2])
+        w = self._w[d]
+        vel = _vec(self._vx[d] + w * rz, 0.0, self._vz[d] - w * rx, self.n)
+        if self._al is None:
+            return s, vel, None
+        al, w2 = self._al[d], w * w
+        acc = _vec(self._ax[d] + al * rz - w2 * rx, 0.0, self._az[d] - al * rx - w2 * rz, self.n)
+        return s, vel, acc
+
+    def frame_motion(self, fid: int) -> dict[str, np.ndarray]:
+        """World (LOCAL_WORLD_ALIGNED) motion of frame ``fid``.
+
+        Keys: position, rotation, linear and angular velocity, classical linear acceleration and angular
+        acceleration (the last two None without a).
+        """
+        d, _, pf = self.tree.frame(fid)
+        s, vel, acc = self.point_motion(d, pf)
+        zero = np.zeros(self.n)
+        w = zero if d < 0 else self._w[d]
+        al = None if self._al is None else (zero if d < 0 else self._al[d])
+        return {"position": s, "rotation": self.placement(fid)[0], "linear": vel,
+                "angular": _vec(0.0, w, 0.0, self.n), "linear_acceleration": acc,
+                "angular_acceleration": None if al is None else _vec(0.0, al, 0.0, self.n)}
+
+    def _stacks(self) -> tuple[np.ndarray, ...]:
+        """(N, nv) origins x, z and prismatic axes x, z of every coordinate."""
+        if self._origins is None:
+            zero = np.zeros(self.n)
+            axes = [[zero if u is None else np.broadcast_to(u, zero.shape) for u in us] for us in (self._ux, self._uz)]
+            self._origins = (np.stack(self._ox, axis=1), np.stack(self._oz, axis=1),
+                             np.stack(axes[0], axis=1), np.stack(axes[1], axis=1))
+        return self._origins
+
+    def point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
+        """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of the world point s (N, 3) moving with coordinate d's body.
+
+        Column k of a revolute joint: ``σ_k (s_z − o_kz, 0, −(s_x − o_kx), 0, 1, 0)``; prismatic: ``(a_k, 0)``.
+        """
+        J = np.zeros((self.n, 6, self.tree.nv))
+        if d < 0:
+            return J
+        OX, OZ, UX, UZ = self._stacks()
+        cols = self.tree.support_cols[d]
+        rev = self.tree.revolute[cols]
+        sigma = self.tree.planar.sigma_array[cols]
+        J[:, 0, cols] = np.where(rev, sigma * (s[:, 2:3] - OZ[:, cols]), UX[:, cols])
+        J[:, 2, cols] = np.where(rev, -sigma * (s[:, 0:1] - OX[:, cols]), UZ[:, cols])
+        J[:, 4, cols] = np.where(rev, sigma, 0.0)
+        return J
+
+    def jacobian(self, fid: int) -> np.ndarray:
+        """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of frame ``fid`` (Pinocchio's ``getFrameJacobian``)."""
+        return self.point_jacobian(self.tree.frame(fid)[0], self.position(fid))
+
+    # ------------------------------------------------------------------ mass distribution
+    def body_coms(self) -> list[tuple[int, float, np.ndarray, np.ndarray | None, np.ndarray | None]]:
+        """Per body with mass: (joint id, mass, CoM position, velocity, classical acceleration).
+
+        Each (N, 3); velocity and acceleration are None when the state has no v, a.
+        """
+        out = []
+        for j, d, m, lever in self.tree._bodies:
+            if self._w is None:
+                out.append((j, m, self.point(d, lever), None, None))
+            else:
+                out.append((j, m, *self.point_motion(d, lever)))
+        return out
+
+    def com(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """Whole-body centre of mass, its velocity and acceleration, each (N, 3) (None without v, a)."""
+        return mass_weighted(self.body_coms(), self.tree.total_mass)
+
+    def subtree_forces(self, joints: list[int]) -> dict[int, np.ndarray]:
+        """World linear force (N, 3) through each joint of ``joints``: ``Σ_{subtree} m_i (a_ci − g)``."""
+        return subtree_sums(self.tree, self.body_coms(), joints, self.n)
+
+
+# ---------------------------------------------------------------------- shared by both state classes
+def mass_weighted(bodies, total_mass: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Centre of mass, velocity, acceleration ``Σ m_i x_i / M`` of ``body_coms()`` entries."""
+    c = sum(m * x for _, m, x, _, _ in bodies) / total_mass
+    vc = None if bodies[0][3] is None else sum(m * x for _, m, _, x, _ in bodies) / total_mass
+    ac = None if bodies[0][4] is None else sum(m * x for _, m, _, _, x in bodies) / total_mass
+    return c, vc, ac
+
+
+def subtree_sums(tree: TreeKinematics, bodies, joints: list[int], n: int) -> dict[int, np.ndarray]:
+    """``Σ_{i ⊂ subtree(j)} m_i (a_ci − g)`` (N, 3) per joint j, from ``body_coms()`` entries with accelerations."""
+    g = np.array(tree.model.gravity.linear)
+    out = {}
+    for jid in joints:
+        inside = tree.subtree_sets[jid]
+        out[jid] = sum((m * (acc - g) for j, m, _, _, acc in bodies if j in inside), np.zeros((n, 3)))
+    return out
