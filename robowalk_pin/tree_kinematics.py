@@ -126,11 +126,11 @@ class TreeKinematics:
                 subs[0] = (placement * subs[0][0], subs[0][1])
             else:
                 subs = [(placement, jm)]
-            if jm.idx_v != len(parent_dof) or jm.nv != len(subs):
+            kinds = [_one_dof(sub, name) for _, sub in subs]
+            if jm.idx_v != len(parent_dof) or jm.nv != len(subs) or jm.nq != jm.nv:
                 raise ModelFileError("<model>", None, f"joint '{name}': coordinates out of tree order")
             par = last[model.parents[j]]
-            for M, sub in subs:
-                rev, u = _one_dof(sub, name)
+            for (M, _), (rev, u) in zip(subs, kinds, strict=True):
                 parent_dof.append(par)
                 R0.append(np.array(M.rotation))
                 p0.append(np.array(M.translation))
