@@ -220,25 +220,26 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         exo = RoboWalk(exo.params, source=exo.source)  # the device lives in the human's gravity
         exo.model.gravity = human.model.gravity
         exo.data = exo.model.createData()
-    without = inverse_dynamics(human, gait, dsp, contact=contact, ground=ground)
-    g = without.gait
-    pose = exo_ik(exo, human, g.q)
     worn = WornModel(human, exo)
-    motion = device_motion(worn, g.q, g.v, g.a, pose)
-    qd, vd, ad = device_state(worn, g.q, g.v, g.a, motion)
-    trailing, progress, _ = dsp_plan(g.time, without.phase)
-    target = support_targets(strategy, without.contact, human.weight, trailing, progress)
-    max_torque = getattr(strategy, "max_torque", None)
-    seat = solve_seat_forces(exo, qd, vd, ad, target, motion.transmission_ratio, max_torque)
-    ankles = np.stack([pose.right.ankle, pose.left.ankle], axis=1)
-    loads = shoe_loads_on_human(human, g.q, seat.shoe_wrench, seat.seat_force, ankles)
-    known = generalized_forces(human, g.q, loads)
-    with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms,
-                                   ground=ground)
-    augmented = augmented_inverse_dynamics(worn, g, motion, target, dsp, contact=without.contact,
-                                           max_torque=max_torque, terms=without.terms, ground=ground)
-    felt = with_device.wrenches[:, :, :2] - seat.shoe_wrench[:, :, :2]
-    residual = _system_newton(worn, g, motion, with_device.wrenches)
+    with human.tree.sharing(), exo.tree.sharing(), worn.tree.sharing():  # one kinematics pass per tree and motion
+        without = inverse_dynamics(human, gait, dsp, contact=contact, ground=ground)
+        g = without.gait
+        pose = exo_ik(exo, human, g.q)
+        motion = device_motion(worn, g.q, g.v, g.a, pose)
+        qd, vd, ad = device_state(worn, g.q, g.v, g.a, motion)
+        trailing, progress, _ = dsp_plan(g.time, without.phase)
+        target = support_targets(strategy, without.contact, human.weight, trailing, progress)
+        max_torque = getattr(strategy, "max_torque", None)
+        seat = solve_seat_forces(exo, qd, vd, ad, target, motion.transmission_ratio, max_torque)
+        ankles = np.stack([pose.right.ankle, pose.left.ankle], axis=1)
+        loads = shoe_loads_on_human(human, g.q, seat.shoe_wrench, seat.seat_force, ankles)
+        known = generalized_forces(human, g.q, loads)
+        with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms,
+                                       ground=ground)
+        augmented = augmented_inverse_dynamics(worn, g, motion, target, dsp, contact=without.contact,
+                                               max_torque=max_torque, terms=without.terms, ground=ground)
+        felt = with_device.wrenches[:, :, :2] - seat.shoe_wrench[:, :, :2]
+        residual = _system_newton(worn, g, motion, with_device.wrenches)
     return ComparisonResult(
         without=without, with_device=with_device, pose=pose, motion=motion, seat=seat, augmented=augmented,
         felt_load=felt, system_newton_residual=residual, strategy=strategy, body_weight=human.weight,

@@ -18,7 +18,6 @@ accelerations of the base then come from the same filter + spline path as the jo
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from .model import HumanModel
 
@@ -32,16 +31,8 @@ def contact_points_relative(human: HumanModel, q: np.ndarray) -> np.ndarray:
     """
     q = np.array(np.atleast_2d(q), dtype=float)
     q[:, 0:2] = 0.0
-    ids = human.contact_ids
-    out = np.empty((q.shape[0], len(ids), 2))
-    model, data = human.model, human.data
-    for i, qi in enumerate(q):
-        pin.framesForwardKinematics(model, data, qi)
-        for k, fid in enumerate(ids):
-            t = data.oMf[fid].translation
-            out[i, k, 0] = t[0]
-            out[i, k, 1] = t[2]
-    return out
+    state = human.tree.state(q)
+    return np.stack([state.position(fid)[:, 0:3:2] for fid in human.contact_ids], axis=1)
 
 
 def estimate_floating_base(human: HumanModel, q: np.ndarray, x0: float = 0.0,

@@ -29,7 +29,7 @@ from .conventions import COORDINATES, JOINT_COORDINATES
 from .errors import GaitDataError, RobowalkError
 from .gait import Gait
 from .human_terms import HumanTerms, human_terms
-from .model import SAGITTAL_ROWS, HumanModel
+from .model import HumanModel
 from .phases import Phase, contacts_from_events, contacts_from_kinematics, phase_from_contacts, support_intervals
 
 __all__ = ["InverseDynamicsResult", "inverse_dynamics", "DSP_METHODS", "prepare_gait", "detect_contacts", "dsp_plan",
@@ -232,7 +232,7 @@ def generalized_forces(human: HumanModel, q: np.ndarray, loads: dict[str, np.nda
     state = human.tree.state(np.atleast_2d(q))
     out = np.zeros((state.n, 10))
     for name, load in loads.items():
-        J = state.jacobian(human.model.getFrameId(name))[:, SAGITTAL_ROWS]
+        J = state.sagittal_jacobian(human.model.getFrameId(name))
         out += np.einsum("nij,ni->nj", J, load)
     return out
 

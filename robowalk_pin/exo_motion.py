@@ -81,7 +81,7 @@ def _loop_jacobians(worn: WornModel, q: np.ndarray) -> tuple[np.ndarray, np.ndar
     for j, fid in enumerate(fids):
         s = state.position(fid)
         P[:, j] = s[:, 0:3:2]
-        JP[:, j] = state.point_jacobian(worn.tree.frame(fid)[0], s)[:, 0:3:2]
+        JP[:, j] = state.sagittal_point_jacobian(worn.tree.frame(fid)[0], s)[:, :2]
     R = worn.exo.params.arc_radius
     J = np.empty((q.shape[0], 8, worn.model.nv))
     for k in range(2):
@@ -101,9 +101,9 @@ def _loop_drifts(worn: WornModel, q: np.ndarray, v: np.ndarray, P: np.ndarray) -
     V = np.empty((n, 9, 2))
     Acc = np.empty((n, 9, 2))
     for j, fid in enumerate(fids):
-        motion = state.frame_motion(fid)
-        V[:, j] = motion["linear"][:, 0:3:2]
-        Acc[:, j] = motion["linear_acceleration"][:, 0:3:2]
+        _, vel, acc = state.frame_point_motion(fid)
+        V[:, j] = vel[:, 0:3:2]
+        Acc[:, j] = acc[:, 0:3:2]
     R = worn.exo.params.arc_radius
     out = np.empty((n, 8))
     for k in range(2):
@@ -144,10 +144,16 @@ def device_motion(worn: WornModel, q_h: np.ndarray, v_h: np.ndarray, a_h: np.nda
     q_full = np.hstack([q_h, q_d])
     P, J = _loop_jacobians(worn, q_full)
     Jh, Jd = J[:, :, :10], J[:, :, 10:]
-    v_d = -np.linalg.solve(Jd, np.einsum("nij,nj->ni", Jh, v_h)[..., None])[..., 0]  # one batched solve
+    # J_c,d is block-diagonal: each leg's four constraints involve only its own four coordinates
+    blocks = np.stack([Jd[:, 0:4, 0:4], Jd[:, 4:8, 4:8]], axis=1)  # (N, 2, 4, 4)
+
+    def solve_legs(rhs):  # J_c,d x = rhs, leg by leg, in one batched call
+        return np.linalg.solve(blocks, rhs.reshape(n, 2, 4, 1)).reshape(n, 8)
+
+    v_d = -solve_legs(np.einsum("nij,nj->ni", Jh, v_h))
     v_full = np.hstack([v_h, v_d])
     drift = _loop_drifts(worn, q_full, v_full, P)
-    a_d = -np.linalg.solve(Jd, (np.einsum("nij,nj->ni", Jh, a_h) + drift)[..., None])[..., 0]
+    a_d = -solve_legs(np.einsum("nij,nj->ni", Jh, a_h) + drift)
     ratio = np.empty((n, 2))
     for k in range(2):  # four-bar alone (rows 2–3 of the leg; knee, motor, coupler): J_m δm + J_c δc = −J_k δk
         r0, c0 = 4 * k + 2, 4 * k + 1

@@ -19,7 +19,7 @@ import numpy as np
 
 from .errors import GaitDataError
 from .gait import Gait
-from .model import SAGITTAL_ROWS, HumanModel
+from .model import HumanModel
 
 __all__ = ["HumanTerms", "human_terms"]
 
@@ -67,7 +67,7 @@ def human_terms(human: HumanModel, gait: Gait) -> HumanTerms:
     q, v, a = gait.q, gait.v, gait.a
     n = q.shape[0]
     b = tree.rnea(q, v, a)
-    state = tree.state(q)
+    state = tree.state(q, v, a)  # with the rates: the comparison's later passes reuse this state
     J = np.empty((n, 2, 3, 10))
     soles = np.empty((n, 2, 2))
     heel_toe = np.empty((n, 2, 2, 2))
@@ -75,7 +75,7 @@ def human_terms(human: HumanModel, gait: Gait) -> HumanTerms:
     for k, fid in enumerate(human.sole_ids):
         s = state.position(fid)
         soles[:, k] = s[:, _XZ]
-        J[:, k] = state.point_jacobian(tree.frame(fid)[0], s)[:, SAGITTAL_ROWS]
+        J[:, k] = state.sagittal_point_jacobian(tree.frame(fid)[0], s)
         for j in range(2):
             heel_toe[:, k, j] = state.position(points[k][j])[:, _XZ]
     com = state.com()[0]

@@ -207,7 +207,7 @@ class HumanModel:
     def frame_velocities(self, q: np.ndarray, v: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World linear velocities of ``frames`` (N, len(frames), 3) [m/s]."""
         state = self.tree.state(np.atleast_2d(q), np.atleast_2d(v))
-        return np.stack([state.frame_motion(self.model.getFrameId(f))["linear"] for f in frames], axis=1)
+        return np.stack([state.frame_point_motion(self.model.getFrameId(f))[1] for f in frames], axis=1)
 
     def com_trajectory(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Whole-body CoM position, velocity and acceleration over a trajectory, each (N, 3)."""

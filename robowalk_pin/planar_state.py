@@ -165,12 +165,12 @@ class PlanarTreeState:
                              np.stack(axes[0], axis=1), np.stack(axes[1], axis=1))
         return self._origins
 
-    def point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
-        """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of the world point s (N, 3) moving with coordinate d's body.
+    def sagittal_point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
+        """(N, 3, nv) rows (vx, vz, ωy) of the LOCAL_WORLD_ALIGNED Jacobian of the world point s (N, 3) on body d.
 
-        Column k of a revolute joint: ``σ_k (s_z − o_kz, 0, −(s_x − o_kx), 0, 1, 0)``; prismatic: ``(a_k, 0)``.
+        Column k of a revolute joint: ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``; prismatic: ``(a_kx, a_kz, 0)``.
         """
-        J = np.zeros((self.n, 6, self.tree.nv))
+        J = np.zeros((self.n, 3, self.tree.nv))
         if d < 0:
             return J
         OX, OZ, UX, UZ = self._stacks()
@@ -178,13 +178,28 @@ class PlanarTreeState:
         rev = self.tree.revolute[cols]
         sigma = self.tree.planar.sigma_array[cols]
         J[:, 0, cols] = np.where(rev, sigma * (s[:, 2:3] - OZ[:, cols]), UX[:, cols])
-        J[:, 2, cols] = np.where(rev, -sigma * (s[:, 0:1] - OX[:, cols]), UZ[:, cols])
-        J[:, 4, cols] = np.where(rev, sigma, 0.0)
+        J[:, 1, cols] = np.where(rev, -sigma * (s[:, 0:1] - OX[:, cols]), UZ[:, cols])
+        J[:, 2, cols] = np.where(rev, sigma, 0.0)
+        return J
+
+    def point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
+        """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of the world point s (N, 3) moving with coordinate d's body."""
+        J = np.zeros((self.n, 6, self.tree.nv))
+        J[:, [0, 2, 4]] = self.sagittal_point_jacobian(d, s)
         return J
 
     def jacobian(self, fid: int) -> np.ndarray:
         """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of frame ``fid`` (Pinocchio's ``getFrameJacobian``)."""
         return self.point_jacobian(self.tree.frame(fid)[0], self.position(fid))
+
+    def sagittal_jacobian(self, fid: int) -> np.ndarray:
+        """(N, 3, nv) rows (vx, vz, ωy) of :meth:`jacobian`."""
+        return self.sagittal_point_jacobian(self.tree.frame(fid)[0], self.position(fid))
+
+    def frame_point_motion(self, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(position, linear velocity, classical linear acceleration) of frame ``fid``'s origin, each (N, 3)."""
+        d, _, pf = self.tree.frame(fid)
+        return self.point_motion(d, pf)
 
     # ------------------------------------------------------------------ mass distribution
     def body_coms(self) -> list[tuple[int, float, np.ndarray, np.ndarray | None, np.ndarray | None]]:

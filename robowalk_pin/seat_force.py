@@ -45,7 +45,6 @@ __all__ = [
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_SAG = [0, 2, 4]
 _XZ = [0, 2]
 #: The strategy row of the device-alone system: x = [T_m, λs_x, λs_z, λs_My, λbc_x, λbc_z] → λs_z.
 _SHOE_Z_ROW = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
@@ -181,7 +180,8 @@ class SeatForceResult:
 
 
 def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.ndarray, target: np.ndarray,
-                              max_torque: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+                              max_torque: float | None = None, condition: bool = True
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Solve each leg's square system whose last row is the strategy row; the motor torque is x[0].
 
     ON: the last row is ``support_row · x = target`` (the vertical roller force on the human equals
@@ -195,9 +195,12 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
         support_row: (..., m) the ON row.
         target: (...) the ON value, NaN where the leg is OFF (x[0] = 0).
         max_torque: motor limit [N·m] or None.
+        condition: compute the condition numbers (one batched inverse); without, one batched LU solve
+            and singular systems are still an error (a second formulation of a system whose
+            conditioning is already known, e.g. the one-tree check of the seat-force module).
 
     Returns:
-        (x (..., m), saturated (...), condition numbers of the systems (...)).
+        (x (..., m), saturated (...), condition numbers of the systems (...) or None).
 
     Raises:
         ContactError: a system is singular (condition number above :data:`SINGULAR_CONDITION`), naming
@@ -208,8 +211,18 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
     A[on, -1, :] = support_row[on]
     A[~on, -1, 0] = 1.0
     rhs[..., -1] = np.where(on, target, 0.0)
-    cond, inverse = _check_conditioning(A)
-    x = np.einsum("...ij,...j->...i", inverse, rhs)
+    if condition:
+        cond, inverse = _check_conditioning(A)
+        x = np.einsum("...ij,...j->...i", inverse, rhs)
+    else:
+        cond = None
+        try:
+            x = np.linalg.solve(A, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            _check_conditioning(A)  # names the singular frames
+            raise
+        if not np.isfinite(x).all():
+            _check_conditioning(A)
     saturated = np.zeros(target.shape, dtype=bool)
     if max_torque is not None:
         saturated = on & (np.abs(x[..., 0]) > max_torque)
@@ -329,9 +342,9 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     E[:] = state.position(seat_id)[:, _XZ]
     jac = np.zeros((n, 2, 3, 3, model.nv))  # per leg: shoe (vx, vz, ωy), b tip and point c (vx, vz)
     for k, s in enumerate("rl"):
-        jac[:, k, 0] = state.jacobian(ids[s]["shoe"])[:, _SAG]
-        jac[:, k, 1, :2] = state.jacobian(ids[s]["b_tip"])[:, 0:3:2]
-        jac[:, k, 2, :2] = state.jacobian(ids[s]["c"])[:, 0:3:2]
+        jac[:, k, 0] = state.sagittal_jacobian(ids[s]["shoe"])
+        jac[:, k, 1, :2] = state.sagittal_jacobian(ids[s]["b_tip"])[:, :2]
+        jac[:, k, 2, :2] = state.sagittal_jacobian(ids[s]["c"])[:, :2]
         for j, fid in enumerate(ids[s]["rollers"]):
             rollers[:, k, j] = state.position(fid)[:, 0:3:2]
     inertial[:] = free[:, :, 0]

@@ -28,6 +28,7 @@ for all frames in one call (``pin.rneaInParallel``).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from types import SimpleNamespace
 
@@ -160,13 +161,15 @@ class TreeKinematics:
                         for j in range(1, model.njoints) if model.inertias[j].mass > 0.0]
         self.total_mass = float(sum(m for _, _, m, _ in self._bodies))
         self._pool: tuple | None = None
+        self._last: tuple | None = None
+        self._sharing = 0
 
     def for_model(self, model: pin.Model) -> TreeKinematics:
         """This tree on ``model``, a copy of the model it was read from (same structure, e.g. another gravity)."""
         if model.njoints != self.model.njoints or model.nv != self.nv or len(model.frames) != len(self._frames):
             raise ModelFileError("<model>", None, "for_model needs a model with the same tree")
         other = copy.copy(self)
-        other.model, other._pool = model, None
+        other.model, other._pool, other._last, other._sharing = model, None, None, 0
         return other
 
     # ------------------------------------------------------------------ frames
@@ -181,11 +184,33 @@ class TreeKinematics:
 
         A planar tree gets the scalar recursion of :mod:`robowalk_pin.planar_state` unless ``planar`` is
         False (the general 3-D recursion, e.g. to cross-check the two).
+
+        Inside :meth:`sharing`, the last state is kept: a call with the same q (and, where given, the
+        same v and a; compared by value) returns it, so the passes of one comparison share one recursion
+        per tree.
         """
         cls = PlanarTreeState if planar and self.planar is not None else TreeState
-        return cls(self, np.atleast_2d(np.asarray(q, dtype=float)),
-                         None if v is None else np.atleast_2d(np.asarray(v, dtype=float)),
-                         None if a is None else np.atleast_2d(np.asarray(a, dtype=float)))
+        arrays = [None if x is None else np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a)]
+        last = self._last
+        if last is not None and type(last[1]) is cls and all(
+                x is None or (y is not None and x.shape == y.shape and np.array_equal(x, y))
+                for x, y in zip(arrays, last[0], strict=True)):
+            return last[1]
+        state = cls(self, *arrays)
+        if self._sharing:
+            self._last = ([None if x is None else x.copy() for x in arrays], state)
+        return state
+
+    @contextlib.contextmanager
+    def sharing(self):
+        """Within this block, :meth:`state` reuses the last state for the same motion; forgotten on exit."""
+        self._sharing += 1
+        try:
+            yield self
+        finally:
+            self._sharing -= 1
+            if not self._sharing:
+                self._last = None
 
     def rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """(N, nv) Pinocchio's ``rnea(q_i, q̇_i, q̈_i) = M q̈ + h`` for every frame, in one call.
@@ -336,6 +361,15 @@ class TreeState:
         """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of frame ``fid`` (Pinocchio's ``getFrameJacobian``)."""
         d = self._frame(fid)[0]
         return self.point_jacobian(d, self.position(fid))
+
+    def sagittal_jacobian(self, fid: int) -> np.ndarray:
+        """(N, 3, nv) rows (vx, vz, ωy) of :meth:`jacobian`."""
+        return self.jacobian(fid)[:, [0, 2, 4]]
+
+    def frame_point_motion(self, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(position, linear velocity, classical linear acceleration) of frame ``fid``'s origin, each (N, 3)."""
+        d, _, pf = self._frame(fid)
+        return self.point_motion(d, pf)
 
     # ------------------------------------------------------------------ mass distribution
     def body_coms(self) -> list[tuple[int, float, np.ndarray, np.ndarray | None, np.ndarray | None]]:

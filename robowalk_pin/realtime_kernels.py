@@ -1,0 +1,243 @@
+"""Compiled (numba) scalar kernels of the real-time step: no Python objects, no allocation per call.
+
+* :func:`human_points` — the planar forward kinematics of :mod:`robowalk_pin.planar_state` for one
+  state, evaluated at a few frames (position, pitch, velocity, rate, classical acceleration,
+  angular acceleration);
+* :func:`device_state` — per leg the closed-form device pose (knee circle intersection, transmission
+  four-bar) and its rates and accelerations from the two planar loops::
+
+      L1 u(ψ_L) + d u(φ) = E − O        La u(ψ_a) + Lb u(ψ_b) = C − M,    u(ψ) = (sin ψ, cos ψ)
+
+  (one 2 × 2 solve for the rates, one for the accelerations with the centripetal terms
+  ``L1 u ψ̇_L² + d u φ̇²``), written into the worn tree's (q, q̇, q̈);
+* :func:`motor_torques` — per leg the 5 × 5 system of :mod:`robowalk_pin.augmented` from the worn
+  tree's RNEA ``b``, by blocks: planar loop Jacobian columns as cross products about each pivot
+  (``∂p/∂θ_j = (p_z − j_z, −(p_x − j_x))``); ON: ankle and strategy rows give the roller forces, knee
+  and coupler rows the transmission force, the motor row the torque; OFF or saturated: motor and
+  coupler rows first.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["human_points", "device_state", "motor_torques"]
+
+#: Columns of the per-leg geometry rows written by :func:`device_state`.
+GEOMETRY = ("Ox", "Oz", "Kx", "Kz", "Mx", "Mz", "Tx", "Tz", "Cx", "Cz", "P1x", "P1z", "P2x", "P2z")
+
+
+@njit(cache=True, error_model="numpy")
+def human_points(parent, revolute, theta0, sigma, p0, axis, q, v, a, frame_dof, frame_local, scratch, out):
+    """Planar kinematics of one state at a few frames (rows of ``out``).
+
+    Args:
+        parent: (nv,) parent coordinate of each coordinate (−1: the world).
+        revolute: (nv,) revolute (True) or prismatic.
+        theta0: (nv,) pitch of the joint placement.
+        sigma: (nv,) sign of a revolute axis along y.
+        p0: (nv, 2) placement offset (x, z) in the parent frame.
+        axis: (nv, 2) prismatic axis (x, z) in the parent frame.
+        q: (nv,) configuration (the first nv entries are read).
+        v: (nv,) velocity.
+        a: (nv,) acceleration.
+        frame_dof: (F,) coordinate each frame hangs on.
+        frame_local: (F, 3) each frame's offset (x, z) and pitch on its body.
+        scratch: (9, nv) work rows.
+        out: (F, 9) per frame x, z, θ, vx, vz, ω, ax, az, α (classical accelerations).
+    """
+    th, ox, oz, w, vx, vz, al, ax, az = scratch
+    for d in range(parent.shape[0]):
+        p = parent[d]
+        if p < 0:
+            thp, c, s, oxp, ozp, wp, vxp, vzp, alp, axp, azp = 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        else:
+            thp, oxp, ozp, wp, vxp, vzp, alp, axp, azp = th[p], ox[p], oz[p], w[p], vx[p], vz[p], al[p], ax[p], az[p]
+            c, s = math.cos(thp), math.sin(thp)
+        rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
+        ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
+        if revolute[d]:
+            th[d] = thp + theta0[d] + sigma[d] * q[d]
+        else:
+            th[d] = thp + theta0[d]
+            rx, rz = rx + ex * q[d], rz + ez * q[d]
+        ox[d], oz[d] = oxp + rx, ozp + rz
+        vx[d], vz[d] = vxp + wp * rz, vzp - wp * rx
+        ax[d], az[d] = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
+        if revolute[d]:
+            w[d], al[d] = wp + sigma[d] * v[d], alp + sigma[d] * a[d]
+        else:
+            w[d], al[d] = wp, alp
+            vx[d], vz[d] = vx[d] + ex * v[d], vz[d] + ez * v[d]
+            ax[d] += ex * a[d] + 2.0 * wp * ez * v[d]
+            az[d] += ez * a[d] - 2.0 * wp * ex * v[d]
+    for f in range(frame_dof.shape[0]):
+        d = frame_dof[f]
+        c, s = math.cos(th[d]), math.sin(th[d])
+        lx, lz = frame_local[f, 0], frame_local[f, 1]
+        rx, rz = c * lx + s * lz, c * lz - s * lx
+        out[f, 0], out[f, 1], out[f, 2] = ox[d] + rx, oz[d] + rz, th[d] + frame_local[f, 2]
+        out[f, 3], out[f, 4], out[f, 5] = vx[d] + w[d] * rz, vz[d] - w[d] * rx, w[d]
+        out[f, 6] = ax[d] + al[d] * rz - w[d] * w[d] * rx
+        out[f, 7] = az[d] - al[d] * rx - w[d] * w[d] * rz
+        out[f, 8] = al[d]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _intersect(c1x, c1z, r1, c2x, c2z, r2, branch):
+    """Circle–circle intersection (see :func:`robowalk_pin.exo_kinematics.circle_intersection`)."""
+    dx, dz = c2x - c1x, c2z - c1z
+    D = math.hypot(dx, dz)
+    ex, ez = dx / D, dz / D
+    a = (r1 * r1 - r2 * r2 + D * D) / (2.0 * D)
+    h2 = r1 * r1 - a * a
+    h = math.sqrt(h2) if h2 > 0.0 else 0.0
+    return c1x + a * ex + branch * h * ez, c1z + a * ez - branch * h * ex, h2 >= 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _wrap(x):
+    return (x + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _body_point(bx, bz, dbx, dbz, ddbx, ddbz, psi, om, alpha, rx, rz):
+    """Position, velocity, acceleration (x, z each) of the point r fixed on a body (pitch ψ, rate ω, α)."""
+    cc, ss = math.cos(psi), math.sin(psi)
+    px, pz = cc * rx + ss * rz, -ss * rx + cc * rz
+    return (bx + px, bz + pz, dbx + om * pz, dbz - om * px,
+            ddbx + alpha * pz - om * om * px, ddbz - alpha * px - om * om * pz)
+
+
+@njit(cache=True, error_model="numpy")
+def device_state(points, consts, qw, vw, aw, geo):
+    """Both legs' device pose, rates and accelerations into the worn state (module docstring).
+
+    Args:
+        points: (3, 9) rows of :func:`human_points` for E, the right foot and the left foot.
+        consts: (18,) L1, d, La, Lb, the E-offset angle, knee branch, transmission branch, ankle offset
+            (x, z), motor point (x, z), lever point (x, z), roller 1 (x, z), roller 2 (x, z), rail half span.
+        qw: (18,) worn-tree configuration; the human part (first 10) must already be filled.
+        vw: (18,) its velocity, likewise.
+        aw: (18,) its acceleration, likewise.
+        geo: (2, 14) per leg the points of :data:`GEOMETRY`.
+
+    Returns:
+        0 on success, 1 + k when leg k's knee cannot close, 3 + k when its transmission cannot, 5 + k when
+        one of its rollers runs off the rail.
+    """
+    L1, d, La, Lb, ek, kb, tb = consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6]
+    Ex, Ez, vEx, vEz, aEx, aEz = points[0, 0], points[0, 1], points[0, 3], points[0, 4], points[0, 6], points[0, 7]
+    for k in range(2):
+        Ax, Az, psi_f, vAx, vAz, w, aAx, aAz, al = points[1 + k]
+        c, s = math.cos(psi_f), math.sin(psi_f)
+        ox, oz = c * consts[7] + s * consts[8], -s * consts[7] + c * consts[8]  # R(ψ_f) r
+        Ox, Oz = Ax + ox, Az + oz
+        dOx, dOz = vAx + w * oz, vAz - w * ox
+        ddOx, ddOz = aAx + al * oz - w * w * ox, aAz - al * ox - w * w * oz
+        Kx, Kz, ok = _intersect(Ox, Oz, L1, Ex, Ez, d, kb)
+        if not ok:
+            return 1 + k
+        psi_l = math.atan2(Kx - Ox, Kz - Oz)
+        phi = math.atan2(Ex - Kx, Ez - Kz)
+        psi_u = phi - ek
+        cl, sl, cp, sp = math.cos(psi_l), math.sin(psi_l), math.cos(phi), math.sin(phi)
+        a11, a12, a21, a22 = L1 * cl, d * cp, -L1 * sl, -d * sp
+        det = a11 * a22 - a12 * a21
+        r1, r2 = vEx - dOx, vEz - dOz
+        wl, wp = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
+        r1 = aEx - ddOx + L1 * sl * wl * wl + d * sp * wp * wp
+        r2 = aEz - ddOz + L1 * cl * wl * wl + d * cp * wp * wp
+        al_l, al_p = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
+        dKx, dKz = dOx + a11 * wl, dOz + a21 * wl
+        ddKx = ddOx + a11 * al_l - L1 * sl * wl * wl
+        ddKz = ddOz + a21 * al_l - L1 * cl * wl * wl
+        Mx, Mz, dMx, dMz, ddMx, ddMz = _body_point(Kx, Kz, dKx, dKz, ddKx, ddKz, psi_u, wp, al_p,
+                                                   consts[9], consts[10])
+        Cx, Cz, dCx, dCz, ddCx, ddCz = _body_point(Ox, Oz, dOx, dOz, ddOx, ddOz, psi_l, wl, al_l,
+                                                   consts[11], consts[12])
+        Tx, Tz, ok = _intersect(Mx, Mz, La, Cx, Cz, Lb, tb)
+        if not ok:
+            return 3 + k
+        psi_a = math.atan2(Tx - Mx, Tz - Mz)
+        psi_b = math.atan2(Cx - Tx, Cz - Tz)
+        ca, sa, cb, sb = math.cos(psi_a), math.sin(psi_a), math.cos(psi_b), math.sin(psi_b)
+        a11, a12, a21, a22 = La * ca, Lb * cb, -La * sa, -Lb * sb
+        det = a11 * a22 - a12 * a21
+        r1, r2 = dCx - dMx, dCz - dMz
+        wa, wb = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
+        r1 = ddCx - ddMx + La * sa * wa * wa + Lb * sb * wb * wb
+        r2 = ddCz - ddMz + La * ca * wa * wa + Lb * cb * wb * wb
+        aa, ab = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
+        o = 10 + 4 * k
+        qw[o], qw[o + 1], qw[o + 2], qw[o + 3] = (_wrap(psi_l - psi_f), _wrap(psi_u - psi_l), _wrap(psi_a - psi_u),
+                                                  _wrap(psi_b - psi_a))
+        vw[o], vw[o + 1], vw[o + 2], vw[o + 3] = wl - w, wp - wl, wa - wp, wb - wa
+        aw[o], aw[o + 1], aw[o + 2], aw[o + 3] = al_l - al, al_p - al_l, aa - al_p, ab - aa
+        cu, su = math.cos(psi_u), math.sin(psi_u)
+        g = geo[k]
+        g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8], g[9] = Ox, Oz, Kx, Kz, Mx, Mz, Tx, Tz, Cx, Cz
+        g[10], g[11] = Kx + cu * consts[13] + su * consts[14], Kz - su * consts[13] + cu * consts[14]
+        g[12], g[13] = Kx + cu * consts[15] + su * consts[16], Kz - su * consts[15] + cu * consts[16]
+        for j in (10, 12):  # each roller's position on the rail (from its lowest point, turning with the pelvis)
+            rail = _wrap(math.atan2(g[j] - Ex, g[j + 1] - Ez) - qw[2] - math.pi)
+            if abs(rail) > consts[17]:
+                return 5 + k
+    return 0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _solve2(a11, a12, a21, a22, b1, b2):
+    det = a11 * a22 - a12 * a21
+    return (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
+
+
+@njit(cache=True, error_model="numpy")
+def motor_torques(b, geo, Ex, Ez, on_r, on_l, support, max_torque, arc_radius, out):
+    """Motor torques (right, left) into ``out`` from the worn tree's RNEA ``b`` (module docstring).
+
+    ``support`` is p·W [N] (two ON legs share it equally); ``max_torque`` ≤ 0 means no motor limit.
+    """
+    both = on_r and on_l
+    for k in range(2):
+        g = geo[k]
+        Ox, Oz, Kx, Kz, Mx, Mz, Tx, Tz, Cx, Cz = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8], g[9]
+        P1x, P1z, P2x, P2z = g[10], g[11], g[12], g[13]
+        u1x, u1z = (P1x - Ex) / arc_radius, (P1z - Ez) / arc_radius
+        u2x, u2z = (P2x - Ex) / arc_radius, (P2z - Ez) / arc_radius
+        # roller columns of the ankle (about O) and knee (about K) rows
+        g1a = u1x * (P1z - Oz) - u1z * (P1x - Ox)
+        g2a = u2x * (P2z - Oz) - u2z * (P2x - Ox)
+        g1k = u1x * (P1z - Kz) - u1z * (P1x - Kx)
+        g2k = u2x * (P2z - Kz) - u2z * (P2x - Kx)
+        # transmission-force columns of the knee, motor, coupler rows: b_tip = C turns about K, M, T
+        hkx, hkz = Cz - Kz, -(Cx - Kx)
+        hmx, hmz = Cz - Mz, -(Cx - Mx)
+        htx, htz = Cz - Tz, -(Cx - Tx)
+        o = 10 + 4 * k
+        b0, b1, b2, b3 = b[o], b[o + 1], b[o + 2], b[o + 3]
+        stance = on_r if k == 0 else on_l
+        tm = 0.0
+        if stance:
+            target = support * (0.5 if both else 1.0)
+            l1, l2 = _solve2(g1a, g2a, -u1z, -u2z, b0, target)  # ankle row, strategy row (Σ λ u_z toward E)
+            bx, bz = _solve2(hkx, hkz, htx, htz, b1 - g1k * l1 - g2k * l2, b3)
+            tm = b2 - hmx * bx - hmz * bz
+            if max_torque > 0.0 and abs(tm) > max_torque:  # saturated: the motor gives its limit
+                tm = math.copysign(max_torque, tm)
+        out[k] = tm  # OFF: the back-drivable motor gives no torque
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) every kernel once, on dummy arguments."""
+    nv = 2
+    human_points(np.array([-1, 0]), np.array([False, True]), np.zeros(nv), np.ones(nv), np.zeros((nv, 2)),
+                 np.zeros((nv, 2)), np.zeros(nv), np.zeros(nv), np.zeros(nv), np.array([1, 1, 1]), np.zeros((3, 3)),
+                 np.zeros((9, nv)), np.zeros((3, 9)))
+    points = np.zeros((3, 9))
+    points[0, 1] = 1.0
+    device_state(points, np.ones(18), np.zeros(18), np.zeros(18), np.zeros(18), np.zeros((2, 14)))
+    motor_torques(np.zeros(18), np.ones((2, 14)), 0.0, 0.0, True, False, 1.0, 0.0, 1.0, np.zeros(2))
