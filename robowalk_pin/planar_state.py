@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .planar_kernels import planar_jacobian, planar_recursion
+
 if TYPE_CHECKING:
     from .tree_kinematics import TreeKinematics
 
@@ -38,61 +40,19 @@ class PlanarTreeState:
     """
 
     def __init__(self, tree: TreeKinematics, q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None):
-        """Run the planar recursion."""
+        """Run the planar recursion (compiled: :func:`~robowalk_pin.planar_kernels.planar_recursion`)."""
         self.tree = tree
         n = q.shape[0]
         self.n = n
-        pl = tree.planar
-        nd = len(tree.parent_dof)
-        th, c, s = [None] * nd, [None] * nd, [None] * nd
-        ox, oz, ux, uz = [None] * nd, [None] * nd, [None] * nd, [None] * nd
         has_v, has_a = v is not None, v is not None and a is not None
-        w, vx, vz = [None] * nd, [None] * nd, [None] * nd
-        al, ax, az = [None] * nd, [None] * nd, [None] * nd
-        for d, p in enumerate(tree.parent_dof):
-            theta0, sigma, (ex, ez) = pl.theta0[d], pl.sigma[d], pl.axis_xz[d]
-            px, pz = tree._p0[d][0], tree._p0[d][2]
-            rev = tree._rev[d]
-            if p < 0:
-                rx, rz = np.full(n, px), np.full(n, pz)
-                bx, bz = ex, ez
-                th_p = 0.0
-            else:
-                cp, sp = c[p], s[p]
-                rx, rz = cp * px + sp * pz, cp * pz - sp * px
-                bx, bz = cp * ex + sp * ez, cp * ez - sp * ex
-                th_p = th[p]
-            qd = q[:, d]
-            th[d] = th_p + (theta0 + sigma * qd if rev else theta0)
-            c[d], s[d] = np.cos(th[d]), np.sin(th[d])
-            base_x, base_z = (0.0, 0.0) if p < 0 else (ox[p], oz[p])
-            ox[d], oz[d] = base_x + rx, base_z + rz
-            if not rev:
-                ox[d], oz[d] = ox[d] + bx * qd, oz[d] + bz * qd
-                ux[d], uz[d] = bx, bz
-            if not has_v:
-                continue
-            qv = v[:, d]
-            wp, vxp, vzp = (0.0, 0.0, 0.0) if p < 0 else (w[p], vx[p], vz[p])
-            r_x, r_z = ox[d] - base_x, oz[d] - base_z
-            w[d] = wp + sigma * qv if rev else wp
-            vx[d], vz[d] = vxp + wp * r_z, vzp - wp * r_x
-            if not rev:
-                vx[d], vz[d] = vx[d] + bx * qv, vz[d] + bz * qv
-            if not has_a:
-                continue
-            qa = a[:, d]
-            alp, axp, azp = (0.0, 0.0, 0.0) if p < 0 else (al[p], ax[p], az[p])
-            al[d] = alp + sigma * qa if rev else alp
-            w2 = wp * wp
-            ax[d], az[d] = axp + alp * r_z - w2 * r_x, azp - alp * r_x - w2 * r_z
-            if not rev:  # a_j q̈ + 2 ω_p × a_j q̇
-                ax[d] = ax[d] + bx * qa + 2.0 * wp * bz * qv
-                az[d] = az[d] + bz * qa - 2.0 * wp * bx * qv
-        self._th, self._c, self._s, self._ox, self._oz, self._ux, self._uz = th, c, s, ox, oz, ux, uz
-        self._w, self._vx, self._vz = (w, vx, vz) if has_v else (None, None, None)
-        self._al, self._ax, self._az = (al, ax, az) if has_a else (None, None, None)
-        self._origins: tuple[np.ndarray, ...] | None = None
+        zero = np.zeros((n, tree.nv))
+        state = np.empty((13, tree.nv, n))
+        planar_recursion(*tree.planar.layout, np.ascontiguousarray(q), zero if v is None else np.ascontiguousarray(v),
+                         np.ascontiguousarray(a) if has_a else zero, state)
+        self._state = state
+        self._th, self._c, self._s, self._ox, self._oz, self._ux, self._uz = state[:7]
+        self._w, self._vx, self._vz = state[7:10] if has_v else (None, None, None)
+        self._al, self._ax, self._az = state[10:13] if has_a else (None, None, None)
 
     # ------------------------------------------------------------------ points and frames
     def _rotate(self, d: int, lx: float, lz: float) -> tuple[np.ndarray, np.ndarray]:
@@ -156,30 +116,17 @@ class PlanarTreeState:
                 "angular": _vec(0.0, w, 0.0, self.n), "linear_acceleration": acc,
                 "angular_acceleration": None if al is None else _vec(0.0, al, 0.0, self.n)}
 
-    def _stacks(self) -> tuple[np.ndarray, ...]:
-        """(N, nv) origins x, z and prismatic axes x, z of every coordinate."""
-        if self._origins is None:
-            zero = np.zeros(self.n)
-            axes = [[zero if u is None else np.broadcast_to(u, zero.shape) for u in us] for us in (self._ux, self._uz)]
-            self._origins = (np.stack(self._ox, axis=1), np.stack(self._oz, axis=1),
-                             np.stack(axes[0], axis=1), np.stack(axes[1], axis=1))
-        return self._origins
-
     def sagittal_point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
         """(N, 3, nv) rows (vx, vz, ωy) of the LOCAL_WORLD_ALIGNED Jacobian of the world point s (N, 3) on body d.
 
-        Column k of a revolute joint: ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``; prismatic: ``(a_kx, a_kz, 0)``.
+        Column k of a revolute joint: ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``; prismatic: ``(a_kx, a_kz, 0)``
+        (:func:`~robowalk_pin.planar_kernels.planar_jacobian`).
         """
         J = np.zeros((self.n, 3, self.tree.nv))
-        if d < 0:
-            return J
-        OX, OZ, UX, UZ = self._stacks()
-        cols = self.tree.support_cols[d]
-        rev = self.tree.revolute[cols]
-        sigma = self.tree.planar.sigma_array[cols]
-        J[:, 0, cols] = np.where(rev, sigma * (s[:, 2:3] - OZ[:, cols]), UX[:, cols])
-        J[:, 1, cols] = np.where(rev, -sigma * (s[:, 0:1] - OX[:, cols]), UZ[:, cols])
-        J[:, 2, cols] = np.where(rev, sigma, 0.0)
+        if d >= 0:
+            pl = self.tree.planar
+            planar_jacobian(self.tree.support_cols[d], pl.layout[1], pl.layout[3], self._state,
+                            np.ascontiguousarray(s, dtype=float), J)
         return J
 
     def point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
@@ -234,10 +181,17 @@ def mass_weighted(bodies, total_mass: float) -> tuple[np.ndarray, np.ndarray | N
 
 
 def subtree_sums(tree: TreeKinematics, bodies, joints: list[int], n: int) -> dict[int, np.ndarray]:
-    """``Σ_{i ⊂ subtree(j)} m_i (a_ci − g)`` (N, 3) per joint j, from ``body_coms()`` entries with accelerations."""
+    """``Σ_{i ⊂ subtree(j)} m_i (a_ci − g)`` (N, 3) per joint j, from ``body_coms()`` entries with accelerations.
+
+    One pass from the leaves to the root: each joint's sum is its body's term plus its children's sums.
+    """
     g = np.array(tree.model.gravity.linear)
-    out = {}
-    for jid in joints:
-        inside = tree.subtree_sets[jid]
-        out[jid] = sum((m * (acc - g) for j, m, _, _, acc in bodies if j in inside), np.zeros((n, 3)))
-    return out
+    model = tree.model
+    total: list[np.ndarray | None] = [None] * model.njoints
+    for j, m, _, _, acc in bodies:
+        total[j] = m * (acc - g)
+    for j in range(model.njoints - 1, 0, -1):  # Pinocchio orders joints parents first
+        if total[j] is not None and model.parents[j] > 0:
+            p = model.parents[j]
+            total[p] = total[j] if total[p] is None else total[p] + total[j]
+    return {jid: np.zeros((n, 3)) if total[jid] is None else total[jid] for jid in joints}

@@ -62,16 +62,13 @@ class Controller:
         p = self.exo.params
         self._p = p
         self._wm, self._wd = self.worn.model, self.worn.data
-        pl = tree.planar
-        self._layout = (np.array(tree.parent_dof, dtype=np.int64), np.array(tree.revolute, dtype=np.bool_),
-                        np.array(pl.theta0), np.array(pl.sigma), np.array([(x[0], x[2]) for x in tree._p0]),
-                        np.array(pl.axis_xz, dtype=float))
+        self._layout = tree.planar.layout
         frames = [human.frame_ids["seat_arc_center"], human.model.getFrameId("foot_r"),
                   human.model.getFrameId("foot_l")]
         self._frame_dof = np.array([tree.frame(f)[0] for f in frames], dtype=np.int64)
         self._frame_local = np.array([(tree.frame(f)[2][0], tree.frame(f)[2][2],
                                        math.atan2(tree.frame(f)[1][0, 2], tree.frame(f)[1][0, 0])) for f in frames])
-        self._scratch = np.zeros((9, tree.nv))
+        self._scratch = np.zeros((13, tree.nv, 1))
         self._points = np.zeros((3, 9))
         self._geo = np.zeros((2, 14))
         ek = p.arc_center_in_upper
@@ -87,6 +84,7 @@ class Controller:
         self._v = np.zeros(18)
         self._a = np.zeros(18)
         self._out = np.zeros(2)
+        self._rows = (self._q[None], self._v[None], self._a[None])  # (1, 18) views of the worn state
         kernels.compile_kernels()
 
     def step(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, contact) -> np.ndarray:
@@ -99,7 +97,7 @@ class Controller:
         """
         qw, vw, aw = self._q, self._v, self._a
         qw[:10], vw[:10], aw[:10] = q, v, a
-        kernels.human_points(*self._layout, qw, vw, aw, self._frame_dof, self._frame_local, self._scratch,
+        kernels.human_points(*self._layout, *self._rows, self._frame_dof, self._frame_local, self._scratch,
                              self._points)
         status = kernels.device_state(self._points, self._consts, qw, vw, aw, self._geo)
         if status:

@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .planar_kernels import recursion_at
+
 __all__ = ["human_points", "device_state", "motor_torques"]
 
 #: Columns of the per-leg geometry rows written by :func:`device_state`.
@@ -41,49 +43,27 @@ def human_points(parent, revolute, theta0, sigma, p0, axis, q, v, a, frame_dof, 
         sigma: (nv,) sign of a revolute axis along y.
         p0: (nv, 2) placement offset (x, z) in the parent frame.
         axis: (nv, 2) prismatic axis (x, z) in the parent frame.
-        q: (nv,) configuration (the first nv entries are read).
-        v: (nv,) velocity.
-        a: (nv,) acceleration.
+        q: (1, ≥nv) configuration (the first nv entries are read).
+        v: (1, ≥nv) velocity.
+        a: (1, ≥nv) acceleration.
         frame_dof: (F,) coordinate each frame hangs on.
         frame_local: (F, 3) each frame's offset (x, z) and pitch on its body.
-        scratch: (9, nv) work rows.
+        scratch: (13, nv, 1) the recursion's rows (:mod:`robowalk_pin.planar_kernels`).
         out: (F, 9) per frame x, z, θ, vx, vz, ω, ax, az, α (classical accelerations).
     """
-    th, ox, oz, w, vx, vz, al, ax, az = scratch
-    for d in range(parent.shape[0]):
-        p = parent[d]
-        if p < 0:
-            thp, c, s, oxp, ozp, wp, vxp, vzp, alp, axp, azp = 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        else:
-            thp, oxp, ozp, wp, vxp, vzp, alp, axp, azp = th[p], ox[p], oz[p], w[p], vx[p], vz[p], al[p], ax[p], az[p]
-            c, s = math.cos(thp), math.sin(thp)
-        rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
-        ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
-        if revolute[d]:
-            th[d] = thp + theta0[d] + sigma[d] * q[d]
-        else:
-            th[d] = thp + theta0[d]
-            rx, rz = rx + ex * q[d], rz + ez * q[d]
-        ox[d], oz[d] = oxp + rx, ozp + rz
-        vx[d], vz[d] = vxp + wp * rz, vzp - wp * rx
-        ax[d], az[d] = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
-        if revolute[d]:
-            w[d], al[d] = wp + sigma[d] * v[d], alp + sigma[d] * a[d]
-        else:
-            w[d], al[d] = wp, alp
-            vx[d], vz[d] = vx[d] + ex * v[d], vz[d] + ez * v[d]
-            ax[d] += ex * a[d] + 2.0 * wp * ez * v[d]
-            az[d] += ez * a[d] - 2.0 * wp * ex * v[d]
+    recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, 0, scratch, 0)
     for f in range(frame_dof.shape[0]):
         d = frame_dof[f]
-        c, s = math.cos(th[d]), math.sin(th[d])
+        th, c, s, ox, oz = scratch[0, d, 0], scratch[1, d, 0], scratch[2, d, 0], scratch[3, d, 0], scratch[4, d, 0]
+        w, vx, vz, al, ax, az = (scratch[7, d, 0], scratch[8, d, 0], scratch[9, d, 0], scratch[10, d, 0],
+                                 scratch[11, d, 0], scratch[12, d, 0])
         lx, lz = frame_local[f, 0], frame_local[f, 1]
         rx, rz = c * lx + s * lz, c * lz - s * lx
-        out[f, 0], out[f, 1], out[f, 2] = ox[d] + rx, oz[d] + rz, th[d] + frame_local[f, 2]
-        out[f, 3], out[f, 4], out[f, 5] = vx[d] + w[d] * rz, vz[d] - w[d] * rx, w[d]
-        out[f, 6] = ax[d] + al[d] * rz - w[d] * w[d] * rx
-        out[f, 7] = az[d] - al[d] * rx - w[d] * w[d] * rz
-        out[f, 8] = al[d]
+        out[f, 0], out[f, 1], out[f, 2] = ox + rx, oz + rz, th + frame_local[f, 2]
+        out[f, 3], out[f, 4], out[f, 5] = vx + w * rz, vz - w * rx, w
+        out[f, 6] = ax + al * rz - w * w * rx
+        out[f, 7] = az - al * rx - w * w * rz
+        out[f, 8] = al
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -233,10 +213,10 @@ def motor_torques(b, geo, Ex, Ez, on_r, on_l, support, max_torque, arc_radius, o
 
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) every kernel once, on dummy arguments."""
-    nv = 2
-    human_points(np.array([-1, 0]), np.array([False, True]), np.zeros(nv), np.ones(nv), np.zeros((nv, 2)),
-                 np.zeros((nv, 2)), np.zeros(nv), np.zeros(nv), np.zeros(nv), np.array([1, 1, 1]), np.zeros((3, 3)),
-                 np.zeros((9, nv)), np.zeros((3, 9)))
+    q = np.zeros((1, 2))
+    human_points(np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)),
+                 np.zeros((2, 2)), q, q, q, np.array([1, 1, 1]), np.zeros((3, 3)), np.zeros((13, 2, 1)),
+                 np.zeros((3, 9)))
     points = np.zeros((3, 9))
     points[0, 1] = 1.0
     device_state(points, np.ones(18), np.zeros(18), np.zeros(18), np.zeros(18), np.zeros((2, 14)))

@@ -33,6 +33,7 @@ import pinocchio as pin
 from .contact_solve import transition_share
 from .errors import ContactError, ParameterError
 from .exo_model import RoboWalk
+from .planar_kernels import inverse_lu
 
 __all__ = [
     "PaperStrategy",
@@ -255,28 +256,25 @@ def condition_numbers(A: np.ndarray) -> np.ndarray:
 
 
 def _inverse_and_condition(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(κ₁, A⁻¹) per system; the inverse is NaN where the system is singular or non-finite."""
+    """(κ₁, A⁻¹) per system; the inverse is NaN and κ₁ inf where the system is singular or non-finite.
+
+    The inverses come from one compiled Gauss–Jordan pass over the batch
+    (:func:`~robowalk_pin.planar_kernels.inverse_lu`; numpy's batched inverse costs ~5 µs per 6 × 6 system).
+    """
     shape = A.shape[:-2]
-    flat = A.reshape(-1, *A.shape[-2:])
+    flat = np.ascontiguousarray(A.reshape(-1, *A.shape[-2:]), dtype=float)
     inverse = np.full(flat.shape, np.nan)
     cond = np.full(flat.shape[0], np.inf)
     finite = np.flatnonzero(np.isfinite(flat).all(axis=(1, 2)))
-    try:
-        inverse[finite] = np.linalg.inv(flat[finite])
-        ok = finite
-    except np.linalg.LinAlgError:  # one exactly singular system: invert the others one by one
-        ok = []
-        for i in finite:
-            try:
-                inverse[i] = np.linalg.inv(flat[i])
-                ok.append(i)
-            except np.linalg.LinAlgError:
-                pass
-        ok = np.array(ok, dtype=int)
-    if len(ok):
+    inv = np.empty((finite.size, *flat.shape[1:]))
+    singular = inverse_lu(flat[finite], inv)
+    ok = finite[~singular]
+    inverse[ok] = inv[~singular]
+    if ok.size:
         norm = np.abs(flat[ok]).sum(axis=1).max(axis=1)
-        with np.errstate(invalid="ignore"):
-            cond[ok] = np.nan_to_num(norm * np.abs(inverse[ok]).sum(axis=1).max(axis=1), nan=np.inf)
+        with np.errstate(invalid="ignore", over="ignore"):
+            kappa = norm * np.abs(inverse[ok]).sum(axis=1).max(axis=1)
+        cond[ok] = np.where(np.isfinite(kappa), kappa, np.inf)
     return cond.reshape(shape), inverse.reshape(A.shape)
 
 

@@ -98,7 +98,9 @@ def _planar_layout(tree: TreeKinematics) -> SimpleNamespace | None:
         y.append((0.0 if p < 0 else y[p]) + float(tree._p0[d][1]))
     if not all(_is_y_rotation(R) for _, R, _ in tree._frames):
         return None
-    return SimpleNamespace(theta0=theta0, sigma=sigma, sigma_array=np.array(sigma), axis_xz=axis_xz, y=y)
+    layout = (np.array(tree.parent_dof, dtype=np.int64), np.array(tree._rev, dtype=np.bool_), np.array(theta0),
+              np.array(sigma), np.array([(p[0], p[2]) for p in tree._p0]), np.array(axis_xz, dtype=float))
+    return SimpleNamespace(theta0=theta0, sigma=sigma, sigma_array=np.array(sigma), axis_xz=axis_xz, y=y, layout=layout)
 
 
 class TreeKinematics:
@@ -151,7 +153,7 @@ class TreeKinematics:
                 support[d] = support[p]
             support[d, d] = True
         self.support = support
-        self.support_cols = [np.flatnonzero(row) for row in support]
+        self.support_cols = [np.flatnonzero(row).astype(np.int64) for row in support]
         self.revolute = np.array(revolute, dtype=bool)
         self.subtree_sets = {j: frozenset(model.subtrees[j]) for j in range(model.njoints)}
         self._frames = [(last[f.parentJoint], np.array(f.placement.rotation), np.array(f.placement.translation))

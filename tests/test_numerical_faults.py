@@ -115,8 +115,10 @@ def test_singular_device_system_is_an_error_with_frames():
     A[3, 1, :, 2] += 1e-10 * rng.normal(size=6)  # nearly singular: solvable, flagged by the caller
     cond = condition_numbers(A)
     assert cond[3, 1] > ILL_CONDITIONED and np.all(np.delete(cond.ravel(), 7) < ILL_CONDITIONED)
-    # the condition number agrees with numpy's own (1-norm), and bounds the 2-norm one within m
-    assert np.allclose(cond, np.linalg.cond(A, 1), rtol=1e-6)
+    # the condition number agrees with numpy's own (1-norm) to the inverse's round-off (~κ ε), and bounds
+    # the 2-norm one within m
+    ref = np.linalg.cond(A, 1)
+    assert np.all(np.abs(cond / ref - 1.0) <= np.maximum(1e-9, 1e-14 * ref))
     kappa2 = np.linalg.cond(A)
     assert np.all((kappa2 / A.shape[-1] <= cond * (1 + 1e-9)) & (cond <= A.shape[-1] * kappa2 * (1 + 1e-9)))
 

@@ -47,8 +47,8 @@ def test_human_kernel_equals_pinocchio(models):
     out = np.zeros((3, 9))
     for _ in range(50):
         q, v, a = rng.uniform(-1.5, 1.5, 10), rng.normal(size=10) * 3, rng.normal(size=10) * 20
-        kernels.human_points(*controller._layout, q, v, a, controller._frame_dof, controller._frame_local,
-                             np.zeros((9, 10)), out)
+        kernels.human_points(*controller._layout, q[None], v[None], a[None], controller._frame_dof,
+                             controller._frame_local, np.zeros((13, 10, 1)), out)
         pin.forwardKinematics(model, data, q, v, a)
         for row, fid in zip(out, frames, strict=True):
             M = pin.updateFramePlacement(model, data, fid)

@@ -1,0 +1,134 @@
+"""Compiled (numba) loops of the planar trajectory kinematics and of the small per-frame solves.
+
+:mod:`robowalk_pin.planar_state` describes the recursion; here it runs over all frames in one
+compiled call instead of one numpy operation per joint and quantity (each of which costs microseconds
+of interpreter overhead on a few hundred frames). The rows of the work array ``out`` (13, nv, N) are
+
+    0 θ, 1 cos θ, 2 sin θ, 3 o_x, 4 o_z, 5 a_x, 6 a_z (world prismatic axis), 7 ω, 8 v_x, 9 v_z,
+    10 α, 11 acc_x, 12 acc_z
+
+per coordinate and frame (v, acc: velocity and classical acceleration of the joint origin).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "inverse_lu"]
+
+ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col):
+    """The recursion for row i of (q, v, a) (N, ≥nv) into column ``col`` of ``out`` (13, nv, ·)."""
+    for d in range(parent.shape[0]):
+        p = parent[d]
+        if p < 0:
+            thp, c, s = 0.0, 1.0, 0.0
+            oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
+        else:
+            thp, c, s = out[0, p, col], out[1, p, col], out[2, p, col]
+            oxp, ozp = out[3, p, col], out[4, p, col]
+            wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
+            alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
+        rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
+        ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
+        qd, vd, ad = q[i, d], v[i, d], a[i, d]
+        if revolute[d]:
+            th = thp + theta0[d] + sigma[d] * qd
+            w, al = wp + sigma[d] * vd, alp + sigma[d] * ad
+        else:
+            th = thp + theta0[d]
+            rx, rz = rx + ex * qd, rz + ez * qd
+            w, al = wp, alp
+        out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
+        out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
+        out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute[d] else (ex, ez)
+        vx, vz = vxp + wp * rz, vzp - wp * rx
+        accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
+        if not revolute[d]:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
+            vx, vz = vx + ex * vd, vz + ez * vd
+            accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
+        out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
+        out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
+
+
+@njit(cache=True, error_model="numpy")
+def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
+    """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (module docstring)."""
+    for i in range(q.shape[0]):
+        recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, i)
+
+
+@njit(cache=True, error_model="numpy")
+def planar_jacobian(cols, revolute, sigma, state, s, out):
+    """Rows (vx, vz, ωy) of the Jacobian of the world points s (N, 3) into ``out`` (N, 3, nv) (zeroed first).
+
+    Column k (k in ``cols``, the coordinates supporting the point's body): revolute
+    ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``, prismatic ``(a_kx, a_kz, 0)``; ``state`` is the (13, nv, N)
+    array of :func:`planar_recursion`.
+    """
+    out[:] = 0.0
+    for i in range(s.shape[0]):
+        sx, sz = s[i, 0], s[i, 2]
+        for k in cols:
+            if revolute[k]:
+                out[i, 0, k] = sigma[k] * (sz - state[4, k, i])
+                out[i, 1, k] = -sigma[k] * (sx - state[3, k, i])
+                out[i, 2, k] = sigma[k]
+            else:
+                out[i, 0, k], out[i, 1, k] = state[5, k, i], state[6, k, i]
+
+
+@njit(cache=True, error_model="numpy")
+def inverse_lu(A, out):
+    """Inverses of the finite matrices A (M, m, m) into ``out`` (Gauss–Jordan with partial pivoting).
+
+    Returns (M,) True where a pivot is exactly zero (singular; that inverse is NaN).
+    """
+    M, m = A.shape[0], A.shape[1]
+    singular = np.zeros(M, dtype=np.bool_)
+    work = np.empty((m, 2 * m))
+    for n in range(M):
+        for r in range(m):
+            for c in range(m):
+                work[r, c] = A[n, r, c]
+                work[r, m + c] = 1.0 if r == c else 0.0
+        for k in range(m):
+            piv, best = k, abs(work[k, k])
+            for r in range(k + 1, m):
+                if abs(work[r, k]) > best:
+                    piv, best = r, abs(work[r, k])
+            if best == 0.0:
+                singular[n] = True
+                break
+            if piv != k:
+                for c in range(2 * m):
+                    work[k, c], work[piv, c] = work[piv, c], work[k, c]
+            inv_p = 1.0 / work[k, k]
+            for c in range(2 * m):
+                work[k, c] *= inv_p
+            for r in range(m):
+                if r != k:
+                    f = work[r, k]
+                    if f != 0.0:
+                        for c in range(2 * m):
+                            work[r, c] -= f * work[k, c]
+        for r in range(m):
+            for c in range(m):
+                out[n, r, c] = np.nan if singular[n] else work[r, m + c]
+    return singular
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the kernels once, on dummy arguments."""
+    layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
+    q = np.zeros((1, 2))
+    state = np.zeros((13, 2, 1))
+    planar_recursion(*layout, q, q, q, state)
+    planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
+    inverse_lu(np.eye(2)[None], np.zeros((1, 2, 2)))
