@@ -234,6 +234,7 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         ankles = np.stack([pose.right.ankle, pose.left.ankle], axis=1)
         loads = shoe_loads_on_human(human, g.q, seat.shoe_wrench, seat.seat_force, ankles)
         known = generalized_forces(human, g.q, loads)
+        ground = without.ground_height  # the same ground for the three solves
         with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms,
                                        ground=ground)
         augmented = augmented_inverse_dynamics(worn, g, motion, target, dsp, contact=without.contact,

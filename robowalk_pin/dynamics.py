@@ -188,7 +188,25 @@ def detect_contacts(human: HumanModel, gait: Gait, ground: float | None = None, 
 
 
 def dsp_plan(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
-    """Per DSP frame: trailing side (0 right, 1 left; −1 unknown) and progress τ ∈ [0, 1]."""
+    """Per DSP frame: trailing side (0 right, 1 left; −1 unknown) and progress τ ∈ [0, 1].
+
+    Also the frames of double supports cut by the trial's ends. The last plan is kept: the same time
+    and phase (compared by value) return a copy of it (a comparison asks four times).
+    """
+    global _LAST_PLAN
+    if _LAST_PLAN is not None and _LAST_PLAN[0].shape == time.shape and np.array_equal(_LAST_PLAN[0], time) \
+            and np.array_equal(_LAST_PLAN[1], phase):
+        trailing, progress, truncated = _LAST_PLAN[2]
+        return trailing.copy(), progress.copy(), list(truncated)
+    plan = _dsp_plan(time, phase)
+    _LAST_PLAN = (np.array(time), np.array(phase), plan)
+    return plan[0].copy(), plan[1].copy(), list(plan[2])
+
+
+_LAST_PLAN: tuple | None = None
+
+
+def _dsp_plan(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
     trailing = np.full(time.size, -1, dtype=int)
     progress = np.full(time.size, np.nan)
     dt = float(np.median(np.diff(time))) if time.size > 1 else 0.0

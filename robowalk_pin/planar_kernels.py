@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "inverse_lu"]
+__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "inverse_lu"]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
 
@@ -85,6 +85,34 @@ def planar_jacobian(cols, revolute, sigma, state, s, out):
 
 
 @njit(cache=True, error_model="numpy")
+def points_motion(state, dofs, local, pos, vel, acc):
+    """Position, velocity and classical acceleration (P, N, 3) of P points fixed on bodies.
+
+    Point p sits at ``local[p]`` (x, y, z) in the frame of coordinate ``dofs[p]`` (−1: the world):
+    ``s = o + Ry(θ) l``, ``v = v_o + ω × r``, ``a = a_o + α × r − ω² r`` (r = Ry(θ) l; the y offset is
+    constant and is added to pos by the caller).
+    """
+    for p in range(dofs.shape[0]):
+        d = dofs[p]
+        lx, ly, lz = local[p, 0], local[p, 1], local[p, 2]
+        for i in range(state.shape[2]):
+            if d < 0:
+                pos[p, i, 0], pos[p, i, 1], pos[p, i, 2] = lx, ly, lz
+                for k in range(3):
+                    vel[p, i, k] = 0.0
+                    acc[p, i, k] = 0.0
+                continue
+            c, s = state[1, d, i], state[2, d, i]
+            rx, rz = c * lx + s * lz, c * lz - s * lx
+            w, al = state[7, d, i], state[10, d, i]
+            pos[p, i, 0], pos[p, i, 1], pos[p, i, 2] = state[3, d, i] + rx, ly, state[4, d, i] + rz
+            vel[p, i, 0], vel[p, i, 1], vel[p, i, 2] = state[8, d, i] + w * rz, 0.0, state[9, d, i] - w * rx
+            acc[p, i, 0] = state[11, d, i] + al * rz - w * w * rx
+            acc[p, i, 1] = 0.0
+            acc[p, i, 2] = state[12, d, i] - al * rx - w * w * rz
+
+
+@njit(cache=True, error_model="numpy")
 def inverse_lu(A, out):
     """Inverses of the finite matrices A (M, m, m) into ``out`` (Gauss–Jordan with partial pivoting).
 
@@ -131,4 +159,6 @@ def compile_kernels() -> None:
     state = np.zeros((13, 2, 1))
     planar_recursion(*layout, q, q, q, state)
     planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
+    points = np.zeros((1, 1, 3))
+    points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
     inverse_lu(np.eye(2)[None], np.zeros((1, 2, 2)))

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .planar_kernels import planar_jacobian, planar_recursion
+from .planar_kernels import planar_jacobian, planar_recursion, points_motion
 
 if TYPE_CHECKING:
     from .tree_kinematics import TreeKinematics
@@ -53,6 +53,7 @@ class PlanarTreeState:
         self._th, self._c, self._s, self._ox, self._oz, self._ux, self._uz = state[:7]
         self._w, self._vx, self._vz = state[7:10] if has_v else (None, None, None)
         self._al, self._ax, self._az = state[10:13] if has_a else (None, None, None)
+        self._bodies: list | None = None
 
     # ------------------------------------------------------------------ points and frames
     def _rotate(self, d: int, lx: float, lz: float) -> tuple[np.ndarray, np.ndarray]:
@@ -154,13 +155,17 @@ class PlanarTreeState:
 
         Each (N, 3); velocity and acceleration are None when the state has no v, a.
         """
-        out = []
-        for j, d, m, lever in self.tree._bodies:
-            if self._w is None:
-                out.append((j, m, self.point(d, lever), None, None))
-            else:
-                out.append((j, m, *self.point_motion(d, lever)))
-        return out
+        if self._bodies is None:
+            tree = self.tree
+            bodies = tree._bodies
+            dofs = np.array([d for _, d, _, _ in bodies], dtype=np.int64)
+            local = np.array([lever for _, _, _, lever in bodies], dtype=float).reshape(-1, 3)
+            local[:, 1] += [tree.planar.y[d] if d >= 0 else 0.0 for d in dofs]  # the constant y of each body
+            pos, vel, acc = (np.empty((dofs.size, self.n, 3)) for _ in range(3))
+            points_motion(self._state, dofs, local, pos, vel, acc)
+            self._bodies = [(j, m, pos[b], None if self._w is None else vel[b], None if self._al is None else acc[b])
+                            for b, (j, _, m, _) in enumerate(bodies)]
+        return self._bodies
 
     def com(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Whole-body centre of mass, its velocity and acceleration, each (N, 3) (None without v, a)."""
