@@ -22,10 +22,10 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 import numpy as np
-import pinocchio as pin
 
 from .conventions import JOINT_COORDINATES, SIDES
 from .osim import evaluate_function
+from .tree_kinematics import TreeKinematics
 from .urdf import load_pinocchio_model
 
 __all__ = ["CoupledKneeModel"]
@@ -74,6 +74,7 @@ class CoupledKneeModel:
                                           check=False)  # built from the human's checked model
         self.model.gravity = human.model.gravity
         self.data = self.model.createData()
+        self._tree: TreeKinematics | None = None
         self.index = {name: self.model.joints[self.model.getJointId(name)].idx_v for name in order}
         self.index.update({"pelvis_x": 0, "pelvis_z": 1, "pelvis_pitch": 2})
         self._fast: dict = {}
@@ -174,26 +175,24 @@ class CoupledKneeModel:
             foot_wrenches: body frame (``foot_r``/``foot_l``) → (points (N, 2), wrenches (N, 3)) world axes.
         """
         q14, v14, a14, rates = self.expand(q, v, a)
-        model, data = self.model, self.data
-        n = q.shape[0]
-        joints = {b: model.frames[model.getFrameId(b)].parentJoint for b in foot_wrenches}
-        tau = np.empty((n, 10))
+        model = self.model
+        if self._tree is None:
+            self._tree = TreeKinematics(model)
+        tree = self._tree
+        # RNEA is linear in the external forces: τ = rnea(q, q̇, q̈) − Σ J_pᵀ (Fx, Fz, My), J_p the sagittal
+        # Jacobian of the foot body at the load's point p
+        t14 = tree.rnea(q14, v14, a14)
+        state = tree.state(q14)
+        for body, (p, w) in foot_wrenches.items():
+            d = tree.last_dof[model.frames[model.getFrameId(body)].parentJoint]
+            points = np.zeros((q.shape[0], 3))
+            points[:, 0], points[:, 2] = np.asarray(p)[:, 0], np.asarray(p)[:, 1]
+            t14 -= np.einsum("nij,ni->nj", state.sagittal_point_jacobian(d, points), np.asarray(w, dtype=float))
         names = ("pelvis_x", "pelvis_z", "pelvis_pitch", *JOINT_COORDINATES)
-        cols = np.array([self.index[nm] for nm in names])
-        knees = [(names.index(f"knee_{side}"), self.index[f"knee_tx_{side}"], self.index[f"knee_tz_{side}"], side)
-                 for side in SIDES]
-        fext = [pin.Force.Zero() for _ in range(model.njoints)]  # reused: only the feet's entries change
-        lin, ang = np.zeros(3), np.zeros(3)
-        for i in range(n):
-            pin.forwardKinematics(model, data, q14[i])
-            for body, jid in joints.items():
-                p, w = foot_wrenches[body][0][i], foot_wrenches[body][1][i]
-                lin[0], lin[2] = w[0], w[1]
-                ang[1] = p[1] * w[0] - p[0] * w[1] + w[2]  # (p × F)_y + M_y about the world origin
-                fext[jid] = data.oMi[jid].actInv(pin.Force(lin, ang))
-            t14 = pin.rnea(model, data, q14[i], v14[i], a14[i], fext)
-            tau[i] = t14[cols]
-            for k, jx, jz, side in knees:
-                d1 = rates[side][i]
-                tau[i, k] += d1[0] * t14[jx] + d1[1] * t14[jz]
+        tau = t14[:, [self.index[nm] for nm in names]]
+        for side in SIDES:  # virtual work through the knee's coupled translations
+            k = names.index(f"knee_{side}")
+            d1 = rates[side]
+            tx, tz = t14[:, self.index[f"knee_tx_{side}"]], t14[:, self.index[f"knee_tz_{side}"]]
+            tau[:, k] += d1[:, 0] * tx + d1[:, 1] * tz
         return tau

@@ -20,18 +20,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
 from .conventions import OPENSIM_COORDINATES, OpenSimCoordinate
 from .errors import GaitDataError
 from .gait import Gait
-from .model import SAGITTAL_ROWS, HumanModel
+from .model import HumanModel
 from .storage import write_storage
 
 __all__ = ["MeasuredInverseDynamics", "measured_inverse_dynamics", "write_inverse_dynamics_sto",
            "opensim_generalized_forces"]
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: Column order of OpenSim's ID output for the Gait10dof18musc coordinates.
 _OPENSIM_ORDER = ("pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
                   "hip_flexion_l", "knee_angle_l", "ankle_angle_l", "lumbar_extension")
@@ -81,7 +79,7 @@ def measured_inverse_dynamics(human: HumanModel, gait: Gait, loads: dict[str, tu
         raise GaitDataError("inverse dynamics with measured ground reactions needs the pelvis translation "
                             "(pelvis_tx/pelvis_ty) in the motion file", source=gait.source)
     n = gait.n_frames
-    model, data = human.model, human.data
+    model = human.model
     ids = {}
     for body, (p, w) in loads.items():
         if not model.existFrame(body):
@@ -98,17 +96,15 @@ def measured_inverse_dynamics(human: HumanModel, gait: Gait, loads: dict[str, tu
         tau = human._coupled_knee.inverse_dynamics(gait.q, gait.v, gait.a, loads)
         return MeasuredInverseDynamics(time=gait.time.copy(), tau=tau, joint_names=human.coordinate_names,
                                        loads={k: (np.asarray(v[0]), np.asarray(v[1])) for k, v in loads.items()})
-    tau = np.empty((n, 10))
-    for i in range(n):
-        tau[i] = pin.rnea(model, data, gait.q[i], gait.v[i], gait.a[i])
-        pin.computeJointJacobians(model, data, gait.q[i])
-        pin.updateFramePlacements(model, data)
-        for body, fid in ids.items():
-            p, w = loads[body][0][i], loads[body][1][i]
-            o = data.oMf[fid].translation[[0, 2]]
-            r = p - o
-            W = np.array([w[0], w[1], w[2] + r[1] * w[0] - r[0] * w[1]])
-            tau[i] -= pin.getFrameJacobian(model, data, fid, _LWA)[SAGITTAL_ROWS].T @ W
+    # RNEA for all frames, minus each load's J_pᵀ (Fx, Fz, My) at its point p (RNEA is linear in the loads)
+    tree = human.tree
+    tau = tree.rnea(gait.q, gait.v, gait.a)
+    state = tree.state(gait.q)
+    for body, fid in ids.items():
+        p, w = np.asarray(loads[body][0], dtype=float), np.asarray(loads[body][1], dtype=float)
+        points = np.zeros((n, 3))
+        points[:, 0], points[:, 2] = p[:, 0], p[:, 1]
+        tau -= np.einsum("nij,ni->nj", state.sagittal_point_jacobian(tree.frame(fid)[0], points), w)
     return MeasuredInverseDynamics(time=gait.time.copy(), tau=tau, joint_names=human.coordinate_names,
                                    loads={k: (np.asarray(v[0]), np.asarray(v[1])) for k, v in loads.items()})
 
