@@ -7,6 +7,8 @@ Reports median and p99 per-frame times [µs] and ratios for:
   ../shared/data);
 * kinematics-only human inverse dynamics (SSP/DSP) on the built-in gait;
 * the full with/without comparison (device IK, seat forces, augmented dynamics and its checks);
+* one trajectory-kinematics pass of the worn tree (states and frame Jacobians for all frames) against
+  the per-frame Pinocchio loop it replaced;
 * one bare ``pin.rnea`` call on the human model (the floor Python code can approach);
 * the non-recursive Newton–Euler formulation vs RNEA on planar chains of n = 4 … 64 links, with the
   fitted growth exponents;
@@ -128,6 +130,43 @@ def bench_comparison(repeats: int) -> dict:
     return _per_frame(_runs(lambda: rw.compare(human, exo, gait), repeats), gait.n_frames)
 
 
+def bench_trajectory_kinematics(repeats: int) -> dict:
+    """One kinematics pass of the worn tree over the built-in gait, ours vs a per-frame Pinocchio loop.
+
+    The pass: the state with v, a, then the sagittal Jacobian and motion of the worn model's named frames
+    (ours compiled, all frames at once; Pinocchio one configuration per call).
+    """
+    human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
+    result = rw.compare(human, exo, rw.Gait.default())
+    g, m = result.without.gait, result.motion
+    q, v, a = np.hstack([g.q, m.q]), np.hstack([g.v, m.v]), np.hstack([g.a, m.a])
+    worn = rw.WornModel(human, exo)
+    fids = list(worn.frame_ids.values())
+    tree = worn.tree
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def ours():
+        state = tree.state(q, v, a)
+        return [state.sagittal_jacobian(f) for f in fids], [state.frame_point_motion(f) for f in fids]
+
+    def pinocchio_loop():
+        model, data = worn.model, worn.data
+        for i in range(q.shape[0]):
+            pin.forwardKinematics(model, data, q[i], v[i], a[i])
+            pin.computeJointJacobians(model, data, q[i])
+            pin.updateFramePlacements(model, data)
+            for f in fids:
+                pin.getFrameJacobian(model, data, f, lwa)
+                pin.getFrameVelocity(model, data, f, lwa)
+                pin.getFrameClassicalAcceleration(model, data, f, lwa)
+
+    ours()
+    out = {"frames_of_interest": len(fids), "ours": _per_frame(_runs(ours, repeats), g.n_frames),
+           "pinocchio_per_frame_loop": _per_frame(_runs(pinocchio_loop, max(3, repeats // 3)), g.n_frames)}
+    out["speedup"] = out["pinocchio_per_frame_loop"]["median_us"] / out["ours"]["median_us"]
+    return out
+
+
 def bench_rnea(calls: int = 100_000) -> dict:
     """One bare pin.rnea call on the 10-DoF human."""
     human = rw.HumanModel.paper()
@@ -231,7 +270,8 @@ def main(argv: list[str] | None = None) -> dict:
     results = {"machine": {"python": sys.version.split()[0], "pinocchio": pin.__version__}}
     steps = [("measured_id_subject01", lambda: bench_measured_id(max(3, args.repeats // 3))),
              ("kinematic_id_default_gait", lambda: bench_kinematic_id(args.repeats)),
-             ("full_comparison_default_gait", lambda: bench_comparison(max(3, args.repeats // 3))),
+             ("full_comparison_default_gait", lambda: bench_comparison(args.repeats)),
+             ("trajectory_kinematics_worn_tree", lambda: bench_trajectory_kinematics(args.repeats)),
              ("bare_rnea", lambda: bench_rnea(calls)),
              ("chains_newton_euler_vs_rnea", lambda: bench_chains(repeats=50 if args.quick else 200)),
              ("batch_throughput", lambda: bench_batch(4 if args.quick else 20)),

@@ -77,9 +77,8 @@ class Controller:
                                  *p.ankle_offset, *p.motor_point, *p.lever_point, *np.ravel(p.roller_points),
                                  p.rail_half_span],
                                 dtype=float)
-        self._support = float(self.strategy.support) * human.weight
-        self._max_torque = float(getattr(self.strategy, "max_torque", None) or 0.0)
-        self._arc_radius = float(p.arc_radius)
+        self._params = np.array([float(self.strategy.support) * human.weight,
+                                 float(getattr(self.strategy, "max_torque", None) or 0.0), float(p.arc_radius)])
         self._q = np.zeros(18)
         self._v = np.zeros(18)
         self._a = np.zeros(18)
@@ -95,16 +94,12 @@ class Controller:
         Raises:
             UnreachablePoseError: a leg's knee or transmission cannot close at this state.
         """
-        qw, vw, aw = self._q, self._v, self._a
-        qw[:10], vw[:10], aw[:10] = q, v, a
-        kernels.human_points(*self._layout, *self._rows, self._frame_dof, self._frame_local, self._scratch,
-                             self._points)
-        status = kernels.device_state(self._points, self._consts, qw, vw, aw, self._geo)
+        status = kernels.prepare(*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
+                                 self._scratch, self._points, self._geo)
         if status:
             what = ("knee loop cannot close", "transmission cannot close",
                     "roller runs off the rail")[(status - 1) // 2]
             raise UnreachablePoseError(f"the {'right' if status % 2 else 'left'} device leg's {what} at this state")
-        b = pin.rnea(self._wm, self._wd, qw, vw, aw)
-        kernels.motor_torques(b, self._geo, self._points[0, 0], self._points[0, 1], bool(contact[0]),
-                              bool(contact[1]), self._support, self._max_torque, self._arc_radius, self._out)
+        b = pin.rnea(self._wm, self._wd, self._q, self._v, self._a)
+        kernels.motor_torques(b, self._geo, self._points, bool(contact[0]), bool(contact[1]), self._params, self._out)
         return self._out

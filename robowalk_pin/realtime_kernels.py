@@ -26,7 +26,7 @@ from numba import njit
 
 from .planar_kernels import recursion_at
 
-__all__ = ["human_points", "device_state", "motor_torques"]
+__all__ = ["human_points", "device_state", "motor_torques", "prepare"]
 
 #: Columns of the per-leg geometry rows written by :func:`device_state`.
 GEOMETRY = ("Ox", "Oz", "Kx", "Kz", "Mx", "Mz", "Tx", "Tz", "Cx", "Cz", "P1x", "P1z", "P2x", "P2z")
@@ -176,11 +176,14 @@ def _solve2(a11, a12, a21, a22, b1, b2):
 
 
 @njit(cache=True, error_model="numpy")
-def motor_torques(b, geo, Ex, Ez, on_r, on_l, support, max_torque, arc_radius, out):
+def motor_torques(b, geo, points, on_r, on_l, params, out):
     """Motor torques (right, left) into ``out`` from the worn tree's RNEA ``b`` (module docstring).
 
-    ``support`` is p·W [N] (two ON legs share it equally); ``max_torque`` ≤ 0 means no motor limit.
+    ``points[0]`` holds E (:func:`human_points`); ``params`` = (p·W [N], shared equally by two ON legs;
+    the motor limit [N·m], ≤ 0 for none; the rail radius [m]).
     """
+    Ex, Ez = points[0, 0], points[0, 1]
+    support, max_torque, arc_radius = params[0], params[1], params[2]
     both = on_r and on_l
     for k in range(2):
         g = geo[k]
@@ -211,6 +214,19 @@ def motor_torques(b, geo, Ex, Ez, on_r, on_l, support, max_torque, arc_radius, o
         out[k] = tm  # OFF: the back-drivable motor gives no torque
 
 
+@njit(cache=True, error_model="numpy")
+def prepare(parent, revolute, theta0, sigma, p0, axis, frame_dof, frame_local, consts, q, v, a, wq, wv, wa,
+            scratch, points, geo):
+    """One call before the RNEA: :func:`human_points` then :func:`device_state`; returns the latter's status.
+
+    The human state q, v, a (nv,) is first copied into the worn rows wq, wv, wa (1, 18).
+    """
+    for j in range(q.shape[0]):
+        wq[0, j], wv[0, j], wa[0, j] = q[j], v[j], a[j]
+    human_points(parent, revolute, theta0, sigma, p0, axis, wq, wv, wa, frame_dof, frame_local, scratch, points)
+    return device_state(points, consts, wq[0], wv[0], wa[0], geo)
+
+
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) every kernel once, on dummy arguments."""
     q = np.zeros((1, 2))
@@ -220,4 +236,8 @@ def compile_kernels() -> None:
     points = np.zeros((3, 9))
     points[0, 1] = 1.0
     device_state(points, np.ones(18), np.zeros(18), np.zeros(18), np.zeros(18), np.zeros((2, 14)))
-    motor_torques(np.zeros(18), np.ones((2, 14)), 0.0, 0.0, True, False, 1.0, 0.0, 1.0, np.zeros(2))
+    motor_torques(np.zeros(18), np.ones((2, 14)), points, True, False, np.ones(3), np.zeros(2))
+    layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
+    rows = np.zeros((1, 18))
+    prepare(*layout, np.array([1, 1, 1]), np.zeros((3, 3)), np.ones(18), np.zeros(2), np.zeros(2), np.zeros(2), rows,
+            rows.copy(), rows.copy(), np.zeros((13, 2, 1)), np.zeros((3, 9)), np.zeros((2, 14)))
