@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .planar_kernels import batch_solve
+
 __all__ = [
     "B_MATRIX",
     "solve_min_norm",
@@ -67,14 +69,14 @@ def solve_single_batch(b: np.ndarray, J: np.ndarray) -> np.ndarray:
     For the PX·PZ·RY base the 3 × 3 block is ``[[1, 0, r_z], [0, 1, −r_x], [0, 0, 1]]`` (r: the point
     from the base origin): always invertible.
     """
-    return np.linalg.solve(_T(J[:, :, :3]), b[:, :3, None])[..., 0]
+    return batch_solve(_T(J[:, :, :3]), b[:, :3])
 
 
 def solve_min_norm_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`solve_min_norm` over M frames: x = Aᵀ(AAᵀ)⁻¹b per frame → (F_r, F_l), each (M, 3)."""
     m = b.shape[0]
     A = np.concatenate([np.broadcast_to(B_MATRIX, (m, 10, 7)), _T(Jr), _T(Jl)], axis=2)
-    x = (_T(A) @ np.linalg.solve(A @ _T(A), b[..., None]))[..., 0]
+    x = np.einsum("mji,mj->mi", A, batch_solve(A @ _T(A), b))
     return x[:, 7:10], x[:, 10:13]
 
 
@@ -89,7 +91,7 @@ def solve_smooth_batch(b: np.ndarray, J_trail: np.ndarray, J_lead: np.ndarray, s
     """
     F_trail = wrench_for_cop(fx, share * b[:, 1], trail_cop_x, trail_point, ground)
     rhs = b[:, :3] - np.einsum("mij,mi->mj", J_trail[:, :, :3], F_trail)
-    return F_trail, np.linalg.solve(_T(J_lead[:, :, :3]), rhs[..., None])[..., 0]
+    return F_trail, batch_solve(_T(J_lead[:, :, :3]), rhs)
 
 
 def cop_from_wrench(F: np.ndarray, point: np.ndarray, ground: float = 0.0, min_fz: float = 1.0) -> np.ndarray:

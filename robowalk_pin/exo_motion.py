@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from .exo_kinematics import ExoPose, rail_reference_pitch, wrap_angle
 from .exo_model import WornModel
+from .planar_kernels import batch_solve
 
 __all__ = ["DeviceMotion", "loop_jacobian", "loop_residual", "loop_drift", "device_motion", "device_state"]
 
@@ -148,7 +149,7 @@ def device_motion(worn: WornModel, q_h: np.ndarray, v_h: np.ndarray, a_h: np.nda
     blocks = np.stack([Jd[:, 0:4, 0:4], Jd[:, 4:8, 4:8]], axis=1)  # (N, 2, 4, 4)
 
     def solve_legs(rhs):  # J_c,d x = rhs, leg by leg, in one batched call
-        return np.linalg.solve(blocks, rhs.reshape(n, 2, 4, 1)).reshape(n, 8)
+        return batch_solve(blocks, rhs.reshape(n, 2, 4)).reshape(n, 8)
 
     v_d = -solve_legs(np.einsum("nij,nj->ni", Jh, v_h))
     v_full = np.hstack([v_h, v_d])

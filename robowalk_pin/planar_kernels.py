@@ -1,4 +1,4 @@
-"""Compiled (numba) loops of the planar trajectory kinematics and of the small per-frame solves.
+"""Compiled (numba) loops of the planar trajectory kinematics and of the small per-frame linear solves.
 
 :mod:`robowalk_pin.planar_state` describes the recursion; here it runs over all frames in one
 compiled call instead of one numpy operation per joint and quantity (each of which costs microseconds
@@ -17,51 +17,63 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "inverse_lu"]
+__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "inverse_lu", "batch_solve"]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, p):
+    """Coordinate d (parent p) for row i of (q, v, a) into column ``col`` of ``out`` (13, nv, ·)."""
+    if p < 0:
+        thp, c, s = 0.0, 1.0, 0.0
+        oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
+    else:
+        thp, c, s = out[0, p, col], out[1, p, col], out[2, p, col]
+        oxp, ozp = out[3, p, col], out[4, p, col]
+        wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
+        alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
+    rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
+    ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
+    qd, vd, ad = q[i, d], v[i, d], a[i, d]
+    if revolute[d]:
+        th = thp + theta0[d] + sigma[d] * qd
+        w, al = wp + sigma[d] * vd, alp + sigma[d] * ad
+    else:
+        th = thp + theta0[d]
+        rx, rz = rx + ex * qd, rz + ez * qd
+        w, al = wp, alp
+    out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
+    out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
+    out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute[d] else (ex, ez)
+    vx, vz = vxp + wp * rz, vzp - wp * rx
+    accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
+    if not revolute[d]:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
+        vx, vz = vx + ex * vd, vz + ez * vd
+        accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
+    out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
+    out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col):
     """The recursion for row i of (q, v, a) (N, ≥nv) into column ``col`` of ``out`` (13, nv, ·)."""
     for d in range(parent.shape[0]):
-        p = parent[d]
-        if p < 0:
-            thp, c, s = 0.0, 1.0, 0.0
-            oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
-        else:
-            thp, c, s = out[0, p, col], out[1, p, col], out[2, p, col]
-            oxp, ozp = out[3, p, col], out[4, p, col]
-            wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
-            alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
-        rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
-        ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
-        qd, vd, ad = q[i, d], v[i, d], a[i, d]
-        if revolute[d]:
-            th = thp + theta0[d] + sigma[d] * qd
-            w, al = wp + sigma[d] * vd, alp + sigma[d] * ad
-        else:
-            th = thp + theta0[d]
-            rx, rz = rx + ex * qd, rz + ez * qd
-            w, al = wp, alp
-        out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
-        out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
-        out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute[d] else (ex, ez)
-        vx, vz = vxp + wp * rz, vzp - wp * rx
-        accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
-        if not revolute[d]:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
-            vx, vz = vx + ex * vd, vz + ez * vd
-            accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
-        out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
-        out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
+        recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, parent[d])
 
 
 @njit(cache=True, error_model="numpy")
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
-    """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (module docstring)."""
-    for i in range(q.shape[0]):
-        recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, i)
+    """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (module docstring).
+
+    Coordinates outside, frames inside: each coordinate's rows are written contiguously (its parent's
+    rows are complete by then, parents coming first).
+    """
+    n = q.shape[0]
+    for d in range(parent.shape[0]):
+        p = parent[d]
+        for i in range(n):
+            recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, i, d, p)
 
 
 @njit(cache=True, error_model="numpy")
@@ -152,6 +164,72 @@ def inverse_lu(A, out):
     return singular
 
 
+@njit(cache=True, error_model="numpy")
+def solve_lu(A, B, X):
+    """X (M, m, k) with A X = B for A (M, m, m), B (M, m, k), by Gaussian elimination with partial pivoting.
+
+    Returns (M,) True where a pivot is exactly zero (singular; that X is left NaN).
+    """
+    M, m, k = B.shape
+    singular = np.zeros(M, dtype=np.bool_)
+    a = np.empty((m, m))
+    b = np.empty((m, k))
+    for n in range(M):
+        a[:, :] = A[n]
+        b[:, :] = B[n]
+        for c in range(m):
+            piv, best = c, abs(a[c, c])
+            for r in range(c + 1, m):
+                if abs(a[r, c]) > best:
+                    piv, best = r, abs(a[r, c])
+            if best == 0.0:
+                singular[n] = True
+                break
+            if piv != c:
+                for j in range(m):
+                    a[c, j], a[piv, j] = a[piv, j], a[c, j]
+                for j in range(k):
+                    b[c, j], b[piv, j] = b[piv, j], b[c, j]
+            for r in range(c + 1, m):
+                f = a[r, c] / a[c, c]
+                if f != 0.0:
+                    for j in range(c, m):
+                        a[r, j] -= f * a[c, j]
+                    for j in range(k):
+                        b[r, j] -= f * b[c, j]
+        if singular[n]:
+            X[n] = np.nan
+            continue
+        for r in range(m - 1, -1, -1):  # back substitution
+            for j in range(k):
+                acc = b[r, j]
+                for c in range(r + 1, m):
+                    acc -= a[r, c] * X[n, c, j]
+                X[n, r, j] = acc / a[r, r]
+    return singular
+
+
+def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.solve`` for stacks of small systems, compiled: A (..., m, m), b (..., m) or (..., m, k).
+
+    Raises:
+        numpy.linalg.LinAlgError: a system is exactly singular (as numpy does).
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float)
+    vector = b.ndim == A.ndim - 1
+    B = b[..., None] if vector else b
+    shape = B.shape
+    m = A.shape[-1]
+    flat_A = np.ascontiguousarray(A.reshape(-1, m, m))
+    flat_B = np.ascontiguousarray(np.broadcast_to(B, (*A.shape[:-2], *shape[-2:])).reshape(-1, m, shape[-1]))
+    X = np.empty(flat_B.shape)
+    if solve_lu(flat_A, flat_B, X).any():
+        raise np.linalg.LinAlgError("Singular matrix")
+    X = X.reshape(*A.shape[:-2], *shape[-2:])
+    return X[..., 0] if vector else X
+
+
 def compile_kernels() -> None:
     """Compile (or load from numba's cache) the kernels once, on dummy arguments."""
     layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
@@ -162,3 +240,4 @@ def compile_kernels() -> None:
     points = np.zeros((1, 1, 3))
     points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
     inverse_lu(np.eye(2)[None], np.zeros((1, 2, 2)))
+    batch_solve(np.eye(2)[None], np.ones((1, 2)))

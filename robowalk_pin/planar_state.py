@@ -2,8 +2,10 @@
 
 The sagittal human, RoboWalk and the worn tree are planar: every body frame is a rotation Ry(θ) about
 +y and every revolute axis is ±y, so :mod:`robowalk_pin.tree_kinematics`'s recursion reduces to
-scalars per frame (x, z and the pitch θ), which numpy evaluates on (N,) arrays without any 3 × 3
-product. With ``Ry(θ)(x, z) = (c x + s z, −s x + c z)`` and a revolute joint's sign σ (its axis σ e_y):
+scalars per frame (x, z and the pitch θ), without any 3 × 3 product. One compiled loop evaluates it
+for all frames (:func:`~robowalk_pin.planar_kernels.planar_recursion`); points, Jacobians and the
+mass distribution follow from its rows. With ``Ry(θ)(x, z) = (c x + s z, −s x + c z)`` and a revolute
+joint's sign σ (its axis σ e_y):
 
     θ_j = θ_p + θ₀ + σ q        o_j = o_p + Ry(θ_p) p₀ (+ a_j q, prismatic)
     ω_j = ω_p + σ q̇             v_j = v_p + ω_p × r (+ a_j q̇)

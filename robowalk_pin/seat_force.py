@@ -33,7 +33,7 @@ import pinocchio as pin
 from .contact_solve import transition_share
 from .errors import ContactError, ParameterError
 from .exo_model import RoboWalk
-from .planar_kernels import inverse_lu
+from .planar_kernels import batch_solve, inverse_lu
 
 __all__ = [
     "PaperStrategy",
@@ -218,7 +218,7 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
     else:
         cond = None
         try:
-            x = np.linalg.solve(A, rhs[..., None])[..., 0]
+            x = batch_solve(A, rhs)
         except np.linalg.LinAlgError:
             _check_conditioning(A)  # names the singular frames
             raise

@@ -217,8 +217,9 @@ class TreeKinematics:
     def rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """(N, nv) Pinocchio's ``rnea(q_i, q̇_i, q̈_i) = M q̈ + h`` for every frame, in one call.
 
-        ``pin.rneaInParallel`` on one thread (processes, not threads, scale the batch); the model pool is
-        rebuilt when the model's gravity changed since it was made.
+        ``pin.rneaInParallel`` on one thread: processes, not threads, scale a batch of trials (and an
+        OpenMP thread pool does not survive a ``fork`` of the process). The model pool is rebuilt when
+        the model's gravity changed since it was made.
         """
         q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
         g = np.array(self.model.gravity.linear)
