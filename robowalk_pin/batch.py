@@ -574,7 +574,7 @@ class _Batch:
 
 
 #: Modules the fork server imports once, so that each worker starts in milliseconds, not seconds.
-_PRELOAD = ["pinocchio", "robowalk_pin.cli", "robowalk_pin.analysis", "robowalk_pin.batch"]
+_PRELOAD = ["pinocchio", "robowalk_pin.cli", "robowalk_pin.analysis", "robowalk_pin.batch", "robowalk_pin._preload"]
 
 
 def _process_pool(max_workers: int) -> cf.Executor:
