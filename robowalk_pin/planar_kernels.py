@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "inverse_lu", "batch_solve"]
+__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "solve_lu", "batch_solve"]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
 
@@ -125,46 +125,6 @@ def points_motion(state, dofs, local, pos, vel, acc):
 
 
 @njit(cache=True, error_model="numpy")
-def inverse_lu(A, out):
-    """Inverses of the finite matrices A (M, m, m) into ``out`` (Gauss–Jordan with partial pivoting).
-
-    Returns (M,) True where a pivot is exactly zero (singular; that inverse is NaN).
-    """
-    M, m = A.shape[0], A.shape[1]
-    singular = np.zeros(M, dtype=np.bool_)
-    work = np.empty((m, 2 * m))
-    for n in range(M):
-        for r in range(m):
-            for c in range(m):
-                work[r, c] = A[n, r, c]
-                work[r, m + c] = 1.0 if r == c else 0.0
-        for k in range(m):
-            piv, best = k, abs(work[k, k])
-            for r in range(k + 1, m):
-                if abs(work[r, k]) > best:
-                    piv, best = r, abs(work[r, k])
-            if best == 0.0:
-                singular[n] = True
-                break
-            if piv != k:
-                for c in range(2 * m):
-                    work[k, c], work[piv, c] = work[piv, c], work[k, c]
-            inv_p = 1.0 / work[k, k]
-            for c in range(2 * m):
-                work[k, c] *= inv_p
-            for r in range(m):
-                if r != k:
-                    f = work[r, k]
-                    if f != 0.0:
-                        for c in range(2 * m):
-                            work[r, c] -= f * work[k, c]
-        for r in range(m):
-            for c in range(m):
-                out[n, r, c] = np.nan if singular[n] else work[r, m + c]
-    return singular
-
-
-@njit(cache=True, error_model="numpy")
 def solve_lu(A, B, X):
     """X (M, m, k) with A X = B for A (M, m, m), B (M, m, k), by Gaussian elimination with partial pivoting.
 
@@ -239,5 +199,4 @@ def compile_kernels() -> None:
     planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
     points = np.zeros((1, 1, 3))
     points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
-    inverse_lu(np.eye(2)[None], np.zeros((1, 2, 2)))
     batch_solve(np.eye(2)[None], np.ones((1, 2)))

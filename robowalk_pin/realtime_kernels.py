@@ -92,6 +92,22 @@ def _body_point(bx, bz, dbx, dbz, ddbx, ddbz, psi, om, alpha, rx, rz):
             ddbx + alpha * pz - om * om * px, ddbz - alpha * px - om * om * pz)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _loop_rates(L1, psi1, L2, psi2, dx, dz, ddx, ddz):
+    """Rates and accelerations (ψ̇₁, ψ̇₂, ψ̈₁, ψ̈₂) of a two-link planar loop ``L1 u(ψ₁) + L2 u(ψ₂) = r``.
+
+    ``u(ψ) = (sin ψ, cos ψ)``; (dx, dz) = ṙ and (ddx, ddz) = r̈: ``[L1 u'(ψ₁), L2 u'(ψ₂)] ψ̇ = ṙ`` and the
+    same matrix times ψ̈ equals ``r̈ + L1 u(ψ₁) ψ̇₁² + L2 u(ψ₂) ψ̇₂²`` (u' = (cos, −sin)).
+    """
+    c1, s1, c2, s2 = math.cos(psi1), math.sin(psi1), math.cos(psi2), math.sin(psi2)
+    a11, a12, a21, a22 = L1 * c1, L2 * c2, -L1 * s1, -L2 * s2
+    det = a11 * a22 - a12 * a21
+    w1, w2 = (dx * a22 - a12 * dz) / det, (a11 * dz - a21 * dx) / det
+    r1 = ddx + L1 * s1 * w1 * w1 + L2 * s2 * w2 * w2
+    r2 = ddz + L1 * c1 * w1 * w1 + L2 * c2 * w2 * w2
+    return w1, w2, (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
+
+
 @njit(cache=True, error_model="numpy")
 def device_state(points, consts, qw, vw, aw, geo):
     """Both legs' device pose, rates and accelerations into the worn state (module docstring).
@@ -124,17 +140,11 @@ def device_state(points, consts, qw, vw, aw, geo):
         psi_l = math.atan2(Kx - Ox, Kz - Oz)
         phi = math.atan2(Ex - Kx, Ez - Kz)
         psi_u = phi - ek
-        cl, sl, cp, sp = math.cos(psi_l), math.sin(psi_l), math.cos(phi), math.sin(phi)
-        a11, a12, a21, a22 = L1 * cl, d * cp, -L1 * sl, -d * sp
-        det = a11 * a22 - a12 * a21
-        r1, r2 = vEx - dOx, vEz - dOz
-        wl, wp = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
-        r1 = aEx - ddOx + L1 * sl * wl * wl + d * sp * wp * wp
-        r2 = aEz - ddOz + L1 * cl * wl * wl + d * cp * wp * wp
-        al_l, al_p = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
-        dKx, dKz = dOx + a11 * wl, dOz + a21 * wl
-        ddKx = ddOx + a11 * al_l - L1 * sl * wl * wl
-        ddKz = ddOz + a21 * al_l - L1 * cl * wl * wl
+        wl, wp, al_l, al_p = _loop_rates(L1, psi_l, d, phi, vEx - dOx, vEz - dOz, aEx - ddOx, aEz - ddOz)
+        cl, sl = math.cos(psi_l), math.sin(psi_l)
+        dKx, dKz = dOx + L1 * cl * wl, dOz - L1 * sl * wl
+        ddKx = ddOx + L1 * cl * al_l - L1 * sl * wl * wl
+        ddKz = ddOz - L1 * sl * al_l - L1 * cl * wl * wl
         Mx, Mz, dMx, dMz, ddMx, ddMz = _body_point(Kx, Kz, dKx, dKz, ddKx, ddKz, psi_u, wp, al_p,
                                                    consts[9], consts[10])
         Cx, Cz, dCx, dCz, ddCx, ddCz = _body_point(Ox, Oz, dOx, dOz, ddOx, ddOz, psi_l, wl, al_l,
@@ -144,14 +154,7 @@ def device_state(points, consts, qw, vw, aw, geo):
             return 3 + k
         psi_a = math.atan2(Tx - Mx, Tz - Mz)
         psi_b = math.atan2(Cx - Tx, Cz - Tz)
-        ca, sa, cb, sb = math.cos(psi_a), math.sin(psi_a), math.cos(psi_b), math.sin(psi_b)
-        a11, a12, a21, a22 = La * ca, Lb * cb, -La * sa, -Lb * sb
-        det = a11 * a22 - a12 * a21
-        r1, r2 = dCx - dMx, dCz - dMz
-        wa, wb = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
-        r1 = ddCx - ddMx + La * sa * wa * wa + Lb * sb * wb * wb
-        r2 = ddCz - ddMz + La * ca * wa * wa + Lb * cb * wb * wb
-        aa, ab = (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
+        wa, wb, aa, ab = _loop_rates(La, psi_a, Lb, psi_b, dCx - dMx, dCz - dMz, ddCx - ddMx, ddCz - ddMz)
         o = 10 + 4 * k
         qw[o], qw[o + 1], qw[o + 2], qw[o + 3] = (_wrap(psi_l - psi_f), _wrap(psi_u - psi_l), _wrap(psi_a - psi_u),
                                                   _wrap(psi_b - psi_a))

@@ -33,7 +33,7 @@ import pinocchio as pin
 from .contact_solve import transition_share
 from .errors import ContactError, ParameterError
 from .exo_model import RoboWalk
-from .planar_kernels import batch_solve, inverse_lu
+from .planar_kernels import batch_solve, solve_lu
 
 __all__ = [
     "PaperStrategy",
@@ -258,8 +258,9 @@ def condition_numbers(A: np.ndarray) -> np.ndarray:
 def _inverse_and_condition(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(κ₁, A⁻¹) per system; the inverse is NaN and κ₁ inf where the system is singular or non-finite.
 
-    The inverses come from one compiled Gauss–Jordan pass over the batch
-    (:func:`~robowalk_pin.planar_kernels.inverse_lu`; numpy's batched inverse costs ~5 µs per 6 × 6 system).
+    The inverses come from one compiled LU pass over the batch
+    (:func:`~robowalk_pin.planar_kernels.solve_lu` with the identity; numpy's batched inverse costs ~5 µs per
+    6 × 6 system).
     """
     shape = A.shape[:-2]
     flat = np.ascontiguousarray(A.reshape(-1, *A.shape[-2:]), dtype=float)
@@ -267,7 +268,8 @@ def _inverse_and_condition(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     cond = np.full(flat.shape[0], np.inf)
     finite = np.flatnonzero(np.isfinite(flat).all(axis=(1, 2)))
     inv = np.empty((finite.size, *flat.shape[1:]))
-    singular = inverse_lu(flat[finite], inv)
+    identity = np.ascontiguousarray(np.broadcast_to(np.eye(flat.shape[-1]), inv.shape))
+    singular = solve_lu(flat[finite], identity, inv)  # A X = I
     ok = finite[~singular]
     inverse[ok] = inv[~singular]
     if ok.size:
