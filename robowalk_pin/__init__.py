@@ -52,10 +52,12 @@ from .phases import (
     contacts_from_kinematics,
     phase_from_contacts,
 )
+from .realtime import Controller
 from .report_dir import OutputDirectoryError, prepare_report_dir
 from .seat_force import MotorLimitedStrategy, PaperStrategy, SeatForceResult, solve_seat_forces, support_targets
 from .storage import Table, read_storage, read_table, write_storage
 from .streaming import compare_long
+from .tree_kinematics import TreeKinematics
 from .urdf import human_urdf, load_pinocchio_model, validate_urdf, write_human_urdf
 
 __version__ = "0.1.0"
@@ -134,5 +136,7 @@ __all__ = [
     "MotorSpec",
     "check_motor",
     "plot_motor_check",
+    "Controller",
+    "TreeKinematics",
     "__version__",
 ]

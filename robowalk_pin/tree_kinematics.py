@@ -1,4 +1,4 @@
-"""Forward kinematics of a Pinocchio tree over a whole trajectory at once (numpy, vectorised over frames).
+"""Forward kinematics of a Pinocchio tree over a whole trajectory at once (vectorised over frames).
 
 Pinocchio evaluates one configuration per call; from Python, a trial of N frames then costs N calls per
 quantity plus the Python work of reading each result. The models of this toolkit are trees of
@@ -20,7 +20,9 @@ and its LOCAL_WORLD_ALIGNED Jacobian column of joint k supporting j is ``(a_k ×
 (Pinocchio's ``data.f[j]`` in world axes, without external forces) is Newton on its subtree,
 ``Σ_{i ⊂ j} m_i (a_ci − g)``.
 
-The joint placements, axes, frames and inertias are read from the Pinocchio model, and every
+A planar tree (the human, RoboWalk and the worn tree all are) gets the scalar form of this recursion,
+compiled, from :mod:`robowalk_pin.planar_state`; the 3-D form here serves any other tree. The joint
+placements, axes, frames and inertias are read from the Pinocchio model, and every
 quantity is tested against Pinocchio's own per-configuration algorithms
 (``tests/test_tree_kinematics.py``). The inverse dynamics itself stays Pinocchio's RNEA, evaluated
 for all frames in one call (``pin.rneaInParallel``).
