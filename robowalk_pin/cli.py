@@ -536,6 +536,10 @@ def _cmd_verify(args) -> int:
 EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
 
 
+#: Commands whose work runs the compiled kernels.
+_COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``robowalk`` console script; returns the exit code.
 
@@ -547,6 +551,10 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = get_parser()
     args = parser.parse_args(argv)
+    if args.command in _COMPUTING:  # say so on stderr when the first computation compiles the kernels
+        from .planar_kernels import announce_compilation
+
+        announce_compilation(True)
     try:
         return int(args.func(args))
     except RobowalkError as exc:

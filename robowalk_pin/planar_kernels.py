@@ -13,6 +13,8 @@ per coordinate and frame (v, acc: velocity and classical acceleration of the joi
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -188,6 +190,32 @@ def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         raise np.linalg.LinAlgError("Singular matrix")
     X = X.reshape(*A.shape[:-2], *shape[-2:])
     return X[..., 0] if vector else X
+
+
+def kernels_cached() -> bool:
+    """Whether numba's on-disk cache seems to hold this module's kernels (its index files exist).
+
+    A heuristic for telling the user that the first run compiles (numba may also cache elsewhere).
+    """
+    here = Path(__file__).resolve()
+    return any((here.parent / "__pycache__").glob(f"{here.stem}.planar_recursion-*.nbi"))
+
+
+_ANNOUNCE = {"enabled": False, "done": False}
+
+
+def announce_compilation(enabled: bool = True) -> None:
+    """Print one line on stderr before the first kernel call of the process if it will compile (the CLI)."""
+    _ANNOUNCE["enabled"] = enabled
+
+
+def first_use() -> None:
+    """Called before the kernels run: the announcement of :func:`announce_compilation`, at most once."""
+    if _ANNOUNCE["enabled"] and not _ANNOUNCE["done"]:
+        _ANNOUNCE["done"] = True
+        if not kernels_cached():
+            print("robowalk: compiling the numeric kernels on first use (about 15 s; cached for later runs)",
+                  file=sys.stderr, flush=True)
 
 
 def compile_kernels() -> None:

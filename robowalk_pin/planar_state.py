@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .planar_kernels import planar_jacobian, planar_recursion, points_motion
+from .planar_kernels import first_use, planar_jacobian, planar_recursion, points_motion
 
 if TYPE_CHECKING:
     from .tree_kinematics import TreeKinematics
@@ -43,6 +43,7 @@ class PlanarTreeState:
 
     def __init__(self, tree: TreeKinematics, q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None):
         """Run the planar recursion (compiled: :func:`~robowalk_pin.planar_kernels.planar_recursion`)."""
+        first_use()
         self.tree = tree
         n = q.shape[0]
         self.n = n

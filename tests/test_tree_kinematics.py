@@ -103,3 +103,18 @@ def test_rnea_follows_a_gravity_change():
     model.gravity = pin.Motion(np.array([0.0, 0.0, -1.62]), np.zeros(3))
     after = tree.rnea(q, v, a)
     assert np.allclose(after[:, 1], before[:, 1] * 1.62 / 9.81, rtol=1e-12)
+
+
+def test_first_compilation_is_announced_once(monkeypatch, capsys):
+    """The CLI's notice that the first run compiles: one stderr line, only when the cache is missing."""
+    from robowalk_pin import planar_kernels
+
+    monkeypatch.setattr(planar_kernels, "_ANNOUNCE", {"enabled": False, "done": False})
+    monkeypatch.setattr(planar_kernels, "kernels_cached", lambda: False)
+    human = rw.HumanModel.paper()
+    human.tree.state(np.zeros((2, 10)))
+    assert capsys.readouterr().err == ""  # not enabled: a library call prints nothing
+    planar_kernels.announce_compilation(True)
+    human.tree.state(np.zeros((2, 10)))
+    human.tree.state(np.zeros((3, 10)))
+    assert capsys.readouterr().err.count("compiling the numeric kernels") == 1
