@@ -208,22 +208,30 @@ def bench_chains(sizes=(4, 8, 16, 32, 64), repeats: int = 200) -> dict:
     return out
 
 
-def bench_batch(trials: int = 8) -> dict:
-    """Throughput of ``robowalk batch`` [trials/s] with 1 and 2 processes on copies of the built-in gait."""
+def bench_batch(trials: int = 8, repeats: int = 3) -> dict:
+    """Throughput of ``robowalk batch`` [trials/s] with 1 and 2 processes on copies of the built-in gait.
+
+    Each is the median wall time of ``repeats`` runs.
+    """
     from robowalk_pin.batch import run_batch
 
     work = Path(tempfile.mkdtemp(prefix="bench_batch_"))
     gait = rw.Gait.default()
     files = [gait.to_csv(work / "trials" / f"t{i:02d}.csv") for i in range(trials)]
-    out = {"trials": trials, "frames_per_trial": gait.n_frames}
+    out = {"trials": trials, "frames_per_trial": gait.n_frames, "repeats": repeats}
     run_batch(files[:2], work / "warmup", jobs=2, force=True, progress=False)  # start the fork server once
     for jobs in (1, 2):
-        t0 = time.perf_counter()
-        result = run_batch(files, work / f"out{jobs}", jobs=jobs, force=True, progress=False)
-        wall = time.perf_counter() - t0
+        walls, failed = [], 0
+        for rep in range(repeats):  # a run is a few seconds on a shared machine: the median of a few
+            t0 = time.perf_counter()
+            result = run_batch(files, work / f"out{jobs}_{rep}", jobs=jobs, force=True, progress=False)
+            walls.append(time.perf_counter() - t0)
+            failed += len(result.errors)
+        wall = statistics.median(walls)
         out[f"jobs_{jobs}_trials_per_s"] = trials / wall
         out[f"jobs_{jobs}_wall_s"] = wall
-        out[f"jobs_{jobs}_failed"] = len(result.errors)
+        out[f"jobs_{jobs}_wall_runs_s"] = walls
+        out[f"jobs_{jobs}_failed"] = failed
     out["speedup_2_vs_1"] = out["jobs_2_trials_per_s"] / out["jobs_1_trials_per_s"]
     return out
 
@@ -274,7 +282,7 @@ def main(argv: list[str] | None = None) -> dict:
              ("trajectory_kinematics_worn_tree", lambda: bench_trajectory_kinematics(args.repeats)),
              ("bare_rnea", lambda: bench_rnea(calls)),
              ("chains_newton_euler_vs_rnea", lambda: bench_chains(repeats=50 if args.quick else 200)),
-             ("batch_throughput", lambda: bench_batch(4 if args.quick else 20)),
+             ("batch_throughput", lambda: bench_batch(4 if args.quick else 20, 1 if args.quick else 3)),
              ("realtime_step", lambda: bench_realtime(calls))]
     for key, fn in steps:
         t0 = time.perf_counter()

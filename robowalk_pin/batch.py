@@ -53,7 +53,9 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import contextlib
+import copy
 import csv
+import functools
 import hashlib
 import io
 import json
@@ -169,7 +171,16 @@ def trial_names(trials: Iterable[str | os.PathLike[str]]) -> list[str]:
 
 # --------------------------------------------------------------------------------------------- options
 def _compare_defaults() -> argparse.Namespace:
-    """The parsed defaults of ``robowalk compare`` (the single source of the comparison defaults)."""
+    """The parsed defaults of ``robowalk compare`` (the single source of the comparison defaults).
+
+    A fresh copy of a namespace parsed once per process (building the parser costs ~7 ms, and a trial
+    asked for it twice).
+    """
+    return copy.copy(_parsed_compare_defaults())
+
+
+@functools.lru_cache(maxsize=1)
+def _parsed_compare_defaults() -> argparse.Namespace:
     from .cli import get_parser
 
     return get_parser().parse_args(["compare"])
