@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import realtime_kernels as kernels
-from .errors import ModelFileError, UnreachablePoseError
+from .errors import GaitDataError, ModelFileError, ParameterError, UnreachablePoseError
 from .exo_model import RoboWalk, WornModel
 from .model import HumanModel
 from .seat_force import MotorLimitedStrategy, PaperStrategy
@@ -53,8 +53,8 @@ class Controller:
         self.exo = exo or RoboWalk.paper()
         self.strategy = strategy or PaperStrategy()
         if self.strategy.dsp_split != "equal":
-            raise ModelFileError("<strategy>", None, "the real-time step shares p·W equally in double support "
-                                                     f"(dsp_split='equal'), got {self.strategy.dsp_split!r}")
+            raise ParameterError("dsp_split", "the real-time step shares p·W equally in double support "
+                                              f"(dsp_split='equal'), got {self.strategy.dsp_split!r}")
         self.worn = WornModel(human, self.exo)
         tree = TreeKinematics(human.model)
         if tree.planar is None:
@@ -89,11 +89,20 @@ class Controller:
     def step(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, contact) -> np.ndarray:
         """Motor torques (right, left) [N·m] for the human state (q, q̇, q̈) (10,) and stance ``contact`` (2,).
 
-        The returned array is reused by the next call.
+        The returned array is reused by the next call. Float64 arrays of shape (10,) go straight to the
+        kernels; anything else is converted (or refused) first.
 
         Raises:
-            UnreachablePoseError: a leg's knee or transmission cannot close at this state.
+            GaitDataError: q, v or a is not 10 finite-or-NaN numbers.
+            UnreachablePoseError: a leg's knee loop or transmission cannot close at this state, or a roller
+                runs off the rail.
         """
+        if not (type(q) is np.ndarray and q.shape == _SHAPE and q.dtype == _F64):
+            q = _as_state(q, "q")
+        if not (type(v) is np.ndarray and v.shape == _SHAPE and v.dtype == _F64):
+            v = _as_state(v, "v")
+        if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64):
+            a = _as_state(a, "a")
         status = kernels.prepare(*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
                                  self._scratch, self._points, self._geo)
         if status:
@@ -103,3 +112,18 @@ class Controller:
         b = pin.rnea(self._wm, self._wd, self._q, self._v, self._a)
         kernels.motor_torques(b, self._geo, self._points, bool(contact[0]), bool(contact[1]), self._params, self._out)
         return self._out
+
+
+_SHAPE = (10,)
+_F64 = np.dtype(np.float64)
+
+
+def _as_state(x, name: str) -> np.ndarray:
+    """The state as a contiguous float64 (10,) array, or GaitDataError (the kernels do not check bounds)."""
+    try:
+        arr = np.ascontiguousarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise GaitDataError(f"{name} must be 10 numbers, got {type(x).__name__}") from None
+    if arr.shape != _SHAPE:
+        raise GaitDataError(f"{name} must have shape (10,), got {arr.shape}")
+    return arr

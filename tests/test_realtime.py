@@ -10,7 +10,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin import realtime_kernels as kernels
-from robowalk_pin.errors import ModelFileError, UnreachablePoseError
+from robowalk_pin.errors import GaitDataError, ParameterError, UnreachablePoseError
 from robowalk_pin.realtime import Controller
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -95,5 +95,20 @@ def test_step_does_not_accumulate_memory(models):
 
 def test_transition_split_is_refused(models):
     human, exo = models
-    with pytest.raises(ModelFileError, match="equally"):
+    with pytest.raises(ParameterError, match="equally"):
         Controller(human, exo, rw.PaperStrategy(dsp_split="transition"))
+
+
+def test_bad_state_is_refused_and_other_inputs_converted(models):
+    """The kernels do not check bounds: a wrong shape is an error before they run; lists are converted."""
+    human, exo = models
+    g = rw.prepare_gait(human, rw.Gait.default())[0]
+    controller = Controller(human, exo)
+    expected = controller.step(g.q[100], g.v[100], g.a[100], (True, False)).copy()
+    got = controller.step(list(g.q[100]), tuple(g.v[100]), np.stack([g.a[100], g.a[100]], axis=1)[:, 0],
+                          np.array([1, 0]))
+    assert np.array_equal(got, expected)
+    with pytest.raises(GaitDataError, match=r"shape \(10,\)"):
+        controller.step(g.q[100][:9], g.v[100], g.a[100], (True, False))
+    with pytest.raises(GaitDataError, match="10 numbers"):
+        controller.step(g.q[100], "fast", g.a[100], (True, False))
