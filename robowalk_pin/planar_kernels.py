@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "solve_lu", "batch_solve"]
+__all__ = ["ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "solve_lu",
+           "inverse_condition", "batch_solve"]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
 
@@ -126,6 +127,44 @@ def points_motion(state, dofs, local, pos, vel, acc):
             acc[p, i, 2] = state[12, d, i] - al * rx - w * w * rz
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _solve_one(A, B, X, a, b):
+    """X (m, k) with A X = B (Gaussian elimination with partial pivoting in the work arrays a, b).
+
+    Returns True (and X NaN) when a pivot is exactly zero.
+    """
+    m, k = B.shape
+    a[:, :] = A
+    b[:, :] = B
+    for c in range(m):
+        piv, best = c, abs(a[c, c])
+        for r in range(c + 1, m):
+            if abs(a[r, c]) > best:
+                piv, best = r, abs(a[r, c])
+        if best == 0.0:
+            X[:, :] = np.nan
+            return True
+        if piv != c:
+            for j in range(m):
+                a[c, j], a[piv, j] = a[piv, j], a[c, j]
+            for j in range(k):
+                b[c, j], b[piv, j] = b[piv, j], b[c, j]
+        for r in range(c + 1, m):
+            f = a[r, c] / a[c, c]
+            if f != 0.0:
+                for j in range(c, m):
+                    a[r, j] -= f * a[c, j]
+                for j in range(k):
+                    b[r, j] -= f * b[c, j]
+    for r in range(m - 1, -1, -1):  # back substitution
+        for j in range(k):
+            acc = b[r, j]
+            for c in range(r + 1, m):
+                acc -= a[r, c] * X[c, j]
+            X[r, j] = acc / a[r, r]
+    return False
+
+
 @njit(cache=True, error_model="numpy")
 def solve_lu(A, B, X):
     """X (M, m, k) with A X = B for A (M, m, m), B (M, m, k), by Gaussian elimination with partial pivoting.
@@ -137,38 +176,39 @@ def solve_lu(A, B, X):
     a = np.empty((m, m))
     b = np.empty((m, k))
     for n in range(M):
-        a[:, :] = A[n]
-        b[:, :] = B[n]
-        for c in range(m):
-            piv, best = c, abs(a[c, c])
-            for r in range(c + 1, m):
-                if abs(a[r, c]) > best:
-                    piv, best = r, abs(a[r, c])
-            if best == 0.0:
-                singular[n] = True
-                break
-            if piv != c:
-                for j in range(m):
-                    a[c, j], a[piv, j] = a[piv, j], a[c, j]
-                for j in range(k):
-                    b[c, j], b[piv, j] = b[piv, j], b[c, j]
-            for r in range(c + 1, m):
-                f = a[r, c] / a[c, c]
-                if f != 0.0:
-                    for j in range(c, m):
-                        a[r, j] -= f * a[c, j]
-                    for j in range(k):
-                        b[r, j] -= f * b[c, j]
-        if singular[n]:
-            X[n] = np.nan
-            continue
-        for r in range(m - 1, -1, -1):  # back substitution
-            for j in range(k):
-                acc = b[r, j]
-                for c in range(r + 1, m):
-                    acc -= a[r, c] * X[n, c, j]
-                X[n, r, j] = acc / a[r, r]
+        singular[n] = _solve_one(A[n], B[n], X[n], a, b)
     return singular
+
+
+@njit(cache=True, error_model="numpy")
+def inverse_condition(A, inverse, cond):
+    """Inverses (M, m, m) and 1-norm condition numbers ``κ₁ = ‖A‖₁ ‖A⁻¹‖₁`` (M,) of the matrices A.
+
+    A singular or non-finite matrix gets a NaN inverse and κ₁ = inf.
+    """
+    M, m = A.shape[0], A.shape[1]
+    eye = np.eye(m)
+    a = np.empty((m, m))
+    b = np.empty((m, m))
+    for n in range(M):
+        finite = True
+        for r in range(m):
+            for c in range(m):
+                if not np.isfinite(A[n, r, c]):
+                    finite = False
+        if not finite or _solve_one(A[n], eye, inverse[n], a, b):
+            inverse[n] = np.nan
+            cond[n] = np.inf
+            continue
+        norm_a = norm_i = 0.0
+        for c in range(m):
+            sa = si = 0.0
+            for r in range(m):
+                sa += abs(A[n, r, c])
+                si += abs(inverse[n, r, c])
+            norm_a, norm_i = max(norm_a, sa), max(norm_i, si)
+        kappa = norm_a * norm_i
+        cond[n] = kappa if np.isfinite(kappa) else np.inf
 
 
 def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -228,3 +268,4 @@ def compile_kernels() -> None:
     points = np.zeros((1, 1, 3))
     points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
     batch_solve(np.eye(2)[None], np.ones((1, 2)))
+    inverse_condition(np.eye(2)[None], np.zeros((1, 2, 2)), np.zeros(1))

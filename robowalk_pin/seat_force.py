@@ -33,7 +33,7 @@ import pinocchio as pin
 from .contact_solve import transition_share
 from .errors import ContactError, ParameterError
 from .exo_model import RoboWalk
-from .planar_kernels import batch_solve, solve_lu
+from .planar_kernels import batch_solve, inverse_condition
 
 __all__ = [
     "PaperStrategy",
@@ -258,26 +258,14 @@ def condition_numbers(A: np.ndarray) -> np.ndarray:
 def _inverse_and_condition(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(κ₁, A⁻¹) per system; the inverse is NaN and κ₁ inf where the system is singular or non-finite.
 
-    The inverses come from one compiled LU pass over the batch
-    (:func:`~robowalk_pin.planar_kernels.solve_lu` with the identity; numpy's batched inverse costs ~5 µs per
-    6 × 6 system).
+    One compiled LU pass over the batch (:func:`~robowalk_pin.planar_kernels.inverse_condition`; numpy's
+    batched inverse costs ~5 µs per 6 × 6 system).
     """
-    shape = A.shape[:-2]
     flat = np.ascontiguousarray(A.reshape(-1, *A.shape[-2:]), dtype=float)
-    inverse = np.full(flat.shape, np.nan)
-    cond = np.full(flat.shape[0], np.inf)
-    finite = np.flatnonzero(np.isfinite(flat).all(axis=(1, 2)))
-    inv = np.empty((finite.size, *flat.shape[1:]))
-    identity = np.ascontiguousarray(np.broadcast_to(np.eye(flat.shape[-1]), inv.shape))
-    singular = solve_lu(flat[finite], identity, inv)  # A X = I
-    ok = finite[~singular]
-    inverse[ok] = inv[~singular]
-    if ok.size:
-        norm = np.abs(flat[ok]).sum(axis=1).max(axis=1)
-        with np.errstate(invalid="ignore", over="ignore"):
-            kappa = norm * np.abs(inverse[ok]).sum(axis=1).max(axis=1)
-        cond[ok] = np.where(np.isfinite(kappa), kappa, np.inf)
-    return cond.reshape(shape), inverse.reshape(A.shape)
+    inverse = np.empty(flat.shape)
+    cond = np.empty(flat.shape[0])
+    inverse_condition(flat, inverse, cond)
+    return cond.reshape(A.shape[:-2]), inverse.reshape(A.shape)
 
 
 def _check_conditioning(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
