@@ -39,6 +39,7 @@ forward), as everywhere in the toolkit.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import asdict, dataclass, fields, replace
@@ -72,6 +73,12 @@ def angle_of(v: np.ndarray) -> np.ndarray:
 
 #: Tube radius of the device's frames [m] (their inertia about the long axis, and the visuals).
 TUBE_RADIUS = 0.015
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only (a cached derived value is shared by every caller)."""
+    a.flags.writeable = False
+    return a
 
 
 @dataclass(frozen=True)
@@ -152,13 +159,13 @@ class RoboWalkParams:
         if not math.isfinite(self.rail_half_span) or self.rail_half_span >= math.pi:
             raise ParameterError("rail_half_span", f"must be < π, got {self.rail_half_span!r}")
 
-    # ------------------------------------------------------------------ derived geometry
-    @property
+    # ------------------------------------------------------------------ derived geometry (computed once, read-only)
+    @functools.cached_property
     def roller_points(self) -> np.ndarray:
         """(2, 2) rollers P1, P2 in the upper frame (origin K): (0, L2) and L3 (sin γ, cos γ) [m]."""
-        return np.array([[0.0, self.roller_1_distance],
-                         [self.roller_2_distance * math.sin(self.roller_angle),
-                          self.roller_2_distance * math.cos(self.roller_angle)]])
+        return _frozen(np.array([[0.0, self.roller_1_distance],
+                                 [self.roller_2_distance * math.sin(self.roller_angle),
+                                  self.roller_2_distance * math.cos(self.roller_angle)]]))
 
     @property
     def roller_chord(self) -> float:
@@ -166,7 +173,7 @@ class RoboWalkParams:
         a, b, g = self.roller_1_distance, self.roller_2_distance, self.roller_angle
         return math.sqrt(max(a * a + b * b - 2.0 * a * b * math.cos(g), 0.0))
 
-    @property
+    @functools.cached_property
     def arc_center_in_upper(self) -> np.ndarray:
         """(2,) the arc centre E in the upper frame: on the rollers' bisector, R from both, away from K [m].
 
@@ -177,28 +184,28 @@ class RoboWalkParams:
         n = np.array([w[1], -w[0]]) / np.linalg.norm(w)
         if n @ m < 0:
             n = -n
-        return m + n * math.sqrt(self.arc_radius**2 - 0.25 * (w @ w))
+        return _frozen(m + n * math.sqrt(self.arc_radius**2 - 0.25 * (w @ w)))
 
-    @property
+    @functools.cached_property
     def knee_to_arc_center(self) -> float:
         """|K − E|, a constant of the design (both rollers on one circle about E) [m]."""
         return float(np.linalg.norm(self.arc_center_in_upper))
 
-    @property
+    @functools.cached_property
     def motor_point(self) -> np.ndarray:
         """(2,) motor axis M in the upper frame [m]."""
-        return self.motor_distance * np.array([math.sin(self.motor_angle), math.cos(self.motor_angle)])
+        return _frozen(self.motor_distance * np.array([math.sin(self.motor_angle), math.cos(self.motor_angle)]))
 
-    @property
+    @functools.cached_property
     def lever_point(self) -> np.ndarray:
         """(2,) point c in the lower frame (origin O, K at (0, L1)) [m]."""
-        return np.array([0.0, self.lower_length]) + self.lever_length * np.array(
-            [math.sin(self.lever_angle), math.cos(self.lever_angle)])
+        return _frozen(np.array([0.0, self.lower_length]) + self.lever_length * np.array(
+            [math.sin(self.lever_angle), math.cos(self.lever_angle)]))
 
-    @property
+    @functools.cached_property
     def ankle_offset(self) -> np.ndarray:
         """(2,) robot ankle O in the human foot frame, relative to the human ankle [m]."""
-        return np.array([self.ankle_offset_x, self.ankle_offset_z])
+        return _frozen(np.array([self.ankle_offset_x, self.ankle_offset_z]))
 
     @property
     def upper_assembly_mass(self) -> float:
