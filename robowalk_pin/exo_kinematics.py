@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .device_kernels import leg_pose, pose_constants
 from .errors import UnreachablePoseError
-from .exo_params import RoboWalkParams, angle_of, rotate
+from .exo_params import RoboWalkParams, angle_of
 
 __all__ = [
     "LegPose",
@@ -190,46 +191,40 @@ def leg_ik(exo: RoboWalkParams, arc_center: np.ndarray, human_ankle: np.ndarray,
         UnreachablePoseError: the knee loop or the transmission cannot close on some frames, or
             a roller runs off the rail; lists the frames and the shortfall [m].
     """
-    E = np.atleast_2d(np.asarray(arc_center, dtype=float))
-    foot_pitch = np.asarray(foot_pitch, dtype=float).reshape(-1)
-    pelvis_pitch = np.asarray(pelvis_pitch, dtype=float).reshape(-1)
-    O = np.atleast_2d(human_ankle) + rotate(foot_pitch, exo.ankle_offset)  # noqa: E741 (the paper's name)
+    E = np.ascontiguousarray(np.atleast_2d(np.asarray(arc_center, dtype=float)))
+    foot_pitch = np.ascontiguousarray(np.asarray(foot_pitch, dtype=float).reshape(-1))
+    pelvis_pitch = np.ascontiguousarray(np.asarray(pelvis_pitch, dtype=float).reshape(-1))
+    ankle = np.ascontiguousarray(np.atleast_2d(np.asarray(human_ankle, dtype=float)))
+    n = E.shape[0]
+    points, angles, short = np.empty((n, 8, 2)), np.empty((n, 8)), np.empty((n, 2))
+    leg_pose(E, ankle, foot_pitch, pelvis_pitch, pose_constants(exo), points, angles, short)  # compiled
     leg = "right" if side == "r" else "left"
-    K, short = circle_intersection(O, exo.lower_length, E, exo.knee_to_arc_center, exo.knee_branch)
-    bad = np.flatnonzero(short > 1e-12)
+    bad = np.flatnonzero(short[:, 0] > 1e-12)
     if bad.size:
         lo, hi = abs(exo.lower_length - exo.knee_to_arc_center), exo.lower_length + exo.knee_to_arc_center
         raise UnreachablePoseError(
             f"{leg} device leg cannot reach the seat: the robot ankle–arc centre distance leaves the range "
-            f"[{lo:.3f}, {hi:.3f}] m", bad, short[bad])
-    lower = angle_of(K - O)
-    upper = angle_of(E - K) - float(angle_of(exo.arc_center_in_upper))
-    rollers = K[:, None, :] + rotate(upper[:, None], exo.roller_points[None, :, :])
-    M = K + rotate(upper, exo.motor_point)
-    c = O + rotate(lower, exo.lever_point)
-    T, short_t = circle_intersection(M, exo.crank_length, c, exo.coupler_length, exo.transmission_branch)
-    bad = np.flatnonzero(short_t > 1e-12)
+            f"[{lo:.3f}, {hi:.3f}] m", bad, short[bad, 0])
+    bad = np.flatnonzero(short[:, 1] > 1e-12)
     if bad.size:
-        raise UnreachablePoseError(f"{leg} device transmission (links a, b) cannot close", bad, short_t[bad])
-    crank = angle_of(T - M)
-    coupler = angle_of(c - T)
-    u = (E[:, None, :] - rollers) / exo.arc_radius
-    rail_pos = wrap_angle(angle_of(-u) - pelvis_pitch[:, None] - math.pi)
+        raise UnreachablePoseError(f"{leg} device transmission (links a, b) cannot close", bad, short[bad, 1])
+    rail_pos = angles[:, 4:6]
     off = np.flatnonzero(np.abs(rail_pos).max(axis=1) > exo.rail_half_span)
     if off.size:
         excess = np.abs(rail_pos[off]).max(axis=1) - exo.rail_half_span
         raise UnreachablePoseError(
             f"{leg} device roller runs off the rail (±{math.degrees(exo.rail_half_span):.0f}°); shortfall is the arc "
             "length beyond its end", off, excess * exo.arc_radius)
-    lever_dir = c - K
-    cos_mu = np.sum((T - c) * lever_dir, axis=1) / (exo.coupler_length * exo.lever_length)
+    O, K, rollers = points[:, 0], points[:, 1], points[:, 2:4]  # noqa: E741 (the paper's names)
+    lower, upper, crank, coupler = angles[:, 0], angles[:, 1], angles[:, 2], angles[:, 3]
     joints = np.stack([wrap_angle(lower - foot_pitch), wrap_angle(upper - lower), wrap_angle(crank - upper),
                        wrap_angle(coupler - crank)], axis=1)
     return LegPose(
-        ankle=O, knee=K, rollers=rollers, motor=M, crank_tip=T, lever=c,
+        ankle=O, knee=K, rollers=rollers, motor=points[:, 4], crank_tip=points[:, 6], lever=points[:, 5],
         lower_pitch=lower, upper_pitch=upper, crank_pitch=crank, coupler_pitch=coupler, joint_angles=joints,
         rail_angle=wrap_angle(upper - pelvis_pitch - rail_reference_pitch(exo)), rail_position=rail_pos,
-        force_directions=u, transmission_angle=np.arccos(np.clip(cos_mu, -1.0, 1.0)),
+        force_directions=(E[:, None, :] - rollers) / exo.arc_radius,
+        transmission_angle=np.arccos(np.clip(angles[:, 6], -1.0, 1.0)),
     )
 
 

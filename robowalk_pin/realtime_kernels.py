@@ -24,6 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .device_kernels import intersect, wrap
 from .planar_kernels import recursion_at
 
 __all__ = ["human_points", "device_state", "motor_torques", "prepare"]
@@ -64,23 +65,6 @@ def human_points(parent, revolute, theta0, sigma, p0, axis, q, v, a, frame_dof, 
         out[f, 6] = ax + al * rz - w * w * rx
         out[f, 7] = az - al * rx - w * w * rz
         out[f, 8] = al
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _intersect(c1x, c1z, r1, c2x, c2z, r2, branch):
-    """Circle–circle intersection (see :func:`robowalk_pin.exo_kinematics.circle_intersection`)."""
-    dx, dz = c2x - c1x, c2z - c1z
-    D = math.hypot(dx, dz)
-    ex, ez = dx / D, dz / D
-    a = (r1 * r1 - r2 * r2 + D * D) / (2.0 * D)
-    h2 = r1 * r1 - a * a
-    h = math.sqrt(h2) if h2 > 0.0 else 0.0
-    return c1x + a * ex + branch * h * ez, c1z + a * ez - branch * h * ex, h2 >= 0.0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _wrap(x):
-    return (x + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -134,8 +118,8 @@ def device_state(points, consts, qw, vw, aw, geo):
         Ox, Oz = Ax + ox, Az + oz
         dOx, dOz = vAx + w * oz, vAz - w * ox
         ddOx, ddOz = aAx + al * oz - w * w * ox, aAz - al * ox - w * w * oz
-        Kx, Kz, ok = _intersect(Ox, Oz, L1, Ex, Ez, d, kb)
-        if not ok:
+        Kx, Kz, short = intersect(Ox, Oz, L1, Ex, Ez, d, kb)
+        if short > 1e-12:  # the tolerance of exo_ik
             return 1 + k
         psi_l = math.atan2(Kx - Ox, Kz - Oz)
         phi = math.atan2(Ex - Kx, Ez - Kz)
@@ -149,15 +133,15 @@ def device_state(points, consts, qw, vw, aw, geo):
                                                    consts[9], consts[10])
         Cx, Cz, dCx, dCz, ddCx, ddCz = _body_point(Ox, Oz, dOx, dOz, ddOx, ddOz, psi_l, wl, al_l,
                                                    consts[11], consts[12])
-        Tx, Tz, ok = _intersect(Mx, Mz, La, Cx, Cz, Lb, tb)
-        if not ok:
+        Tx, Tz, short = intersect(Mx, Mz, La, Cx, Cz, Lb, tb)
+        if short > 1e-12:
             return 3 + k
         psi_a = math.atan2(Tx - Mx, Tz - Mz)
         psi_b = math.atan2(Cx - Tx, Cz - Tz)
         wa, wb, aa, ab = _loop_rates(La, psi_a, Lb, psi_b, dCx - dMx, dCz - dMz, ddCx - ddMx, ddCz - ddMz)
         o = 10 + 4 * k
-        qw[o], qw[o + 1], qw[o + 2], qw[o + 3] = (_wrap(psi_l - psi_f), _wrap(psi_u - psi_l), _wrap(psi_a - psi_u),
-                                                  _wrap(psi_b - psi_a))
+        qw[o], qw[o + 1], qw[o + 2], qw[o + 3] = (wrap(psi_l - psi_f), wrap(psi_u - psi_l), wrap(psi_a - psi_u),
+                                                  wrap(psi_b - psi_a))
         vw[o], vw[o + 1], vw[o + 2], vw[o + 3] = wl - w, wp - wl, wa - wp, wb - wa
         aw[o], aw[o + 1], aw[o + 2], aw[o + 3] = al_l - al, al_p - al_l, aa - al_p, ab - aa
         cu, su = math.cos(psi_u), math.sin(psi_u)
@@ -166,7 +150,7 @@ def device_state(points, consts, qw, vw, aw, geo):
         g[10], g[11] = Kx + cu * consts[13] + su * consts[14], Kz - su * consts[13] + cu * consts[14]
         g[12], g[13] = Kx + cu * consts[15] + su * consts[16], Kz - su * consts[15] + cu * consts[16]
         for j in (10, 12):  # each roller's position on the rail (from its lowest point, turning with the pelvis)
-            rail = _wrap(math.atan2(g[j] - Ex, g[j + 1] - Ez) - qw[2] - math.pi)
+            rail = wrap(math.atan2(g[j] - Ex, g[j + 1] - Ez) - qw[2] - math.pi)
             if abs(rail) > consts[17]:
                 return 5 + k
     return 0
