@@ -9,7 +9,8 @@ Reports median and p99 per-frame times [µs] and ratios for:
 * the full with/without comparison (device IK, seat forces, augmented dynamics and its checks);
 * one trajectory-kinematics pass of the worn tree (states and frame Jacobians for all frames) against
   the per-frame Pinocchio loop it replaced;
-* one bare ``pin.rnea`` call on the human model (the floor Python code can approach);
+* one bare ``pin.rnea`` call on the human model (the floor Python code can approach), and the
+  comparison-to-RNEA ratio with both timed round by round in the same few milliseconds;
 * the non-recursive Newton–Euler formulation vs RNEA on planar chains of n = 4 … 64 links, with the
   fitted growth exponents;
 * ``robowalk batch`` throughput with 1 and 2 processes;
@@ -167,6 +168,33 @@ def bench_trajectory_kinematics(repeats: int) -> dict:
     return out
 
 
+def bench_interleaved_ratio(rounds: int = 15, calls: int = 2000) -> dict:
+    """The comparison per frame over one ``pin.rnea`` call, both timed in the same few milliseconds.
+
+    On a shared machine whose speed drifts over seconds, the two medians of separate runs can come from
+    different speeds; here each round times one comparison and then ``calls`` RNEA calls.
+    """
+    human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
+    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    q, v, a = gait.q[100], gait.v[100], gait.a[100]
+    model, data = human.model, human.data
+    rw.compare(human, exo, gait)
+    ratios, per_frame, per_call = [], [], []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        rw.compare(human, exo, gait)
+        frame = (time.perf_counter() - t0) / gait.n_frames
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            pin.rnea(model, data, q, v, a)
+        call = (time.perf_counter() - t0) / calls
+        ratios.append(frame / call)
+        per_frame.append(frame * 1e6)
+        per_call.append(call * 1e6)
+    return {"median_ratio": float(np.median(ratios)), "ratios": ratios, "comparison_us": per_frame,
+            "rnea_us": per_call}
+
+
 def bench_rnea(calls: int = 100_000) -> dict:
     """One bare pin.rnea call on the 10-DoF human."""
     human = rw.HumanModel.paper()
@@ -281,6 +309,7 @@ def main(argv: list[str] | None = None) -> dict:
              ("full_comparison_default_gait", lambda: bench_comparison(args.repeats)),
              ("trajectory_kinematics_worn_tree", lambda: bench_trajectory_kinematics(args.repeats)),
              ("bare_rnea", lambda: bench_rnea(calls)),
+             ("comparison_over_rnea_interleaved", lambda: bench_interleaved_ratio()),
              ("chains_newton_euler_vs_rnea", lambda: bench_chains(repeats=50 if args.quick else 200)),
              ("batch_throughput", lambda: bench_batch(4 if args.quick else 20, 1 if args.quick else 3)),
              ("realtime_step", lambda: bench_realtime(calls))]
@@ -292,6 +321,7 @@ def main(argv: list[str] | None = None) -> dict:
     results["ratios"] = {
         "full_comparison_per_frame_over_rnea": full["median_us"] / rnea["median_us"],
         "kinematic_id_per_frame_over_rnea": results["kinematic_id_default_gait"]["median_us"] / rnea["median_us"],
+        "full_comparison_per_frame_over_rnea_interleaved": results["comparison_over_rnea_interleaved"]["median_ratio"],
     }
     print(f"ratios: {json.dumps(results['ratios'])}")
     if args.json:
