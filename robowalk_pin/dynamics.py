@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from .base import estimate_floating_base
 from .contact_solve import (
@@ -37,7 +36,6 @@ __all__ = ["InverseDynamicsResult", "inverse_dynamics", "DSP_METHODS", "prepare_
 
 #: Double-support distributions accepted by :func:`inverse_dynamics`.
 DSP_METHODS = ("smooth", "min_norm", "qp")
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True)

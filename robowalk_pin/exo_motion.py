@@ -26,7 +26,6 @@ from .planar_kernels import batch_solve
 
 __all__ = ["DeviceMotion", "loop_jacobian", "loop_residual", "loop_drift", "device_motion", "device_state"]
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def _ids(worn: WornModel, side: str) -> tuple[int, int, int, int]:

@@ -28,7 +28,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from .contact_solve import transition_share
 from .errors import ContactError, ParameterError
@@ -45,7 +44,6 @@ __all__ = [
     "solve_with_strategy_batch",
 ]
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _XZ = [0, 2]
 #: The strategy row of the device-alone system: x = [T_m, λs_x, λs_z, λs_My, λbc_x, λbc_z] → λs_z.
 _SHOE_Z_ROW = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
