@@ -94,8 +94,7 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
         cols = slice(10 + 4 * k, 14 + 4 * k)
         A[:, k, :4, 1:] = np.swapaxes(G[:, 4 * k:4 * k + 4, cols], 1, 2)
         rhs[:, k, :4] = b[:, cols]
-    # the device's conditioning is the seat-force module's (same pose, same loop geometry): solve only
-    x, _, _ = solve_with_strategy_batch(A, rhs, row, np.asarray(target, dtype=float), max_torque, condition=False)
+    x, _, _ = solve_with_strategy_batch(A, rhs, row, np.asarray(target, dtype=float), max_torque)
     lam = x[..., 1:].reshape(n, 8)
     # b_h,worn − J_c,hᵀ λ = b_h,human − known  ⇒  known = J_c,hᵀ λ − (b_h,worn − b_h,human)
     known = np.einsum("nij,ni->nj", G[:, :, :10], lam) - (b[:, :10] - terms.b)

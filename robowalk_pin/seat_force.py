@@ -32,7 +32,7 @@ import numpy as np
 from .contact_solve import transition_share
 from .errors import ContactError, ParameterError
 from .exo_model import RoboWalk
-from .planar_kernels import batch_solve, inverse_condition
+from .planar_kernels import inverse_condition
 
 __all__ = [
     "PaperStrategy",
@@ -179,8 +179,7 @@ class SeatForceResult:
 
 
 def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.ndarray, target: np.ndarray,
-                              max_torque: float | None = None, condition: bool = True
-                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+                              max_torque: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve each leg's square system whose last row is the strategy row; the motor torque is x[0].
 
     ON: the last row is ``support_row · x = target`` (the vertical roller force on the human equals
@@ -194,12 +193,9 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
         support_row: (..., m) the ON row.
         target: (...) the ON value, NaN where the leg is OFF (x[0] = 0).
         max_torque: motor limit [N·m] or None.
-        condition: compute the condition numbers (one batched inverse); without, one batched LU solve
-            and singular systems are still an error (a second formulation of a system whose
-            conditioning is already known, e.g. the one-tree check of the seat-force module).
 
     Returns:
-        (x (..., m), saturated (...), condition numbers of the systems (...) or None).
+        (x (..., m), saturated (...), condition numbers of the systems (...)).
 
     Raises:
         ContactError: a system is singular (condition number above :data:`SINGULAR_CONDITION`), naming
@@ -210,18 +206,8 @@ def solve_with_strategy_batch(A: np.ndarray, rhs: np.ndarray, support_row: np.nd
     A[on, -1, :] = support_row[on]
     A[~on, -1, 0] = 1.0
     rhs[..., -1] = np.where(on, target, 0.0)
-    if condition:
-        cond, inverse = _check_conditioning(A)
-        x = np.einsum("...ij,...j->...i", inverse, rhs)
-    else:
-        cond = None
-        try:
-            x = batch_solve(A, rhs)
-        except np.linalg.LinAlgError:
-            _check_conditioning(A)  # names the singular frames
-            raise
-        if not np.isfinite(x).all():
-            _check_conditioning(A)
+    cond, inverse = _check_conditioning(A)
+    x = np.einsum("...ij,...j->...i", inverse, rhs)
     saturated = np.zeros(target.shape, dtype=bool)
     if max_torque is not None:
         saturated = on & (np.abs(x[..., 0]) > max_torque)
