@@ -30,7 +30,6 @@ from .errors import GaitDataError, ModelFileError, ParameterError, UnreachablePo
 from .exo_model import RoboWalk, WornModel
 from .model import HumanModel
 from .seat_force import MotorLimitedStrategy, PaperStrategy
-from .tree_kinematics import TreeKinematics
 
 __all__ = ["Controller"]
 
@@ -56,11 +55,10 @@ class Controller:
             raise ParameterError("dsp_split", "the real-time step shares p·W equally in double support "
                                               f"(dsp_split='equal'), got {self.strategy.dsp_split!r}")
         self.worn = WornModel(human, self.exo)
-        tree = TreeKinematics(human.model)
+        tree = human.tree
         if tree.planar is None:
             raise ModelFileError(human.source, None, "the real-time step needs a planar (sagittal) human model")
         p = self.exo.params
-        self._p = p
         self._wm, self._wd = self.worn.model, self.worn.data
         self._layout = tree.planar.layout
         frames = [human.frame_ids["seat_arc_center"], human.model.getFrameId("foot_r"),
