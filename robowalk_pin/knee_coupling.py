@@ -179,15 +179,7 @@ class CoupledKneeModel:
         if self._tree is None:
             self._tree = TreeKinematics(model)
         tree = self._tree
-        # RNEA is linear in the external forces: τ = rnea(q, q̇, q̈) − Σ J_pᵀ (Fx, Fz, My), J_p the sagittal
-        # Jacobian of the foot body at the load's point p
-        t14 = tree.rnea(q14, v14, a14)
-        state = tree.state(q14)
-        for body, (p, w) in foot_wrenches.items():
-            d = tree.last_dof[model.frames[model.getFrameId(body)].parentJoint]
-            points = np.zeros((q.shape[0], 3))
-            points[:, 0], points[:, 2] = np.asarray(p)[:, 0], np.asarray(p)[:, 1]
-            t14 -= np.einsum("nij,ni->nj", state.sagittal_point_jacobian(d, points), np.asarray(w, dtype=float))
+        t14 = tree.rnea_with_point_loads(q14, v14, a14, {model.getFrameId(b): pw for b, pw in foot_wrenches.items()})
         names = ("pelvis_x", "pelvis_z", "pelvis_pitch", *JOINT_COORDINATES)
         tau = t14[:, [self.index[nm] for nm in names]]
         for side in SIDES:  # virtual work through the knee's coupled translations

@@ -96,15 +96,7 @@ def measured_inverse_dynamics(human: HumanModel, gait: Gait, loads: dict[str, tu
         tau = human._coupled_knee.inverse_dynamics(gait.q, gait.v, gait.a, loads)
         return MeasuredInverseDynamics(time=gait.time.copy(), tau=tau, joint_names=human.coordinate_names,
                                        loads={k: (np.asarray(v[0]), np.asarray(v[1])) for k, v in loads.items()})
-    # RNEA for all frames, minus each load's J_pᵀ (Fx, Fz, My) at its point p (RNEA is linear in the loads)
-    tree = human.tree
-    tau = tree.rnea(gait.q, gait.v, gait.a)
-    state = tree.state(gait.q)
-    for body, fid in ids.items():
-        p, w = np.asarray(loads[body][0], dtype=float), np.asarray(loads[body][1], dtype=float)
-        points = np.zeros((n, 3))
-        points[:, 0], points[:, 2] = p[:, 0], p[:, 1]
-        tau -= np.einsum("nij,ni->nj", state.sagittal_point_jacobian(tree.frame(fid)[0], points), w)
+    tau = human.tree.rnea_with_point_loads(gait.q, gait.v, gait.a, {fid: loads[body] for body, fid in ids.items()})
     return MeasuredInverseDynamics(time=gait.time.copy(), tau=tau, joint_names=human.coordinate_names,
                                    loads={k: (np.asarray(v[0]), np.asarray(v[1])) for k, v in loads.items()})
 

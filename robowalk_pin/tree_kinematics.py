@@ -231,6 +231,24 @@ class TreeKinematics:
         pin.rneaInParallel(1, self._pool[0], q.T, v.T, a.T, tau)
         return tau.T
 
+    def rnea_with_point_loads(self, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                              loads: dict[int, tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+        """(N, nv) ``rnea(q, q̇, q̈, f_ext) = rnea(q, q̇, q̈) − Σ J_pᵀ (Fx, Fz, My)`` for sagittal point loads.
+
+        RNEA is linear in the external forces; J_p is the sagittal Jacobian of the load's body at its
+        point p. ``loads``: frame id of the body → (points (N, 2) x, z, wrenches (N, 3) Fx, Fz, My about
+        those points), world axes.
+        """
+        tau = self.rnea(q, v, a)
+        state = self.state(q)
+        for fid, (p, w) in loads.items():
+            p = np.asarray(p, dtype=float)
+            points = np.zeros((p.shape[0], 3))
+            points[:, 0], points[:, 2] = p[:, 0], p[:, 1]
+            J = state.sagittal_point_jacobian(self.frame(fid)[0], points)
+            tau -= np.einsum("nij,ni->nj", J, np.asarray(w, dtype=float))
+        return tau
+
 
 class TreeState:
     """The kinematics of a :class:`TreeKinematics` over N frames (see the module docstring).
