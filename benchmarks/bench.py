@@ -37,8 +37,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import robowalk_pin as rw  # noqa: E402
-from robowalk_pin.chain_model import planar_chain  # noqa: E402
-from robowalk_pin.newton_euler import chain_inverse_dynamics  # noqa: E402
+from robowalk_pin.verification.chain import planar_chain  # noqa: E402
+from robowalk_pin.verification.newton_euler import chain_inverse_dynamics  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "opensim_gait10dof18musc_subject01"
 FEET = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes")}
@@ -63,8 +63,9 @@ def bench_measured_id(repeats: int) -> dict:
     """Ours (read + filter + measured-load ID with exact knees) vs OpenSim's InverseDynamicsTool.run()."""
     if not (DATA / "subject01.osim").is_file():
         return {"skipped": f"no reference data at {DATA}"}
-    from robowalk_pin.external_loads import body_wrenches, read_external_loads, read_force_plates
-    from robowalk_pin.measured_dynamics import measured_inverse_dynamics
+    from robowalk_pin.dynamics.measured import measured_inverse_dynamics
+    from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
+    from robowalk_pin.io.force_plates import read_force_plates
 
     human = rw.HumanModel.from_osim(DATA / "subject01.osim")
     loads_file, plates_file = read_external_loads(DATA / "subject01_walk_grf.xml"), read_force_plates(
@@ -118,7 +119,7 @@ def bench_measured_id(repeats: int) -> dict:
 def bench_kinematic_id(repeats: int) -> dict:
     """Kinematics-only SSP/DSP inverse dynamics on the built-in gait (smooth DSP)."""
     human = rw.HumanModel.paper()
-    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    gait, _ = rw.prepare_gait(human, rw.normal_gait())
     rw.inverse_dynamics(human, gait)
     return _per_frame(_runs(lambda: rw.inverse_dynamics(human, gait), repeats), gait.n_frames)
 
@@ -126,7 +127,7 @@ def bench_kinematic_id(repeats: int) -> dict:
 def bench_comparison(repeats: int) -> dict:
     """The full with/without comparison per frame."""
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    gait, _ = rw.prepare_gait(human, rw.normal_gait())
     rw.compare(human, exo, gait)
     return _per_frame(_runs(lambda: rw.compare(human, exo, gait), repeats), gait.n_frames)
 
@@ -138,7 +139,7 @@ def bench_trajectory_kinematics(repeats: int) -> dict:
     (ours compiled, all frames at once; Pinocchio one configuration per call).
     """
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    result = rw.compare(human, exo, rw.Gait.default())
+    result = rw.compare(human, exo, rw.normal_gait())
     g, m = result.without.gait, result.motion
     q, v, a = np.hstack([g.q, m.q]), np.hstack([g.v, m.v]), np.hstack([g.a, m.a])
     worn = rw.WornModel(human, exo)
@@ -175,7 +176,7 @@ def bench_interleaved_ratio(rounds: int = 15, calls: int = 2000) -> dict:
     different speeds; here each round times one comparison and then ``calls`` RNEA calls.
     """
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    gait, _ = rw.prepare_gait(human, rw.normal_gait())
     q, v, a = gait.q[100], gait.v[100], gait.a[100]
     model, data = human.model, human.data
     rw.compare(human, exo, gait)
@@ -198,7 +199,7 @@ def bench_interleaved_ratio(rounds: int = 15, calls: int = 2000) -> dict:
 def bench_rnea(calls: int = 100_000) -> dict:
     """One bare pin.rnea call on the 10-DoF human."""
     human = rw.HumanModel.paper()
-    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    gait, _ = rw.prepare_gait(human, rw.normal_gait())
     q, v, a = gait.q[100], gait.v[100], gait.a[100]
     model, data = human.model, human.data
     lat = np.empty(calls)
@@ -241,10 +242,10 @@ def bench_batch(trials: int = 8, repeats: int = 3) -> dict:
 
     Each is the median wall time of ``repeats`` runs.
     """
-    from robowalk_pin.batch import run_batch
+    from robowalk_pin.pipeline.batch import run_batch
 
     work = Path(tempfile.mkdtemp(prefix="bench_batch_"))
-    gait = rw.Gait.default()
+    gait = rw.normal_gait()
     files = [gait.to_csv(work / "trials" / f"t{i:02d}.csv") for i in range(trials)]
     out = {"trials": trials, "frames_per_trial": gait.n_frames, "repeats": repeats}
     run_batch(files[:2], work / "warmup", jobs=2, force=True, progress=False)  # start the fork server once
@@ -266,10 +267,10 @@ def bench_batch(trials: int = 8, repeats: int = 3) -> dict:
 
 def bench_realtime(calls: int = 100_000) -> dict:
     """Controller.step latency over ``calls`` calls cycling through the built-in gait (GC on, then off)."""
-    from robowalk_pin.realtime import Controller
+    from robowalk_pin.dynamics.realtime import Controller
 
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    result = rw.compare(human, exo, rw.Gait.default())
+    result = rw.compare(human, exo, rw.normal_gait())
     g, contact = result.without.gait, result.without.contact
     controller = Controller(human, exo)
     n = g.n_frames

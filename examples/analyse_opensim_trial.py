@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 
 import robowalk_pin as rw
-from robowalk_pin.external_loads import body_wrenches, read_external_loads, read_force_plates
-from robowalk_pin.measured_dynamics import measured_inverse_dynamics
+from robowalk_pin.dynamics.measured import measured_inverse_dynamics
+from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
+from robowalk_pin.io.force_plates import read_force_plates
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "opensim_gait10dof18musc_subject01"
 FEET = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes")}

@@ -8,7 +8,7 @@ import robowalk_pin as rw
 def main() -> dict:
     """Run the comparison on the built-in gait; print and return its summary."""
     human = rw.HumanModel.paper()
-    result = rw.compare(human, rw.RoboWalk.paper(), rw.Gait.default(), support=1 / 3)
+    result = rw.compare(human, rw.RoboWalk.paper(), rw.normal_gait(), support=1 / 3)
     summary = result.summary()
     print(f"felt-load reduction in single support: {100 * summary['felt_load_reduction_ssp']:.1f} %")
     peaks = summary["peak_joint_torque_Nm"]

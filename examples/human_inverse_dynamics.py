@@ -14,7 +14,7 @@ import robowalk_pin as rw
 def main() -> dict[str, dict[str, float]]:
     """Compare the DSP distributions on the default gait; returns peak |τ| per method and joint."""
     human = rw.HumanModel.paper()
-    gait = rw.Gait.default()
+    gait = rw.normal_gait()
     peaks = {}
     for method in rw.DSP_METHODS:
         result = rw.inverse_dynamics(human, gait, dsp=method)

@@ -6,13 +6,13 @@ import sys
 from pathlib import Path
 
 import robowalk_pin as rw
-from robowalk_pin.viewer import play
+from robowalk_pin.viewer.player import play
 
 
 def main(html: str | Path | None = None) -> str:
     """Write the animation to ``html`` (default: examples/out/robowalk.html); ``--live`` serves it instead."""
     human = rw.HumanModel.paper()
-    result = rw.compare(human, rw.RoboWalk.paper(), rw.Gait.default(cycles=2))
+    result = rw.compare(human, rw.RoboWalk.paper(), rw.normal_gait(cycles=2))
     if html is None and "--live" in sys.argv:
         url = play(human, result, block=True)  # Ctrl-C to stop
         return url

@@ -10,7 +10,7 @@ import robowalk_pin as rw
 def main(out_dir: str | Path | None = None, ratios=(60.0, 90.0, 120.0, 160.0)) -> dict:
     """Check the shipped example motor at several gear ratios; write the figure of the first that passes."""
     out = Path(out_dir) if out_dir is not None else Path(__file__).resolve().parent / "out"
-    result = rw.compare(rw.HumanModel.paper(), rw.RoboWalk.paper(), rw.Gait.default(cycles=2))
+    result = rw.compare(rw.HumanModel.paper(), rw.RoboWalk.paper(), rw.normal_gait(cycles=2))
     torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
     base = rw.MotorSpec.example()
     verdicts = {}

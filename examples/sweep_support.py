@@ -8,7 +8,7 @@ import robowalk_pin as rw
 def main(fractions=(0.0, 0.1, 0.2, 1 / 3, 0.45)) -> list[dict]:
     """Run the with/without comparison on the built-in gait for each p; print and return one row per p."""
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    gait = rw.Gait.default(cycles=2)
+    gait = rw.normal_gait(cycles=2)
     rows = []
     print(f"{'p':>6}{'felt-load reduction':>22}{'motor peak [N·m]':>18}{'motor peak [rpm]':>18}")
     for p in fractions:

@@ -30,17 +30,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 __all__ = [
-    "COORDINATES",
-    "BASE_COORDINATES",
-    "JOINT_COORDINATES",
-    "AXIS_SIGN",
-    "OpenSimCoordinate",
-    "OPENSIM_COORDINATES",
-    "SIDES",
-    "CONTACT_POINTS",
-    "SOLE_FRAMES",
-    "GRAVITY",
+    "COORDINATES", "BASE_COORDINATES", "JOINT_COORDINATES", "AXIS_SIGN", "OpenSimCoordinate",
+    "OPENSIM_COORDINATES", "SIDES", "CONTACT_POINTS", "SOLE_FRAMES", "GRAVITY", "rotate", "angle_of", "OS_TO_OURS",
 ]
 
 #: The 10 generalised coordinates in the paper's eq. 1 order.
@@ -105,3 +99,24 @@ OPENSIM_COORDINATES: tuple[OpenSimCoordinate, ...] = (
     OpenSimCoordinate("knee_angle_l", "knee_l", -1, True),
     OpenSimCoordinate("ankle_angle_l", "ankle_l", +1, True),
 )
+
+
+def rotate(angle: float | np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate sagittal vectors ``v`` (..., 2) = (x, z) by ``angle`` about +y: R_y(θ) v.
+
+    ``R_y(θ) (x, z) = (x cos θ + z sin θ, −x sin θ + z cos θ)``; it turns +z towards +x.
+    """
+    c, s = np.cos(angle), np.sin(angle)
+    v = np.asarray(v, dtype=float)
+    return np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def angle_of(v: np.ndarray) -> np.ndarray:
+    """Angle of sagittal vectors ``v`` (..., 2) from +z about +y: atan2(x, z) (inverse of :func:`rotate`)."""
+    v = np.asarray(v, dtype=float)
+    return np.arctan2(v[..., 0], v[..., 1])
+
+
+#: Vector map OpenSim ground → our world: ``v_ours = OS_TO_OURS @ v_os``.
+OS_TO_OURS = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+OPENSIM_SIGN = {c.opensim: c.sign for c in OPENSIM_COORDINATES}

@@ -11,15 +11,8 @@ import traceback
 from pathlib import Path
 
 __all__ = [
-    "RobowalkError",
-    "ParameterError",
-    "ModelFileError",
-    "DataFileError",
-    "GaitDataError",
-    "ContactError",
-    "UnreachablePoseError",
-    "MissingDependencyError",
-    "one_line",
+    "RobowalkError", "ParameterError", "ModelFileError", "DataFileError", "GaitDataError", "ContactError",
+    "UnreachablePoseError", "MissingDependencyError", "one_line", "OutputDirectoryError",
 ]
 
 #: Longest message :func:`one_line` returns [characters].
@@ -185,3 +178,7 @@ def one_line(exc: BaseException) -> str:
     if len(text) > MAX_MESSAGE:
         text = text[:MAX_MESSAGE - 1] + "…"
     return text
+
+
+class OutputDirectoryError(RobowalkError):
+    """``--out`` names something that is not (and cannot become) a report directory."""

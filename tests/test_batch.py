@@ -1,4 +1,4 @@
-"""robowalk_pin.batch: many trials in worker processes, summary.csv / errors.csv, skip/force, markers."""
+"""robowalk_pin.pipeline.batch: many trials in worker processes, summary.csv / errors.csv, skip/force, markers."""
 
 from __future__ import annotations
 
@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin import batch
-from robowalk_pin.batch import find_trials, flatten, is_complete, run_batch, run_trial, trial_names
+from robowalk_pin.cli import batch as batch_cli
+from robowalk_pin.pipeline import batch
+from robowalk_pin.pipeline.batch import find_trials, flatten, is_complete, run_batch, run_trial, trial_names
 
 FLAT_KEYS = ("frames", "duration_s", "support_fraction", "felt_load_reduction_ssp", "peak_joint_torque_Nm.with.knee_r",
              "motor.peak_torque_Nm", "max_newton_residual_N")
@@ -53,7 +54,7 @@ def _mtimes(directory: Path) -> dict[str, int]:
 def gait_csv(tmp_path_factory) -> Path:
     """The default gait, two strides, as a CSV trial (our names, radians)."""
     path = tmp_path_factory.mktemp("gait") / "default.csv"
-    rw.Gait.default(cycles=2).to_csv(path)
+    rw.normal_gait(cycles=2).to_csv(path)
     return path
 
 
@@ -86,7 +87,7 @@ def first_batch(tmp_path_factory, trials):
 
 # ------------------------------------------------------------------------------------------- inputs
 def test_gait_csv_round_trip(gait_csv):
-    gait = rw.Gait.default(cycles=2)
+    gait = rw.normal_gait(cycles=2)
     header = gait_csv.read_text().splitlines()[0].split(",")
     assert header == ["time", *rw.COORDINATES]
     back = rw.Gait.from_file(gait_csv, cutoff_hz=None)
@@ -155,7 +156,7 @@ def test_batch_rows_errors_and_failure(first_batch, trials):
     assert [r["trial"] for r in rows] == [str(t) for t in trials[:2]]
     for key in FLAT_KEYS:
         assert key in rows[0], key
-    frames = rw.Gait.default(cycles=2).n_frames
+    frames = rw.normal_gait(cycles=2).n_frames
     assert all(int(r["frames"]) == frames for r in rows)
     assert all(float(r["max_newton_residual_N"]) < 1e-6 for r in rows)
     assert rows[0]["peak_joint_torque_Nm.with.knee_r"] == rows[1]["peak_joint_torque_Nm.with.knee_r"]  # same gait
@@ -208,7 +209,7 @@ def test_incomplete_trial_directory_is_not_complete(tmp_path, gait_csv):
     shutil.copy(gait_csv, trial)
     d = tmp_path / "out" / "trials" / "walk"
     row = run_trial(trial, d, {})
-    assert row["trial"] == str(trial) and row["frames"] == rw.Gait.default(cycles=2).n_frames
+    assert row["trial"] == str(trial) and row["frames"] == rw.normal_gait(cycles=2).n_frames
     assert is_complete(trial, d, {}) and is_complete(trial, d, {"model": "paper", "support": 1 / 3})
     assert not is_complete(trial, d, {"support": 0.25})  # other options
     marker = d / batch.MARKER
@@ -270,7 +271,7 @@ def test_command_line_handler(tmp_path, gait_csv, capsys):
     shutil.copy(gait_csv, folder / "walk.csv")
     (folder / "garbage.csv").write_text("hello world\nthis is not a gait\n")
     parser = argparse.ArgumentParser(prog="robowalk")
-    batch.add_arguments(parser.add_subparsers(dest="command").add_parser("batch"))
+    batch_cli.add_arguments(parser.add_subparsers(dest="command").add_parser("batch"))
     out = folder / "results"  # the output inside the data folder
     args = parser.parse_args(["batch", str(folder), "--jobs", "1", "--out", str(out)])
     assert args.func(args) == 1

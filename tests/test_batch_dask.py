@@ -1,4 +1,4 @@
-"""robowalk_pin.batch on a Dask cluster: the same rows as local processes, error rows, skips, the CLI."""
+"""robowalk_pin.pipeline.batch on a Dask cluster: the same rows as local processes, error rows, skips, the CLI."""
 
 from __future__ import annotations
 
@@ -17,9 +17,9 @@ import dask  # noqa: E402  (after the importorskip)
 
 import robowalk_pin as rw  # noqa: E402
 import robowalk_pin.cli  # noqa: E402
-from robowalk_pin import batch  # noqa: E402
-from robowalk_pin.batch import dask_executor, run_batch  # noqa: E402
 from robowalk_pin.errors import MissingDependencyError  # noqa: E402
+from robowalk_pin.pipeline import batch  # noqa: E402
+from robowalk_pin.pipeline.batch import dask_executor, run_batch  # noqa: E402
 
 #: Keys that measure the run, not its result (they differ between any two runs).
 TIMING = {"wall_time_s"}
@@ -66,7 +66,7 @@ def trials(tmp_path_factory) -> list[Path]:
     """Three copies of the default gait (two strides) and one corrupt trial, in one folder."""
     folder = tmp_path_factory.mktemp("dask_trials")
     gait = folder / "walk_a.csv"
-    rw.Gait.default(cycles=2).to_csv(gait)
+    rw.normal_gait(cycles=2).to_csv(gait)
     shutil.copy(gait, folder / "walk_b.csv")
     shutil.copy(gait, folder / "walk_c.csv")
     lines = gait.read_text().splitlines()

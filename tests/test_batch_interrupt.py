@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin import batch
-from robowalk_pin.batch import is_complete
+from robowalk_pin.pipeline import batch
+from robowalk_pin.pipeline.batch import is_complete
 
 TRIALS = 6
 
@@ -32,7 +32,7 @@ TRIALS = 6
 def trial_files(tmp_path_factory) -> list[Path]:
     folder = tmp_path_factory.mktemp("interrupt_trials")
     first = folder / "walk_0.csv"
-    rw.Gait.default(cycles=2).to_csv(first)
+    rw.normal_gait(cycles=2).to_csv(first)
     paths = [first]
     for i in range(1, TRIALS):
         paths.append(folder / f"walk_{i}.csv")
@@ -77,7 +77,7 @@ def _check_on_disk(trials: list[Path], out: Path) -> list[Path]:
         d = out / "trials" / trial.stem
         if is_complete(trial, d, {"model": None}):
             summary = json.loads((d / "summary.json").read_text())
-            assert summary["frames"] == rw.Gait.default(cycles=2).n_frames
+            assert summary["frames"] == rw.normal_gait(cycles=2).n_frames
             for name in json.loads((d / batch.MARKER).read_text())["files"]:
                 path = d / name
                 assert path.stat().st_size > 0, path

@@ -27,7 +27,7 @@ def test_compare_default_gait(tmp_path, capsys):
     assert "hip_r" in out and "PASS" in out
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert SUMMARY_KEYS <= set(summary)
-    assert summary["frames"] == rw.Gait.default().n_frames
+    assert summary["frames"] == rw.normal_gait().n_frames
     assert summary["max_newton_residual_N"] < 1e-8
     assert summary["support_fraction"] == pytest.approx(1 / 3)
     assert set(summary["peak_joint_torque_Nm"]["without"]) == JOINTS == set(summary["peak_joint_torque_Nm"]["with"])
@@ -118,7 +118,7 @@ def test_bad_usage_exits_2(argv, capsys):
 
 def test_batch_three_trials_one_corrupt(tmp_path, capsys):
     for name in ("a", "b"):
-        rw.Gait.default(cycles=2).to_csv(tmp_path / "trials" / f"{name}.csv")
+        rw.normal_gait(cycles=2).to_csv(tmp_path / "trials" / f"{name}.csv")
     (tmp_path / "trials" / "corrupt.csv").write_text("time,pelvis_pitch\n0,garbage\n")
     out = tmp_path / "out"
     assert main(["batch", str(tmp_path / "trials"), "--jobs", "2", "--out", str(out)]) == 1

@@ -13,7 +13,7 @@ import pytest
 from robowalk_pin import cli
 from robowalk_pin.cli import main
 from robowalk_pin.errors import RobowalkError
-from robowalk_pin.report_dir import MARKER
+from robowalk_pin.io.report_dir import MARKER
 
 ROOT = Path(__file__).resolve().parents[1]
 

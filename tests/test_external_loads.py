@@ -1,4 +1,4 @@
-"""Tests of robowalk_pin.external_loads: OpenSim ExternalLoads .xml and force-plate .mot files.
+"""Tests of robowalk_pin.io.external_loads: OpenSim ExternalLoads .xml and force-plate .mot files.
 
 Reference numbers come from the subject01 files read directly with numpy (never through the module);
 the files are read from ../shared/data via the ``data_dir`` fixture and never copied.
@@ -13,17 +13,9 @@ import numpy as np
 import pytest
 
 from robowalk_pin.errors import DataFileError, GaitDataError, ModelFileError, ParameterError
-from robowalk_pin.external_loads import (
-    MIN_VERTICAL_FORCE,
-    ExternalLoads,
-    body_wrenches,
-    plate_columns,
-    read_external_loads,
-    read_force_plates,
-    write_external_loads,
-    write_force_plates,
-)
-from robowalk_pin.storage import write_storage
+from robowalk_pin.io.external_loads import ExternalLoads, body_wrenches, read_external_loads, write_external_loads
+from robowalk_pin.io.force_plates import MIN_VERTICAL_FORCE, plate_columns, read_force_plates, write_force_plates
+from robowalk_pin.io.storage import write_storage
 
 BODY_MAP = {"calcn_r": "foot_r", "calcn_l": "foot_l"}
 EXPECTED_COLUMNS = (

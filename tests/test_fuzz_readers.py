@@ -28,17 +28,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import robowalk_pin as rw
+from robowalk_pin.device.motor import MotorSpec
 from robowalk_pin.errors import DataFileError, GaitDataError, RobowalkError
-from robowalk_pin.external_loads import (
-    ExternalLoads,
-    ForcePlateData,
-    read_external_loads,
-    read_force_plates,
-    write_external_loads,
-    write_force_plates,
-)
-from robowalk_pin.motor import MotorSpec
-from robowalk_pin.storage import Table, read_table, write_storage
+from robowalk_pin.io.external_loads import ExternalLoads, read_external_loads, write_external_loads
+from robowalk_pin.io.force_plates import ForcePlateData, read_force_plates, write_force_plates
+from robowalk_pin.io.storage import read_table, write_storage
+from robowalk_pin.io.table import Table
 
 ROOT = Path(__file__).resolve().parents[1]
 OSIM = ROOT.parent / "shared" / "data" / "opensim_gait10dof18musc_subject01" / "subject01.osim"
@@ -69,7 +64,8 @@ def _valid_human(h: rw.HumanModel) -> None:
     assert h.model.nq == 10 and all(math.isfinite(m) and m >= 0 for m in masses) and sum(masses) > 0
     for inertia in h.model.inertias[1:]:
         assert np.isfinite(inertia.inertia).all() and np.isfinite(inertia.lever).all()
-        assert np.linalg.eigvalsh(inertia.inertia).min() >= -1e-12
+        eigenvalues = np.linalg.eigvalsh(inertia.inertia)  # round-off scales with the largest moment
+        assert eigenvalues.min() >= -1e-12 * max(1.0, np.abs(eigenvalues).max())
     assert math.isfinite(h.weight) and h.weight > 0
 
 
@@ -98,7 +94,7 @@ def _valid_plates(p: ForcePlateData) -> None:
 
 # ----------------------------------------------------------------------------- seeds
 def _short_gait() -> rw.Gait:
-    return rw.Gait.default().slice(0, 40)
+    return rw.normal_gait().slice(0, 40)
 
 
 def _seed_mot(tmp: Path) -> str:
@@ -113,7 +109,7 @@ def _seed_csv(tmp: Path) -> str:
 
 def _seed_plates(tmp: Path) -> str:
     human = rw.HumanModel.paper()
-    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    gait, _ = rw.prepare_gait(human, rw.normal_gait())
     r = rw.inverse_dynamics(human, gait.slice(0, 40))
     write_force_plates(tmp / "seed_grf.mot", r.gait.time, {"r": r.wrenches[:, 0], "l": r.wrenches[:, 1]},
                        {"r": r.sole_positions[:, 0], "l": r.sole_positions[:, 1]})

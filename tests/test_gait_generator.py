@@ -1,4 +1,4 @@
-"""Tests of the built-in default gait (`Gait.default()` / `normal_gait`).
+"""Tests of the built-in default gait (`normal_gait`, formerly `Gait.default()`).
 
 Everything is measured from the generated trajectory itself with independent tools (forward
 kinematics of the model, finite differences, line fits), with cycle phases taken from the gait's
@@ -24,7 +24,7 @@ J = {name: COORDINATES.index(name) for name in COORDINATES}
 
 @pytest.fixture(scope="module")
 def gait() -> rw.Gait:
-    return rw.Gait.default()
+    return rw.normal_gait()
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,8 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.contact_solve import B_MATRIX, transition_share
+from robowalk_pin.dynamics.contact_solve import B_MATRIX
+from robowalk_pin.motion.phases import support_intervals, transition_share
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 ROWS = [0, 2, 4]
@@ -15,7 +16,7 @@ ROWS = [0, 2, 4]
 
 @pytest.fixture(scope="module")
 def gait(human):
-    return rw.Gait.default()
+    return rw.normal_gait()
 
 
 @pytest.fixture(scope="module")
@@ -152,7 +153,7 @@ def test_smooth_transition_share(human, gait, results):
     """The trailing foot carries s(τ) of the total force, s from 1 to 0 across each DSP."""
     r = results["smooth"]
     total = r.wrenches.sum(axis=1)
-    intervals = rw.phases.support_intervals(r.phase, rw.Phase.DSP)
+    intervals = support_intervals(r.phase, rw.Phase.DSP)
     a, b = next((a, b) for a, b in intervals if a > 0 and b < r.time.size)
     trailing = 0 if r.phase[a - 1] == rw.Phase.SSP_RIGHT else 1
     share = r.wrenches[a:b, trailing, 1] / total[a:b, 1]

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.streaming import compare_long
+from robowalk_pin.dynamics.streaming import compare_long
 
 
 def _differences(a, b, path="result", out=None):
@@ -41,7 +41,7 @@ def _differences(a, b, path="result", out=None):
 def test_chunked_comparison_equals_one_pass(chunk):
     """Chunks of 97 or 400 frames (with 1 s padding) reproduce one compare() of 1372 frames."""
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    gait = rw.Gait.default(cycles=12)
+    gait = rw.normal_gait(cycles=12)
     whole = rw.compare(human, exo, gait)
     chunked = compare_long(human, exo, gait, chunk_frames=chunk)
     diffs = _differences(whole, chunked)
@@ -67,7 +67,7 @@ def _assert_close(a, b, path="summary"):
 def test_chunked_comparison_of_a_gait_without_pelvis_translation():
     """The estimated pelvis translation (eqs. 3–6) is estimated once on the trial, then chunked."""
     human = rw.HumanModel.paper()
-    gait = rw.Gait.default(cycles=6)
+    gait = rw.normal_gait(cycles=6)
     bare = rw.Gait.from_arrays(gait.time, np.where(np.arange(10) < 2, np.nan, gait.q), cutoff_hz=None,
                                has_base_translation=False)
     whole = rw.compare(human, rw.RoboWalk.paper(), bare)
@@ -77,7 +77,7 @@ def test_chunked_comparison_of_a_gait_without_pelvis_translation():
 
 def test_unreachable_frame_numbers_are_the_trials():
     human = rw.HumanModel.paper()
-    gait, _ = rw.prepare_gait(human, rw.Gait.default(cycles=6))
+    gait, _ = rw.prepare_gait(human, rw.normal_gait(cycles=6))
     q = gait.q.copy()
     q[500:503, 5] += 1.5
     bent = rw.Gait.from_arrays(gait.time, q, cutoff_hz=None)
@@ -92,7 +92,7 @@ def test_unreachable_frame_numbers_are_the_trials():
 def test_100k_frame_trial_runs_in_bounded_memory(tmp_path):
     """`robowalk compare` on a 100 001-frame trial: peak RSS of the whole process < 1 GiB, full report."""
     trial = tmp_path / "long.csv"
-    rw.Gait.default(cycles=875).to_csv(trial)
+    rw.normal_gait(cycles=875).to_csv(trial)
     out = tmp_path / "report"
     code = ("import resource, sys\nfrom robowalk_pin.cli import main\n"
             f"rc = main(['compare', {str(trial)!r}, '--out', {str(out)!r}, '--json'])\n"

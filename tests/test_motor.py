@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from robowalk_pin.device.motor import EXAMPLE_MOTOR_SPEC, MotorCheck, MotorSpec, check_motor
 from robowalk_pin.errors import GaitDataError, ModelFileError, ParameterError, RobowalkError
-from robowalk_pin.motor import EXAMPLE_MOTOR_SPEC, MotorCheck, MotorSpec, check_motor, plot_motor_check
+from robowalk_pin.report.motor_figure import plot_motor_check
 
 # Hand-made spec. On the output side (computed by hand):
 #   T_nom,out = 1 · 100 · 0.8 = 80 N·m,  T_peak,out = 4 · 100 · 0.8 = 320 N·m,

@@ -12,14 +12,9 @@ pytest.importorskip("mujoco")
 
 import robowalk_pin as rw  # noqa: E402
 from robowalk_pin.conventions import JOINT_COORDINATES  # noqa: E402
+from robowalk_pin.device.urdf import DEVICE_JOINTS, robowalk_urdf  # noqa: E402
 from robowalk_pin.errors import MissingDependencyError, ModelFileError  # noqa: E402
-from robowalk_pin.exo_urdf import DEVICE_JOINTS, robowalk_urdf  # noqa: E402
-from robowalk_pin.mujoco_check import (  # noqa: E402
-    MujocoModel,
-    compare_with_pinocchio,
-    mjcf_from_urdf,
-    relative_difference,
-)
+from robowalk_pin.verification.mujoco import MujocoModel, compare_with_pinocchio, mjcf_from_urdf, relative_difference
 
 TOL_REL = 1e-6
 TOL_JAC = 1e-9
@@ -55,13 +50,13 @@ def mj_worn(worn) -> MujocoModel:
 
 @pytest.fixture(scope="module")
 def gait_with_base(human) -> rw.Gait:
-    gb, _ = rw.prepare_gait(human, rw.Gait.default())
+    gb, _ = rw.prepare_gait(human, rw.normal_gait())
     return gb
 
 
 @pytest.fixture(scope="module")
 def comparison(human) -> rw.ComparisonResult:
-    return rw.compare(human, None, rw.Gait.default())
+    return rw.compare(human, None, rw.normal_gait())
 
 
 # ---------------------------------------------------------------------------------------------- 1. human
@@ -156,7 +151,7 @@ def _frame_position(model, data, q, frame):
 
 # ---------------------------------------------------------------------------------------------- 4. foot wrenches
 def test_joint_torques_with_foot_wrenches(human, mj_human):
-    result = rw.inverse_dynamics(human, rw.Gait.default())
+    result = rw.inverse_dynamics(human, rw.normal_gait())
     g = result.gait
     qfrc = mj_human.inverse_dynamics(g.q, g.v, g.a)
     contact = mj_human.generalized_forces(g.q, {"sole_r": result.wrenches[:, 0], "sole_l": result.wrenches[:, 1]})

@@ -8,8 +8,8 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
+from robowalk_pin.device.seat_force import ILL_CONDITIONED, condition_numbers, solve_with_strategy_batch
 from robowalk_pin.errors import ContactError, GaitDataError, UnreachablePoseError
-from robowalk_pin.seat_force import ILL_CONDITIONED, condition_numbers, solve_with_strategy_batch
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +19,7 @@ def human():
 
 @pytest.fixture(scope="module")
 def walk(human):
-    gait, _ = rw.prepare_gait(human, rw.Gait.default())
+    gait, _ = rw.prepare_gait(human, rw.normal_gait())
     return gait
 
 
@@ -132,7 +132,7 @@ def test_non_finite_device_input_is_an_error():
 
 
 def test_default_comparison_has_no_device_fault_flags():
-    r = rw.compare(rw.HumanModel.paper(), rw.RoboWalk.paper(), rw.Gait.default())
+    r = rw.compare(rw.HumanModel.paper(), rw.RoboWalk.paper(), rw.normal_gait())
     flags = r.summary()["flags"]
     assert flags["device_ill_conditioned"] == 0 and flags["implausible_motion"] == 0
     assert flags["foot_off_ground"] == 0 and flags["flight"] == 0

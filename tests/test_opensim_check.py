@@ -14,7 +14,7 @@ pytest.importorskip("opensim")
 import robowalk_pin as rw  # noqa: E402
 from robowalk_pin.conventions import SOLE_FRAMES  # noqa: E402
 from robowalk_pin.errors import MissingDependencyError  # noqa: E402
-from robowalk_pin.opensim_check import (  # noqa: E402
+from robowalk_pin.verification.opensim import (
     OPENSIM_SIGNS,
     WRENCH_METHODS,
     build_opensim_human,
@@ -32,7 +32,7 @@ def osim_human(human):
 
 @pytest.fixture(scope="module")
 def id_result(human):
-    return rw.inverse_dynamics(human, rw.Gait.default())
+    return rw.inverse_dynamics(human, rw.normal_gait())
 
 
 def random_states(n: int = 30, seed: int = 20240611):
@@ -70,7 +70,7 @@ def test_random_states_match_rnea(human, osim_human):
 
 
 def test_default_gait_matches_rnea(human, osim_human):
-    gb, _ = rw.prepare_gait(human, rw.Gait.default())
+    gb, _ = rw.prepare_gait(human, rw.normal_gait())
     q, v, a = gb.q[::5], gb.v[::5], gb.a[::5]
     cmp = compare_with_pinocchio(human, q, v, a, opensim_human=osim_human)
     print(f"\ndefault gait ({q.shape[0]} frames, no contact): max |Δτ| = {cmp['max_abs']:.3e}, "

@@ -2,7 +2,7 @@
 
 Reference model: Gait10dof18musc subject01.osim from ../shared/data (skipped when absent). Every
 number compared here comes from OpenSim's own API (masses, SimmSpline values, body/joint positions,
-whole-body CoM, InverseDynamicsSolver), never from robowalk_pin.osim's tables.
+whole-body CoM, InverseDynamicsSolver), never from robowalk_pin.human.osim_import's tables.
 """
 
 from __future__ import annotations
@@ -15,7 +15,9 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.osim import SimmSpline, import_osim, read_osim
+from robowalk_pin.human.osim_import import import_osim
+from robowalk_pin.io.osim.functions import SimmSpline
+from robowalk_pin.io.osim.reader import read_osim
 
 #: OpenSim ground (X fwd, Y up, Z right) → our world (x fwd, y left, z up), written out independently.
 OS2OURS = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
@@ -333,13 +335,13 @@ def test_urdf_loads_validates_and_has_opensim_mass(imported, ref, tmp_path):
     ref.set(np.zeros(10))
     width = abs(ref.joint_centre("hip_l")[1] - ref.joint_centre("hip_r")[1])
     assert params.hip_width == pytest.approx(width, abs=1e-12)
-    # human_model() carries the file's gravity
-    assert imported.human_model().gravity == pytest.approx(-ref.model.getGravity().get(1), abs=1e-12)
+    # HumanModel.from_imported carries the file's gravity
+    assert rw.HumanModel.from_imported(imported).gravity == pytest.approx(-ref.model.getGravity().get(1), abs=1e-12)
 
 
 def test_kinematics_match_opensim_at_reference_knee(imported_ref, ref, lateral):
     """Knee at knee_reference_angle: CoM, joint centres and foot bodies agree with OpenSim to 1e-9 m."""
-    human = imported_ref.human_model()
+    human = rw.HumanModel.from_imported(imported_ref)
     assert imported_ref.report["root_lateral_offset"] == pytest.approx(lateral, abs=1e-15)
     shift = np.array([0.0, lateral, 0.0])  # OpenSim's constant lateral pelvis offset (not in our base)
     origins = imported_ref.report["body_origins"]
@@ -364,7 +366,7 @@ def test_kinematics_match_opensim_at_reference_knee(imported_ref, ref, lateral):
 
 def test_knee_translation_effect(imported, ref, lateral):
     """At other knee angles the shank/foot shift by exactly the neglected knee translation (< 2 cm in gait)."""
-    human = imported.human_model()
+    human = rw.HumanModel.from_imported(imported)
     shift = np.array([0.0, lateral, 0.0])
     # knee_translation() equals OpenSim's tibia origin in the femur frame (femur origin = hip centre)
     angles = np.linspace(0.0, 2.0, 41)
@@ -406,7 +408,7 @@ def test_inverse_dynamics_matches_opensim(imported_ref, ref):
     contains the virtual work of the spline translation, (dT/dq) · F_knee, which a revolute knee has not;
     with ``knee_torque_correction`` added the knees agree too.
     """
-    human = imported_ref.human_model()
+    human = rw.HumanModel.from_imported(imported_ref)
     rng = np.random.default_rng(2024)
     q = random_q(rng, 10, KNEE_REF)
     v = rng.uniform(-3, 3, q.shape)
@@ -434,7 +436,7 @@ def test_inverse_dynamics_matches_opensim(imported_ref, ref):
 
 def test_inverse_dynamics_at_general_knee_angles(imported, ref):
     """Away from the reference angle and with knee speed the import is approximate: measure how much."""
-    human = imported.human_model()
+    human = rw.HumanModel.from_imported(imported)
     rng = np.random.default_rng(99)
     q = random_q(rng, 10, None)
     v = rng.uniform(-3, 3, q.shape)
@@ -480,7 +482,7 @@ def test_report_and_contact_frames(imported, ref):
     pelvis = ref.model.getBodySet().get("pelvis")
     assert np.allclose(r["pelvis_com_from_base_origin"], OS2OURS @ pelvis.getMassCenter().to_numpy(), atol=1e-15)
     # contact frames: heel below the calcn origin, toe ahead of the toes origin, on one sole plane
-    human = imported.human_model()
+    human = rw.HumanModel.from_imported(imported)
     ref.set(np.zeros(10))
     q = np.zeros(10)
     heel, toe, sole = (human.frame_position(q, f) for f in ("p1_heel_r", "p2_toe_r", "sole_r"))
@@ -568,7 +570,7 @@ def test_held_non_sagittal_coordinates_are_exact(osim, osim_path, tmp_path):
     assert imported.report["axis_deviation_deg"]["hip_r"] == pytest.approx(0.0, abs=1e-9)
     other = OsRef(osim, path)
     other.model.getCoordinateSet().get("hip_adduction_r").setValue(other.state, 0.15, False)
-    human = imported.human_model()
+    human = rw.HumanModel.from_imported(imported)
     origins = imported.report["body_origins"]
     rng = np.random.default_rng(4)
     worst = 0.0
@@ -589,7 +591,8 @@ def test_held_non_sagittal_coordinates_are_exact(osim, osim_path, tmp_path):
 def test_knee_points_equal_the_whole_model_kinematics(imported):
     """The knee report's fast path (parent frame once, the knee CustomJoint vectorised) equals posing every
     body of the model at each angle (OsimModel.body_transforms), the way it was computed before."""
-    from robowalk_pin.osim import _OS_SIGN, _knee_points, _map
+    from robowalk_pin.conventions import OPENSIM_SIGN as _OS_SIGN
+    from robowalk_pin.human.osim_import import _knee_points, _map
 
     model, values0 = imported.osim, imported._values0
     angles = np.linspace(-2.0, 0.2, 41)

@@ -19,8 +19,9 @@ import yourdfpy
 import robowalk_pin as rw
 from robowalk_pin.conventions import CONTACT_POINTS, COORDINATES, JOINT_COORDINATES, SOLE_FRAMES
 from robowalk_pin.errors import ModelFileError, ParameterError
-from robowalk_pin.params import HumanParams, Segment
-from robowalk_pin.urdf import human_urdf, load_pinocchio_model, reorder_joints
+from robowalk_pin.human.params import HumanParams, Segment
+from robowalk_pin.human.urdf import human_urdf
+from robowalk_pin.multibody.loading import load_pinocchio_model, reorder_joints
 
 REPO = Path(__file__).resolve().parents[1]
 CHECKED_IN_URDF = REPO / "models" / "urdf" / "human_sagittal.urdf"

@@ -1,4 +1,5 @@
-"""Tests of support phases (robowalk_pin.phases) and floating-base estimation (robowalk_pin.base).
+"""Tests of support phases (robowalk_pin.motion.phases) and floating-base estimation
+(robowalk_pin.motion.floating_base).
 
 The subject01 tests use the OpenSim Gait10dof18musc example (a treadmill trial): its force plates
 give the reference contact states, its measured pelvis translation the reference base. Run with
@@ -14,7 +15,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.errors import GaitDataError
-from robowalk_pin.phases import Phase, support_intervals
+from robowalk_pin.motion.phases import Phase, support_intervals
 
 CONTACTS = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l")
 # Hip joint centre in the OpenSim pelvis frame (subject01.osim, hip_r location), x forward, y up [m].
@@ -120,7 +121,7 @@ def _point_kinematics(human: rw.HumanModel, gait: rw.Gait) -> tuple[np.ndarray, 
 
 def test_kinematic_contacts_match_default_gait_events():
     human = rw.HumanModel.paper()
-    gait = rw.Gait.default()
+    gait = rw.normal_gait()
     heights, speeds = _point_kinematics(human, gait)
     kin = rw.contacts_from_kinematics(gait.time, heights, speeds)
     ref = rw.contacts_from_events(gait.time, gait.events)
@@ -137,7 +138,7 @@ def test_kinematic_contacts_match_default_gait_events():
 
 def test_floating_base_recovers_default_gait_pelvis():
     human = rw.HumanModel.paper()
-    gait = rw.Gait.default()
+    gait = rw.normal_gait()
     contact = rw.contacts_from_events(gait.time, gait.events)
     x, z, idx = rw.estimate_floating_base(human, gait.q, x0=float(gait.q[0, 0]), contact=contact)
     assert idx.shape == (gait.n_frames,)

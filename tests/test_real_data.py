@@ -7,9 +7,10 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.cli import main
-from robowalk_pin.dsp_study import dsp_method_study, format_study
-from robowalk_pin.external_loads import body_wrenches, read_external_loads, read_force_plates
-from robowalk_pin.storage import read_storage
+from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
+from robowalk_pin.io.force_plates import read_force_plates
+from robowalk_pin.io.storage import read_storage
+from robowalk_pin.verification.dsp_study import dsp_method_study, format_study
 
 COORDS = ("pelvis_tilt_moment", "pelvis_tx_force", "pelvis_ty_force", "hip_flexion_r_moment", "knee_angle_r_moment",
           "ankle_angle_r_moment", "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment",
@@ -66,7 +67,7 @@ def test_without_exact_knees_the_error_is_larger_but_bounded(trial):
     human = rw.HumanModel.from_osim(trial["osim"])
     gait = rw.Gait.from_mot(trial["ik"], filter="opensim")
     loads = body_wrenches(read_external_loads(trial["loads"]), read_force_plates(trial["grf"]), gait.time, FEET)
-    from robowalk_pin.measured_dynamics import measured_inverse_dynamics, opensim_generalized_forces
+    from robowalk_pin.dynamics.measured import measured_inverse_dynamics, opensim_generalized_forces
 
     ref = read_storage(trial["id"])
     results = {}

@@ -9,9 +9,9 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin import realtime_kernels as kernels
+from robowalk_pin.dynamics import realtime_kernels as kernels
+from robowalk_pin.dynamics.realtime import Controller
 from robowalk_pin.errors import GaitDataError, ParameterError, UnreachablePoseError
-from robowalk_pin.realtime import Controller
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -27,7 +27,7 @@ def test_step_equals_the_comparison_on_every_frame(models, strategy):
     """step() (worn tree, block solves per frame) equals compare()'s seat-force module (device-alone tree,
     batched 6 × 6 systems) on every frame of the built-in gait, saturated frames included."""
     human, exo = models
-    result = rw.compare(human, exo, rw.Gait.default(), strategy=strategy)
+    result = rw.compare(human, exo, rw.normal_gait(), strategy=strategy)
     g, contact = result.without.gait, result.without.contact
     controller = Controller(human, exo, strategy)
     steps = np.array([controller.step(g.q[i], g.v[i], g.a[i], contact[i]).copy() for i in range(g.n_frames)])
@@ -64,7 +64,7 @@ def test_human_kernel_equals_pinocchio(models):
 def test_unreachable_state_is_an_error(models):
     """The frames compare() refuses (the right roller off its rail) are refused by step() too."""
     human, exo = models
-    walk = rw.prepare_gait(human, rw.Gait.default())[0]
+    walk = rw.prepare_gait(human, rw.normal_gait())[0]
     controller = Controller(human, exo)
     q = walk.q[200].copy()
     q[5] += 1.5  # the knee flexed 86° more: the right roller runs off its rail
@@ -78,7 +78,7 @@ def test_unreachable_state_is_an_error(models):
 def test_step_does_not_accumulate_memory(models):
     """Repeated steps allocate nothing that survives the call (the buffers are reused)."""
     human, exo = models
-    g = rw.prepare_gait(human, rw.Gait.default())[0]
+    g = rw.prepare_gait(human, rw.normal_gait())[0]
     controller = Controller(human, exo)
     for i in range(50):
         controller.step(g.q[i], g.v[i], g.a[i], (True, True))
@@ -102,7 +102,7 @@ def test_transition_split_is_refused(models):
 def test_bad_state_is_refused_and_other_inputs_converted(models):
     """The kernels do not check bounds: a wrong shape is an error before they run; lists are converted."""
     human, exo = models
-    g = rw.prepare_gait(human, rw.Gait.default())[0]
+    g = rw.prepare_gait(human, rw.normal_gait())[0]
     controller = Controller(human, exo)
     expected = controller.step(g.q[100], g.v[100], g.a[100], (True, False)).copy()
     got = controller.step(list(g.q[100]), tuple(g.v[100]), np.stack([g.a[100], g.a[100]], axis=1)[:, 0],

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin import report_figures as rf
-from robowalk_pin.exo_params import rotate
-from robowalk_pin.motor import MotorSpec
+from robowalk_pin.conventions import rotate
+from robowalk_pin.device.motor import MotorSpec
+from robowalk_pin.report import figures as rf
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 NAMES = ("joint_torques", "felt_load", "motor_torque_speed", "kinematics")
@@ -29,7 +29,7 @@ def exo() -> rw.RoboWalk:
 
 @pytest.fixture(scope="module")
 def result(human, exo):
-    return rw.compare(human, exo, rw.Gait.default(cycles=2))
+    return rw.compare(human, exo, rw.normal_gait(cycles=2))
 
 
 @pytest.fixture(scope="module")

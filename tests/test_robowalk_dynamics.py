@@ -23,8 +23,8 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.exo_motion import device_state
-from robowalk_pin.phases import Phase
+from robowalk_pin.device.motion import device_state
+from robowalk_pin.motion.phases import Phase
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SAG = [0, 2, 4]
@@ -40,7 +40,7 @@ DEVICE_LEG = ("rail", "exo_knee", "exo_ankle", "motor", "coupler")  # upper, low
 # ====================================================================== fixtures
 @pytest.fixture(scope="module")
 def gait():
-    return rw.Gait.default()
+    return rw.normal_gait()
 
 
 @pytest.fixture(scope="module")

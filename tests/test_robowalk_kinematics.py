@@ -13,9 +13,9 @@ import pytest
 import yourdfpy
 
 import robowalk_pin as rw
+from robowalk_pin.device.motion import device_state, loop_drift
+from robowalk_pin.device.urdf import HUMAN_ROBOWALK_URDF, ROBOWALK_URDF
 from robowalk_pin.errors import ModelFileError, ParameterError, UnreachablePoseError
-from robowalk_pin.exo_motion import device_state, loop_drift
-from robowalk_pin.exo_urdf import HUMAN_ROBOWALK_URDF, ROBOWALK_URDF
 
 HUMAN_MASS = 56.7  # Table 1
 DEVICE_MASS = 8.0  # Table 1: 2 × (1 kg lower + 3 kg upper)
@@ -39,7 +39,7 @@ def worn(human, exo) -> rw.WornModel:
 
 @pytest.fixture(scope="module")
 def gait(human):
-    gb, _ = rw.prepare_gait(human, rw.Gait.default())
+    gb, _ = rw.prepare_gait(human, rw.normal_gait())
     return gb
 
 

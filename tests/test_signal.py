@@ -1,4 +1,4 @@
-"""Tests of robowalk_pin.signal: time checks, low-pass, derivatives, resampling."""
+"""Tests of robowalk_pin.motion.filtering: time checks, low-pass, derivatives, resampling."""
 
 from __future__ import annotations
 
@@ -9,12 +9,7 @@ import pytest
 from scipy import signal as sps
 
 from robowalk_pin.errors import GaitDataError
-from robowalk_pin.signal import (
-    check_uniform_time,
-    lowpass,
-    resample,
-    spline_derivatives,
-)
+from robowalk_pin.motion.filtering import check_uniform_time, lowpass, resample, spline_derivatives
 
 FS = 100.0  # [Hz]
 

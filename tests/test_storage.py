@@ -1,4 +1,4 @@
-"""Tests of robowalk_pin.storage (.mot/.sto and CSV tables) and robowalk_pin.atomic."""
+"""Tests of robowalk_pin.io.storage (.mot/.sto and CSV tables) and robowalk_pin.io.atomic."""
 
 from __future__ import annotations
 
@@ -13,16 +13,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robowalk_pin.atomic import atomic_path, atomic_write_bytes, atomic_write_text
 from robowalk_pin.errors import DataFileError, GaitDataError
-from robowalk_pin.storage import (
-    Table,
-    read_csv_table,
-    read_storage,
-    read_table,
-    write_csv,
-    write_storage,
-)
+from robowalk_pin.io.atomic import atomic_path, atomic_write_bytes, atomic_write_text
+from robowalk_pin.io.csv_table import read_csv_table, write_csv
+from robowalk_pin.io.storage import read_storage, read_table, write_storage
+from robowalk_pin.io.table import Table
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 SUBJECT = DATA / "opensim_gait10dof18musc_subject01"
@@ -556,15 +551,17 @@ def test_property_round_trip(table, in_degrees):
 
 
 def test_every_writer_in_the_package_is_atomic():
-    """Static check: the package writes files only through robowalk_pin.atomic (no bare open(..., 'w'),
+    """Static check: the package writes files only through robowalk_pin.io.atomic (no bare open(..., 'w'),
     write_text/write_bytes, or savefig outside ``with atomic_path(...)``), so no output is ever half-written."""
     import re
 
     package = Path(__file__).resolve().parents[1] / "robowalk_pin"
     bare = re.compile(r"open\([^)]*['\"][wa]b?['\"]|\.write_text\(|\.write_bytes\(|np\.save|\.to_csv\(")
     offenders = []
-    for source in sorted(package.glob("*.py")):
-        if source.name == "atomic.py":
+    sources = sorted(package.rglob("*.py"))
+    assert len(sources) >= 56, f"the walk saw only {len(sources)} modules under {package}"
+    for source in sources:
+        if source.relative_to(package).as_posix() == "io/atomic.py":
             continue
         lines = source.read_text().splitlines()
         for number, line in enumerate(lines, start=1):
@@ -572,7 +569,7 @@ def test_every_writer_in_the_package_is_atomic():
             if "os.devnull" in code or "def to_csv" in code:
                 continue
             if bare.search(code):
-                offenders.append(f"{source.name}:{number}: {line.strip()}")
+                offenders.append(f"{source.relative_to(package)}:{number}: {line.strip()}")
             if "savefig(" in code and not any("atomic_path(" in lines[k] for k in range(max(0, number - 4), number)):
-                offenders.append(f"{source.name}:{number}: savefig outside atomic_path")
+                offenders.append(f"{source.relative_to(package)}:{number}: savefig outside atomic_path")
     assert not offenders, "\n".join(offenders)

@@ -8,7 +8,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.errors import ModelFileError
-from robowalk_pin.tree_kinematics import TreeKinematics
+from robowalk_pin.multibody.tree import TreeKinematics
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -107,7 +107,7 @@ def test_rnea_follows_a_gravity_change():
 
 def test_first_compilation_is_announced_once(monkeypatch, capsys):
     """The CLI's notice that the first run compiles: one stderr line, only when the cache is missing."""
-    from robowalk_pin import planar_kernels
+    from robowalk_pin.multibody import kernels as planar_kernels
 
     monkeypatch.setattr(planar_kernels, "_ANNOUNCE", {"enabled": False, "done": False})
     monkeypatch.setattr(planar_kernels, "kernels_cached", lambda: False)

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.urdf import HUMAN_URDF
+from robowalk_pin.human.urdf import HUMAN_URDF
 
 
 def test_validate_checked_in_urdf():

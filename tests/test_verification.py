@@ -11,9 +11,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import robowalk_pin as rw
-from robowalk_pin import newton_euler as ne
-from robowalk_pin import verify
 from robowalk_pin.cli import main
+from robowalk_pin.verification import newton_euler as ne
+from robowalk_pin.verification import verify
 
 
 def _rnea(human, q, v, a):
@@ -22,7 +22,7 @@ def _rnea(human, q, v, a):
 
 @pytest.fixture(scope="module")
 def comparison(human):
-    return rw.compare(human, rw.RoboWalk.paper(), rw.Gait.default())
+    return rw.compare(human, rw.RoboWalk.paper(), rw.normal_gait())
 
 
 def test_newton_euler_matches_rnea_on_sinusoids_and_random_states(human):

@@ -24,8 +24,9 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin import viewer
+from robowalk_pin.device.urdf import HUMAN_ROBOWALK_URDF
 from robowalk_pin.errors import MissingDependencyError
-from robowalk_pin.exo_urdf import HUMAN_ROBOWALK_URDF
+from robowalk_pin.viewer import player as player_module
 
 CHROMIUM = Path("/usr/bin/chromium")
 needs_chromium = pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian chromium not installed (CI installs it)")
@@ -49,7 +50,7 @@ LINK_YELLOW = (44.0, 56.0, 0.7)  # device lever/links (0.95, 0.80, 0.10): hue 49
 @pytest.fixture(scope="module")
 def comparison():
     human = rw.HumanModel.paper()
-    result = rw.compare(human, rw.RoboWalk.paper(), rw.Gait.default(cycles=1))
+    result = rw.compare(human, rw.RoboWalk.paper(), rw.normal_gait(cycles=1))
     return human, result
 
 
@@ -231,7 +232,7 @@ def test_player_places_visuals_by_forward_kinematics(player, comparison):
     assert len(alone.visuals) == len(ET.fromstring(human.urdf_text).findall("./link/visual"))
     assert not alone.device and alone.seat_forces is None
     # cylinders: meshcat draws them along y; the intrinsic turn puts y onto URDF's z
-    assert np.allclose(viewer._RX90 @ np.array([0.0, 1.0, 0.0, 0.0]), [0.0, 0.0, 1.0, 0.0])
+    assert np.allclose(player_module._RX90 @ np.array([0.0, 1.0, 0.0, 0.0]), [0.0, 0.0, 1.0, 0.0])
     # the foot of each frame is where the human model puts it
     k = 40
     links, _ = next(player._states({key: (None if v is None else v[k:k + 1])

@@ -1,0 +1,239 @@
+"""Command line: ``robowalk <subcommand>`` — the parser and the entry point.
+
+Exit codes: 0 success, 1 a self-check failed, 2 bad usage or bad input (one-line message on stderr;
+``--debug`` shows the traceback), 3 an internal error, 130 interrupted. The subcommands' handlers are in
+:mod:`robowalk_pin.cli.commands` (and :mod:`robowalk_pin.cli.batch`); what they compute comes from
+:mod:`robowalk_pin.pipeline` and the layers below it. Only argparse and printing live here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._types import _positive_float, _positive_int, _support
+from .batch import add_arguments as add_batch_arguments
+from .commands import _cmd_compare, _cmd_id, _cmd_motor, _cmd_osim, _cmd_play, _cmd_verify
+
+__all__ = ["get_parser", "main"]
+
+
+def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments shared by the subcommands that run one with/without comparison.
+
+    The defaults and choices are those of :class:`~robowalk_pin.pipeline.trial.TrialOptions` (the one
+    definition of the comparison options).
+    """
+    from ..device.seat_force import DSP_SPLITS
+    from ..dynamics.inverse import DSP_METHODS
+    from ..pipeline.trial import STRATEGIES, TrialOptions
+
+    d = TrialOptions()
+    p.add_argument("gait", nargs="?", default=None,
+                   help="gait file (.mot/.sto/.csv); default: the built-in normal-walking gait")
+    p.add_argument("--model", default=d.model, help="human model: 'paper' (default), a parameter .toml or a .urdf")
+    p.add_argument("--device", default=d.device, help="RoboWalk parameters: 'paper' (default) or a .toml file")
+    p.add_argument("--support", type=_support, default=d.support, metavar="P",
+                   help="fraction of body weight the seat carries through a stance leg, in [0, 1) "
+                   f"(default {d.support:.4g})")
+    p.add_argument("--strategy", choices=STRATEGIES, default=d.strategy,
+                   help="support strategy: the paper's ON-in-stance/OFF-in-swing, or the same with the motor "
+                   f"saturating at --max-torque (default: {d.strategy})")
+    p.add_argument("--max-torque", type=_positive_float, default=d.max_torque, metavar="NM",
+                   help=f"motor limit of the motor_limited strategy [N·m] (default {d.max_torque:g})")
+    p.add_argument("--dsp-split", choices=DSP_SPLITS, default=d.dsp_split,
+                   help=f"how two ON legs share p·W in double support (default: {d.dsp_split})")
+    p.add_argument("--dsp", choices=DSP_METHODS, default=d.dsp,
+                   help=f"double-support distribution of the ground reaction (default: {d.dsp})")
+    p.add_argument("--lowpass", type=_positive_float, default=d.lowpass, metavar="HZ",
+                   help=f"low-pass cut-off for gait files [Hz] (default: {d.lowpass:g})")
+    p.add_argument("--speed", type=_positive_float, default=d.speed, help="built-in gait: speed [m/s]")
+    p.add_argument("--cadence", type=_positive_float, default=d.cadence, help="built-in gait: cadence [steps/min]")
+    p.add_argument("--step-length", type=_positive_float, default=d.step_length,
+                   help="built-in gait: step length [m]")
+    p.add_argument("--cycles", type=_positive_int, default=d.cycles,
+                   help=f"built-in gait: number of strides (default {d.cycles})")
+    p.add_argument("--out", default="robowalk_out", metavar="DIR", help="report directory (default: ./robowalk_out)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures of the report (faster)")
+    p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit 2), pointing at ``--help``."""
+
+    def error(self, message: str):
+        """Print ``PROG: error: MESSAGE (see PROG --help)`` and exit 2."""
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
+
+
+def get_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``robowalk`` (separate from :func:`main` for testing and docs)."""
+    from ..dynamics.inverse import DSP_METHODS
+    from ..pipeline.trial import TrialOptions
+
+    parser = _OneLineParser(
+        prog="robowalk",
+        description="Sagittal human and RoboWalk exoskeleton inverse dynamics on Pinocchio.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show full tracebacks on errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    cmp_ = sub.add_parser(
+        "compare",
+        help="one trial without and with RoboWalk: table on stdout, report in --out",
+        description="Run one gait trial (default: the built-in normal gait) without and with RoboWalk: human "
+        "joint torques, ground reactions and felt load, the device's roller forces and motor torque/speed, and "
+        "the self-checks (whole-system Newton, two formulations, loop closure). Writes summary.json, "
+        "joint_torques.csv, device.csv, ground_reactions.csv and the report figures (PNG; PDF with --pdf) into "
+        "--out. Exit 1 if a self-check fails.",
+    )
+    _add_trial_arguments(cmp_)
+    cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
+    cmp_.set_defaults(func=_cmd_compare)
+
+    mot = sub.add_parser(
+        "motor",
+        help="check a motor + gearbox against the required torque-speed points",
+        description="Run the comparison, then check every required (torque, speed) point of the knee motors "
+        "against the motor + gearbox envelope of --spec (a TOML file; default: the shipped example). Prints "
+        "PASS/FAIL with margins and writes motor_check.png (paper Fig. 13) into --out. Exit 1 on FAIL.",
+    )
+    _add_trial_arguments(mot)
+    mot.add_argument("--spec", default=None, metavar="FILE", help="motor specification TOML (default: shipped example)")
+    mot.set_defaults(func=_cmd_motor)
+
+    bat = sub.add_parser(
+        "batch",
+        help="many trials in parallel processes: DIR/summary.csv, DIR/errors.csv, DIR/trials/<name>/",
+        description="Run the compare analysis on many gait files (or folders of .mot/.sto/.csv) in parallel "
+        "processes, with a progress bar on stderr. Writes DIR/summary.csv (one row per trial, summary.json "
+        "keys flattened with dots) and DIR/errors.csv (trial, error_type, message). Trials whose results are "
+        "complete are skipped unless --force. Exit 1 if any trial failed or failed its self-checks.",
+    )
+    add_batch_arguments(bat)
+
+    ply = sub.add_parser(
+        "play",
+        help="play the gait (human and RoboWalk, force arrows) in meshcat, live or as an HTML file",
+        description="Run the comparison on one trial (default: the built-in gait) and play it in meshcat: the "
+        "human and the device from their URDF visuals, the ground, the ground-reaction and seat force arrows "
+        "(1 body weight = 0.5 m). Live: starts the meshcat server on 127.0.0.1, prints the URL and serves until "
+        "Ctrl-C. --html FILE writes a self-contained HTML file instead (no network needed to open it).",
+    )
+    _add_trial_arguments(ply)
+    ply.add_argument("--html", default=None, metavar="FILE", help="write a self-contained HTML animation to FILE")
+    ply.add_argument("--no-device", action="store_true", help="show the human alone")
+    ply.add_argument("--open", action="store_true", help="live: open the URL in the default browser")
+    ply.set_defaults(func=_cmd_play)
+
+    idp = sub.add_parser(
+        "id",
+        help="inverse dynamics of a trial, with measured ground reactions (--grf) or estimated ones",
+        description="Inverse dynamics like OpenSim's InverseDynamicsTool. With --grf and --loads the force plates "
+        "are applied as measured and the pelvis residuals reported; without them the ground reactions are "
+        "estimated from kinematics (the paper's method) and written as an OpenSim force-plate file "
+        "(grf_estimated.mot) with a matching ExternalLoads file (grf_estimated.xml). Always writes "
+        "inverse_dynamics.sto in OpenSim's format and column names.",
+    )
+    idp.add_argument("model", help="human model: an OpenSim .osim, our .urdf or .toml, or 'paper'")
+    idp.add_argument("motion", help="coordinates (.mot/.sto, e.g. OpenSim IK output) or .csv")
+    idp.add_argument("--grf", default=None, metavar="GRF.mot", help="force-plate file (OpenSim .mot)")
+    idp.add_argument("--loads", default=None, metavar="LOADS.xml", help="OpenSim ExternalLoads .xml (with --grf)")
+    idp.add_argument("--lowpass", type=_positive_float, default=6.0, metavar="HZ",
+                     help="low-pass cut-off for the coordinates [Hz] (default 6, as OpenSim's ID setup)")
+    idp.add_argument("--filter", choices=("opensim", "butterworth"), default="opensim",
+                     help="coordinate filter: 'opensim' (3rd-order Butterworth forward-backward after half-length "
+                     "point-symmetric padding, as OpenSim's ID tool; default) or 'butterworth' (4th order)")
+    idp.add_argument("--dsp", choices=DSP_METHODS, default=TrialOptions().dsp,
+                     help="without --grf: double-support distribution (default: smooth)")
+    idp.add_argument("--reference", default=None, metavar="ID.sto",
+                     help="an OpenSim ID output to compare with: RMS difference per coordinate in %% of its peak")
+    idp.add_argument("--out", default="robowalk_id", metavar="DIR", help="output directory (default ./robowalk_id)")
+    idp.set_defaults(func=_cmd_id)
+
+    osp = sub.add_parser(
+        "osim",
+        help="import an OpenSim .osim model: write our URDF and parameter TOML, print what was lumped or held",
+        description="Import the sagittal part of an OpenSim model (bodies, masses, inertias, joint frames, "
+        "coordinates). Writes <name>.urdf (exact geometry, usable as --model) and <name>.toml (approximate "
+        "parameters) into --out and prints the import report (lumped bodies, held coordinates, knee translation).",
+    )
+    osp.add_argument("model", help="OpenSim .osim file")
+    osp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
+                     help="hold a non-sagittal coordinate at VALUE [rad or m] (repeatable; default 0)")
+    osp.add_argument("--out", default=".", metavar="DIR", help="output directory (default: current)")
+    osp.set_defaults(func=_cmd_osim)
+
+    ver = sub.add_parser(
+        "verify",
+        help="cross-check every formulation and engine; print one table",
+        description="Compare Pinocchio's RNEA with the independent non-recursive Newton-Euler formulation, "
+        "the seat-force module with the paper's device equations 18-27 and with the augmented tree, RNEA "
+        "with MuJoCo and OpenSim (when installed; otherwise listed as skipped with the install command), and "
+        "check momentum, energy and mass-matrix invariants, on wide sinusoids, random states and the default "
+        "gait. Exit 1 if any comparison fails.",
+    )
+    ver.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
+    ver.add_argument("--device", default=None, help="RoboWalk parameters: 'paper' (default) or a .toml file")
+    ver.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON to FILE")
+    ver.add_argument("--out", default=None, metavar="DIR",
+                     help="write the Fig. 11-style figures (torques overlaid, differences on a log scale) to DIR")
+    ver.add_argument("--pdf", action="store_true", help="with --out: PDF figures too")
+    ver.add_argument("--no-engines", action="store_true", help="skip the MuJoCo and OpenSim comparisons")
+    ver.set_defaults(func=_cmd_verify)
+    return parser
+
+
+#: Exit codes: 0 success, 1 a self-check or motor check failed (or a batch trial failed), 2 bad input
+#: (usage, files, parameters, --out), 3 an internal error (a bug: please report it with --debug's traceback),
+#: 130 interrupted.
+EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
+
+
+#: Commands whose work runs the compiled kernels.
+_COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``robowalk`` console script; returns the exit code.
+
+    Errors are one line on stderr (``robowalk COMMAND: error: ...``); ``--debug`` re-raises them with the
+    full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be read or written, bad
+    usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
+    """
+    from ..errors import RobowalkError, one_line
+
+    parser = get_parser()
+    args = parser.parse_args(argv)
+    if args.command in _COMPUTING:  # say so on stderr when the first computation compiles the kernels
+        from ..multibody.kernels import announce_compilation
+
+        announce_compilation(True)
+    try:
+        return int(args.func(args))
+    except RobowalkError as exc:
+        if args.debug:
+            raise
+        print(f"robowalk {args.command}: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a path the user gave cannot be read or written
+        if args.debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"robowalk {args.command}: error: {where}{' '.join(str(exc.strerror or exc).split())}",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"robowalk {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - one line for users; the traceback with --debug
+        if args.debug:
+            raise
+        print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
+              file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,255 @@
+"""The handlers of ``robowalk``'s subcommands (``compare``, ``motor``, ``play``, ``id``, ``osim``, ``verify``).
+
+Each takes the parsed arguments, calls the library and prints; it returns the exit code (0 success,
+1 a self-check or the motor check failed). :mod:`robowalk_pin.cli` maps exceptions to the other codes.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from ..io.report_dir import check_report_dir, prepare_report_dir
+from ..pipeline.trial import TrialOptions, run_comparison
+from ..report.files import write_report
+
+
+def _progress(done: int, total: int) -> None:
+    """Frames done of a long trial, on one stderr line."""
+    print(f"\rrobowalk: {done}/{total} frames", end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+
+def _compare(args):
+    """Run the comparison of the trial the arguments name: (summary, result)."""
+    return run_comparison(TrialOptions.from_mapping(args), args.gait, progress=_progress)
+
+
+def _table(s: dict) -> str:
+    peaks = s["peak_joint_torque_Nm"]
+    m = s["motor"]
+    lines = [f"robowalk compare — {s['gait']}",
+             f"model: {s['model']}   device: {s['device']}   frames: {s['frames']}   duration: {s['duration_s']:.3f} s",
+             f"strategy: {s['strategy']}, support p = {s['support_fraction']:.3f} of body weight "
+             f"({s['support_fraction'] * s['body_weight_N']:.1f} N), DSP split {s['dsp_split']}, "
+             f"ground DSP {s['dsp_method']}",
+             "",
+             f"{'joint':<10}{'peak |τ| without':>18}{'with RoboWalk':>16}{'change':>10}"]
+    for name in peaks["without"]:
+        a, b = peaks["without"][name], peaks["with"][name]
+        lines.append(f"{name:<10}{a:>15.2f} N·m{b:>12.2f} N·m{100 * (b - a) / a:>+9.1f} %")
+    red = s["felt_load_reduction_ssp"]
+    felt = s["peak_vertical_felt_load_N"]
+    lines += ["",
+              f"felt load (force through the user's own foot), single support: mean reduction "
+              f"{'n/a' if red is None else f'{100 * red:.1f} %'} (target p = {100 * s['support_fraction']:.1f} %)",
+              f"peak vertical felt load: {felt['without']:.1f} N without, {felt['with']:.1f} N with "
+              f"(body weight {s['body_weight_N']:.1f} N; peak ground reaction with the device "
+              f"{s['peak_vertical_grf_with_device_N']:.1f} N)",
+              f"motor: peak {m['peak_torque_Nm']:.1f} N·m, peak speed {m['peak_speed_rpm']:.1f} rpm, RMS "
+              f"{m['rms_torque_Nm']:.1f} N·m, peak power {m['peak_power_W']:.1f} W"
+              + (f", saturated on {m['saturated_frames']} frames" if m["saturated_frames"] else ""),
+              "motor work per gait cycle (both legs): " + (
+                  "n/a (fewer than two right-foot contacts)" if m["energy_per_cycle_J"] is None else
+                  f"{m['energy_per_cycle_J']['positive']:.1f} J positive, {m['energy_per_cycle_J']['net']:.1f} J net "
+                  f"over {m['energy_per_cycle_J']['cycles']} cycles"),
+              "",
+              "self-checks:",
+              "  whole-system Newton ΣF_ground = (m_h + m_d)(a_G − g): max residual "
+              f"{s['max_newton_residual_N']:.2e} N "
+              f"[{'PASS' if s['checks_passed']['newton'] else 'FAIL'}]",
+              f"  seat-force module vs one augmented tree: max difference {s['max_formulation_difference']:.2e} "
+              f"[{'PASS' if s['checks_passed']['formulations'] else 'FAIL'}]",
+              f"  loop closure (rollers on the rail, transmission): {s['max_loop_residual_m']:.2e} m "
+              f"[{'PASS' if s['checks_passed']['loop_closure'] else 'FAIL'}]"]
+    flags = {k: v for k, v in s["flags"].items() if v}
+    if flags:
+        lines.append("flags (frames): " + ", ".join(f"{k}={v}" for k, v in flags.items()))
+    return "\n".join(lines)
+
+
+def _cmd_compare(args) -> int:
+    check_report_dir(args.out)  # refuse a foreign --out before computing
+    summary, result = _compare(args)
+    out = prepare_report_dir(args.out, "compare")
+    files = write_report(out, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(_table(summary))
+        print(f"\nreport: {', '.join(str(f) for f in files)}  ({summary['wall_time_s']:.2f} s)")
+    return 0 if all(summary["checks_passed"].values()) else 1
+
+
+def _cmd_motor(args) -> int:
+    from ..device.motor import MotorSpec, check_motor
+    from ..report.motor_figure import plot_motor_check
+
+    spec = MotorSpec.example() if args.spec is None else MotorSpec.from_toml(args.spec)
+    check_report_dir(args.out)
+    summary, result = _compare(args)
+    torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
+    check = check_motor(spec, torque, rpm)
+    out = prepare_report_dir(args.out, "motor")
+    figure = out / "motor_check.png"
+    plot_motor_check(spec, torque, rpm, figure, check=check)
+    print(f"robowalk motor — {spec.name}: required points from {summary['gait']} "
+          f"(support p = {summary['support_fraction']:.3f})")
+    for line in check.lines():
+        print(line)
+    print(f"figure: {figure}")
+    return 0 if check.passed else 1
+
+
+def _cmd_play(args) -> int:
+    from ..device.model import RoboWalk
+    from ..viewer.player import play
+
+    summary, result = _compare(args)
+    exo = RoboWalk.load(args.device)
+    if args.html:
+        path = play(result.human, result, device=not args.no_device, html=args.html, exo=exo)
+        print(f"robowalk play — {summary['gait']}: wrote {path} (open it in a browser; no network needed)")
+        return 0
+    import signal
+
+    from ..viewer.player import close_live_players
+
+    def _stop(signum, frame):  # SIGTERM stops like Ctrl-C, so the server is not left behind
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, _stop)
+    try:
+        url = play(result.human, result, device=not args.no_device, exo=exo, open_browser=args.open)
+        print(f"robowalk play — {summary['gait']}: open {url}  (served on 127.0.0.1; Ctrl-C to stop)", flush=True)
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        print("stopped")
+    finally:
+        close_live_players()
+        signal.signal(signal.SIGTERM, previous)
+    return 0
+
+
+#: OpenSim bodies whose loads act on our foot_r / foot_l (our own names map to themselves).
+_FOOT_BODIES = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes", "foot")}
+
+
+def _cmd_id(args) -> int:
+    import numpy as np
+
+    from ..dynamics.measured import opensim_generalized_forces
+    from ..human.model import HumanModel
+    from ..io.storage import read_storage, write_storage
+    from ..motion.gait import Gait
+
+    out = check_report_dir(args.out)
+    human = HumanModel.load(args.model)
+    gait = Gait.from_file(args.motion, cutoff_hz=args.lowpass, filter=args.filter)
+    if (args.grf is None) != (args.loads is None):
+        print("robowalk id: error: --grf and --loads go together (the loads file says which body each plate loads)",
+              file=sys.stderr)
+        return 2
+    if args.grf:
+        from ..dynamics.measured import measured_inverse_dynamics
+        from ..io.external_loads import body_wrenches, read_external_loads
+        from ..io.force_plates import read_force_plates
+
+        loads = read_external_loads(args.loads)
+        plates = read_force_plates(args.grf)
+        wrenches = body_wrenches(loads, plates, gait.time, _FOOT_BODIES)
+        tau = measured_inverse_dynamics(human, gait, wrenches).tau
+        prepare_report_dir(out, "id")
+        mode = f"measured ground reactions ({Path(args.grf).name}, {Path(args.loads).name})"
+        files = [out / "inverse_dynamics.sto"]
+    else:
+        from ..dynamics.inverse import inverse_dynamics
+        from ..io.external_loads import write_external_loads
+        from ..io.force_plates import write_force_plates
+
+        result = inverse_dynamics(human, gait, dsp=args.dsp)
+        tau = result.tau
+        prepare_report_dir(out, "id")
+        mode = f"ground reactions estimated from kinematics (DSP: {args.dsp})"
+        files = [out / "inverse_dynamics.sto", out / "grf_estimated.mot", out / "grf_estimated.xml"]
+        side = {"r": 0, "l": 1}
+        write_force_plates(files[1], result.time, {s: result.wrenches[:, k] for s, k in side.items()},
+                           {s: result.sole_positions[:, k] for s, k in side.items()}, result.ground_height)
+        foot = "calcn" if str(args.model).lower().endswith(".osim") else "foot"
+        write_external_loads(files[2], files[1].name, bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
+    labels, values = opensim_generalized_forces(tau, human.coordinate_names)
+    write_storage(files[0], labels, gait.time, values, name="Inverse Dynamics Generalized Forces")
+    print(f"robowalk id — {human.source}, {gait.source}: {gait.n_frames} frames, {mode}")
+    ref = None
+    if args.reference:
+        table = read_storage(args.reference)
+        ref = {c: np.interp(gait.time, table.time, table.column(c)) for c in labels if c in table.columns}
+    head = f"{'coordinate':<26}{'peak |τ|':>12}{'RMS':>12}" + (f"{'RMS diff vs ref':>18}{'% of ref peak':>15}"
+                                                                 if ref else "")
+    print(head)
+    for k, label in enumerate(labels):
+        col = values[:, k]
+        line = f"{label:<26}{np.abs(col).max():>12.2f}{np.sqrt(np.mean(col ** 2)):>12.2f}"
+        if ref and label in ref:
+            d = np.sqrt(np.mean((col - ref[label]) ** 2))
+            line += f"{d:>18.3f}{100 * d / np.abs(ref[label]).max():>14.2f}%"
+        print(line)
+    print("wrote: " + ", ".join(str(f) for f in files))
+    return 0
+
+
+def _cmd_osim(args) -> int:
+    from ..errors import ParameterError
+    from ..human.osim_import import import_osim
+
+    hold = {}
+    for item in args.hold:
+        name, _, value = item.partition("=")
+        try:
+            hold[name.strip()] = float(value)
+        except ValueError:
+            raise ParameterError("--hold", f"expected COORD=VALUE with a number, got {item!r}") from None
+    imported = import_osim(args.model, hold=hold or None)
+    urdf, toml = imported.write(args.out)
+    rep = imported.report
+    print(f"robowalk osim — {args.model}: {imported.mass:.2f} kg")
+    for key in ("lumped", "welded_joints", "held", "ignored_bodies"):
+        if rep.get(key):
+            print(f"  {key.replace('_', ' ')}: {rep[key]}")
+    for side, entry in rep.get("knee", {}).items():
+        print(f"  knee_{side}: {entry}")
+    print(f"wrote: {urdf}, {toml}")
+    return 0
+
+
+def _cmd_verify(args) -> int:
+    from ..device.model import RoboWalk
+    from ..human.model import HumanModel
+    from ..io.atomic import atomic_write_text
+    from ..verification.verify import run_verification
+
+    t0 = time.perf_counter()
+    if args.out:
+        check_report_dir(args.out)
+    human = HumanModel.load(args.model)
+    if human.params is None:
+        from ..errors import ModelFileError
+
+        raise ModelFileError(human.source, None, "verify needs the model's parameters (a .toml or 'paper'), "
+                             "not a bare URDF: the Newton-Euler formulation reads the parameters")
+    report = run_verification(human, RoboWalk.load(args.device), engines=() if args.no_engines else
+                              ("mujoco", "opensim"))
+    print(f"robowalk verify — model {human.source}\n")
+    print(report.table())
+    if args.json:
+        atomic_write_text(args.json, json.dumps(report.summary(), indent=2) + "\n")
+        print(f"json: {args.json}")
+    if args.out:
+        from ..report.verify_figures import plot_verification
+
+        files = plot_verification(report, prepare_report_dir(args.out, "verify"), pdf=args.pdf)
+        print("figures: " + ", ".join(str(f) for f in files))
+    print(f"({time.perf_counter() - t0:.1f} s)")
+    return 0 if report.passed else 1

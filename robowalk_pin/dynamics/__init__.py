@@ -1,0 +1,62 @@
+"""Inverse dynamics: the human alone, with measured loads, wearing RoboWalk (two formulations).
+
+Also long trials chunk by chunk, and the real-time controller.
+"""
+
+from .augmented import AugmentedResult, augmented_inverse_dynamics
+from .comparison import ComparisonResult, compare, shoe_loads_on_human
+from .contact_solve import (
+    B_MATRIX,
+    TorqueQP,
+    cop_from_wrench,
+    solve_min_norm,
+    solve_min_norm_batch,
+    solve_single_batch,
+    solve_smooth_batch,
+    wrench_for_cop,
+)
+from .inverse import DSP_METHODS, InverseDynamicsResult, generalized_forces, inverse_dynamics
+from .measured import (
+    MeasuredInverseDynamics,
+    measured_inverse_dynamics,
+    opensim_generalized_forces,
+    write_inverse_dynamics_sto,
+)
+from .realtime import Controller
+from .realtime_kernels import device_state, human_points, motor_torques, prepare
+from .streaming import CHUNK_FRAMES, PAD_S, compare_long
+from .terms import HumanTerms, human_terms
+
+__all__ = [
+    "AugmentedResult",
+    "B_MATRIX",
+    "CHUNK_FRAMES",
+    "ComparisonResult",
+    "Controller",
+    "DSP_METHODS",
+    "HumanTerms",
+    "InverseDynamicsResult",
+    "MeasuredInverseDynamics",
+    "PAD_S",
+    "TorqueQP",
+    "augmented_inverse_dynamics",
+    "compare",
+    "compare_long",
+    "cop_from_wrench",
+    "device_state",
+    "generalized_forces",
+    "human_points",
+    "human_terms",
+    "inverse_dynamics",
+    "measured_inverse_dynamics",
+    "motor_torques",
+    "opensim_generalized_forces",
+    "prepare",
+    "shoe_loads_on_human",
+    "solve_min_norm",
+    "solve_min_norm_batch",
+    "solve_single_batch",
+    "solve_smooth_batch",
+    "wrench_for_cop",
+    "write_inverse_dynamics_sto",
+]

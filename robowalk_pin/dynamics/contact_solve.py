@@ -1,0 +1,195 @@
+"""Per-frame solves for the contact wrenches of the sagittal human (paper eqs. 12–17).
+
+Notation of one frame: ``b = M(q) q̈ + h(q, q̇)`` (from RNEA), ``J_r``, ``J_l`` the (3, 10)
+sagittal rows (vx, vz, ωy) of the LOCAL_WORLD_ALIGNED Jacobians of the sole points, and the foot
+wrench ``F = (Fx, Fz, My)`` at the sole point in world axes. The equations of motion are
+
+    b = B τ + J_rᵀ F_r + J_lᵀ F_l,      B = [0₃ₓ₇; I₇]                      (eq. 12/16)
+
+Their first three rows (the unactuated PX·PZ·RY base) say that the contact wrenches carry the
+total external load: ``b_base = J_r,baseᵀ F_r + J_l,baseᵀ F_l``; the other seven then give
+``τ = b_joint − J_r,jointᵀ F_r − J_l,jointᵀ F_l``.
+
+* SSP (one foot): the 3×3 block ``J_baseᵀ`` is always invertible (unit diagonal for the base's
+  translations and pitch), so eq. 14's 10×10 system ``[B Jᵀ][τ; F] = b`` is solved exactly by a
+  3×3 solve and a back-substitution.
+* DSP (two feet): 13 unknowns, 10 equations. Three distributions:
+
+  - :func:`solve_min_norm` — the minimum-norm solution ``x = Aᵀ(AAᵀ)⁻¹b`` of ``A = [B Jᵀ_r Jᵀ_l]``
+    (the paper's eq. 17 writes ``A(AᵀA)⁻¹``, which is not a pseudo-inverse of a wide matrix; it
+    mixes N and N·m, kept for reproduction);
+  - :func:`solve_smooth_batch` — the trailing foot carries a share ``s`` of the total vertical force
+    that falls from 1 to 0 over the double-support interval (linearly by default). The lighter foot
+    gets its share at its lowest contact point (heel at strike, toe at push-off) with its force
+    pointing at the centre of mass; the heavier foot carries the rest of force and moment;
+  - :class:`TorqueQP` — minimum Σ τ_j² subject to the base equations, Fz ≥ 0, friction cone
+    ``|Fx| ≤ μ Fz`` and centre of pressure between heel and toe, solved with ``proxsuite``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..multibody.kernels import batch_solve
+
+__all__ = [
+    "B_MATRIX", "solve_min_norm", "solve_single_batch", "solve_min_norm_batch", "solve_smooth_batch", "TorqueQP",
+    "wrench_for_cop", "cop_from_wrench",
+]
+
+#: The selection matrix of eq. 12 (10 × 7).
+B_MATRIX = np.vstack([np.zeros((3, 7)), np.eye(7)])
+
+
+def solve_min_norm(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """DSP: minimum-norm [τ; F_r; F_l] of ``A x = b``, ``A = [B J_rᵀ J_lᵀ]``: x = Aᵀ(AAᵀ)⁻¹b.
+
+    Returns:
+        (F_r, F_l), each (3,).
+    """
+    A = np.hstack([B_MATRIX, Jr.T, Jl.T])
+    x = A.T @ np.linalg.solve(A @ A.T, b)
+    return x[7:10], x[10:13]
+
+
+def _T(J: np.ndarray) -> np.ndarray:
+    return np.swapaxes(J, -1, -2)
+
+
+def solve_single_batch(b: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """SSP over M frames: b (M, 10), J (M, 3, 10) → the foot wrench F (M, 3) from ``J_baseᵀ F = b_base`` (eq. 14).
+
+    For the PX·PZ·RY base the 3 × 3 block is ``[[1, 0, r_z], [0, 1, −r_x], [0, 0, 1]]`` (r: the point
+    from the base origin): always invertible.
+    """
+    return batch_solve(_T(J[:, :, :3]), b[:, :3])
+
+
+def solve_min_norm_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`solve_min_norm` over M frames: x = Aᵀ(AAᵀ)⁻¹b per frame → (F_r, F_l), each (M, 3)."""
+    m = b.shape[0]
+    A = np.concatenate([np.broadcast_to(B_MATRIX, (m, 10, 7)), _T(Jr), _T(Jl)], axis=2)
+    x = np.einsum("mji,mj->mi", A, batch_solve(A @ _T(A), b))
+    return x[:, 7:10], x[:, 10:13]
+
+
+def solve_smooth_batch(b: np.ndarray, J_trail: np.ndarray, J_lead: np.ndarray, share: np.ndarray,
+                       trail_point: np.ndarray, trail_cop_x: np.ndarray, ground: float,
+                       fx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """DSP smooth transition over M frames: one foot takes ``share`` of the total force at ``trail_cop_x``.
+
+    The total force is (b₀, b₁) (base rows: ΣFx, ΣFz); the prescribed foot gets (``fx``, share·ΣFz)
+    at its CoP, ``F_trail = (fx, s·ΣFz, (p_x − c_x) F_z − (p_z − ground) F_x)`` (:func:`wrench_for_cop`), then
+    ``J_lead,baseᵀ F_lead = b_base − J_trail,baseᵀ F_trail``.
+    """
+    F_trail = wrench_for_cop(fx, share * b[:, 1], trail_cop_x, trail_point, ground)
+    rhs = b[:, :3] - np.einsum("mij,mi->mj", J_trail[:, :, :3], F_trail)
+    return F_trail, batch_solve(_T(J_lead[:, :, :3]), rhs)
+
+
+def cop_from_wrench(F: np.ndarray, point: np.ndarray, ground: float = 0.0, min_fz: float = 1.0) -> np.ndarray:
+    """Centre of pressure x on the ground z = ``ground`` of wrench F = (Fx, Fz, My) applied at ``point``.
+
+    The moment about y of the wrench vanishes at the CoP c = (cx, ground):
+    ``My + (p_z − ground) Fx − (p_x − c_x) Fz = 0`` ⇒ ``c_x = p_x − (My + (p_z − ground) Fx) / Fz``.
+    NaN when Fz < ``min_fz`` [N]. F (..., 3) and point (..., 2) with any leading axes.
+    """
+    F, point = np.asarray(F, dtype=float), np.asarray(point, dtype=float)
+    fz = F[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = point[..., 0] - (F[..., 2] + (point[..., 1] - ground) * F[..., 0]) / fz
+    return np.where(fz >= min_fz, c, np.nan)
+
+
+def wrench_for_cop(fx: np.ndarray, fz: np.ndarray, cop_x: np.ndarray, point: np.ndarray,
+                   ground: float = 0.0) -> np.ndarray:
+    """Wrench (..., 3) at ``point`` (..., 2) of a ground force (fx, fz) at (cop_x, ground), no free moment."""
+    point = np.asarray(point, dtype=float)
+    my = (point[..., 0] - cop_x) * fz - (point[..., 1] - ground) * fx
+    return np.stack(np.broadcast_arrays(fx, fz, my), axis=-1)
+
+
+class TorqueQP:
+    """DSP distribution by a small QP (proxsuite), reused across frames.
+
+    Variables x = (F_r, F_l) (6). Minimise ``‖τ(x)‖² + ε‖x‖²`` with ``τ(x) = b_j − A_j x``
+    (the 7 joint torques) subject to
+
+    * ``J_r,baseᵀ F_r + J_l,baseᵀ F_l = b_base`` (3 equalities),
+    * per foot: ``Fz ≥ fz_min``, ``|Fx| ≤ μ Fz``, and the centre of pressure
+      ``c = p_x − (My + (p_z − g) Fx)/Fz`` within [heel_x, toe_x]: linear in F once multiplied by Fz.
+
+    The equalities are then re-imposed exactly by solving the left foot from the right one
+    (the QP's tolerance is ~1e-9, the Newton check wants round-off).
+
+    Args:
+        friction: Coulomb coefficient μ of the cone.
+        regularization: ε, relative weight of the wrench norm [N·m²/N²].
+        fz_min: lower bound of each vertical force [N].
+    """
+
+    def __init__(self, friction: float = 0.6, regularization: float = 1e-6, fz_min: float = 0.0):
+        """Create the proxsuite solver (6 variables, 3 equalities, 10 inequalities)."""
+        import proxsuite
+
+        self.friction = float(friction)
+        self.regularization = float(regularization)
+        self.fz_min = float(fz_min)
+        self._proxsuite = proxsuite
+        self._qp = proxsuite.proxqp.dense.QP(6, 3, 10)
+        self._qp.settings.eps_abs = 1e-9
+        self._qp.settings.eps_rel = 0.0
+        self._qp.settings.max_iter = 1000
+        self._initialised = False
+        self._C = np.zeros((10, 6))
+        self._l = np.full(10, -1e20)
+        self._u = np.zeros(10)
+
+    def solve(self, b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, feet: tuple[tuple[np.ndarray, float, float], ...],
+              ground: float = 0.0) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Solve one frame.
+
+        Args:
+            b: (10,) RNEA generalised forces.
+            Jr: (3, 10) sagittal Jacobian of the right sole point.
+            Jl: (3, 10) sagittal Jacobian of the left sole point.
+            feet: per foot (right, left): (sole point (x, z), heel_x, toe_x) on the ground.
+            ground: ground height [m].
+
+        Returns:
+            (F_r, F_l, ok): ``ok`` is False when the QP did not converge or is infeasible.
+        """
+        A_j = np.hstack([Jr[:, 3:].T, Jl[:, 3:].T])  # (7, 6)
+        b_j = b[3:]
+        H = 2.0 * (A_j.T @ A_j + self.regularization * np.eye(6))
+        g = -2.0 * A_j.T @ b_j
+        A_eq = np.hstack([Jr[:, :3].T, Jl[:, :3].T])
+        C, lo, up = self._C, self._l, self._u
+        C[:] = 0.0
+        mu = self.friction
+        for k, (point, heel_x, toe_x) in enumerate(feet):
+            o, r = 3 * k, 5 * k
+            px, pz = float(point[0]), float(point[1]) - ground
+            C[r, o + 1] = -1.0
+            up[r] = -self.fz_min  # −Fz ≤ −fz_min
+            C[r + 1, o], C[r + 1, o + 1] = 1.0, -mu  # Fx − μFz ≤ 0
+            C[r + 2, o], C[r + 2, o + 1] = -1.0, -mu  # −Fx − μFz ≤ 0
+            # c ≤ toe:  (p_x − toe) Fz − My − p_z Fx ≤ 0 ;  c ≥ heel: (heel − p_x) Fz + My + p_z Fx ≤ 0
+            C[r + 3, o], C[r + 3, o + 1], C[r + 3, o + 2] = -pz, px - toe_x, -1.0
+            C[r + 4, o], C[r + 4, o + 1], C[r + 4, o + 2] = pz, heel_x - px, 1.0
+            up[r + 1: r + 5] = 0.0
+        if not self._initialised:
+            self._qp.init(H, g, A_eq, b[:3], C, lo, up)
+            self._initialised = True
+        else:
+            self._qp.update(H, g, A_eq, b[:3], C, lo, up)
+        self._qp.solve()
+        status = self._qp.results.info.status
+        ok = status == self._proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+        x = np.array(self._qp.results.x)
+        F_r = x[:3]
+        F_l = np.linalg.solve(Jl[:, :3].T, b[:3] - Jr[:, :3].T @ F_r)
+        if ok:
+            slack = C @ np.concatenate([F_r, F_l]) - up
+            ok = bool(np.max(slack) <= 1e-6 * max(1.0, float(np.abs(b[:3]).max())))
+        return F_r, F_l, ok

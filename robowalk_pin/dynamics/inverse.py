@@ -1,0 +1,286 @@
+"""Inverse dynamics of the sagittal human from kinematics only, in SSP and DSP (paper eqs. 12–17).
+
+Per frame: ``b = rnea(q, q̇, q̈) = M q̈ + h`` and the sagittal rows of the sole-point Jacobians
+(LOCAL_WORLD_ALIGNED) give the unknown contact wrenches and joint torques, solved by
+:mod:`robowalk_pin.dynamics.contact_solve` according to the support phase. The result holds joint torques
+(eq. 13 order), each foot's contact wrench at its sole point, the ground reaction force and the
+centre of pressure on the ground, and the phase per frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..conventions import COORDINATES, JOINT_COORDINATES
+from ..errors import GaitDataError, RobowalkError
+from ..human.model import HumanModel
+from ..motion.gait import Gait
+from ..motion.phases import (
+    Phase,
+    dsp_plan,
+    phase_from_contacts,
+    transition_share,
+)
+from ..motion.preparation import FOOT_OFF_GROUND_M, detect_contacts, ground_height, implausible_motion, prepare_gait
+from .contact_solve import (
+    TorqueQP,
+    cop_from_wrench,
+    solve_min_norm,
+    solve_min_norm_batch,
+    solve_single_batch,
+    solve_smooth_batch,
+)
+from .terms import HumanTerms, human_terms
+
+__all__ = [
+    "InverseDynamicsResult", "inverse_dynamics", "DSP_METHODS", "generalized_forces",
+]
+
+#: Double-support distributions accepted by :func:`inverse_dynamics`.
+DSP_METHODS = ("smooth", "min_norm", "qp")
+
+
+@dataclass(frozen=True)
+class InverseDynamicsResult:
+    """Joint torques and contact wrenches per frame (time on axis 0).
+
+    Attributes:
+        time: (N,) [s].
+        tau: (N, 10) generalised forces in the order of ``joint_names`` (the paper's eq. 13): the
+            first three are the residual base force/moment (zero when the contacts balance the
+            motion), then τ_p (lumbar), τ_rh, τ_rk, τ_ra, τ_lh, τ_lk, τ_la [N, N·m].
+        joint_names: the 10 coordinate names.
+        wrenches: (N, 2, 3) contact wrench (Fx, Fz, My) of the right/left foot at its sole point,
+            world axes [N, N·m] — the force the ground exerts on the foot.
+        sole_positions: (N, 2, 2) sole points (x, z) [m].
+        cop: (N, 2) centre of pressure x of each foot on the ground (NaN when Fz < 1 N) [m].
+        phase: (N,) :class:`~robowalk_pin.motion.phases.Phase` per frame.
+        contact: (N, 2) contact state of right/left foot.
+        ground_height: z of the ground [m].
+        dsp_method: the double-support distribution used.
+        flags: name → frame indices needing attention: ``"flight"`` (no contact: zero ground reactions,
+            the whole base force is the residual), ``"qp_fallback"``, ``"cop_outside_foot"``,
+            ``"negative_fz"`` (the ground would have to pull), ``"foot_off_ground"`` (a foot in contact by
+            the contact state is more than :data:`FOOT_OFF_GROUND_M` above the ground),
+            ``"implausible_motion"`` (speeds or accelerations beyond :data:`IMPLAUSIBLE_LIMITS`),
+            ``"dsp_truncated"``/``"dsp_unknown_trailing"`` (double support cut by the trial's ends).
+        gait: the motion actually solved (with its pelvis translation, estimated if it was missing).
+    """
+
+    time: np.ndarray
+    tau: np.ndarray
+    joint_names: tuple[str, ...]
+    wrenches: np.ndarray
+    sole_positions: np.ndarray
+    cop: np.ndarray
+    phase: np.ndarray
+    contact: np.ndarray
+    ground_height: float
+    dsp_method: str
+    flags: dict[str, np.ndarray] = field(default_factory=dict)
+    gait: Gait | None = None
+    terms: HumanTerms | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def grf(self) -> np.ndarray:
+        """(N, 2, 2) ground reaction force (Fx, Fz) under the right/left foot [N]."""
+        return self.wrenches[:, :, :2]
+
+    @property
+    def joint_torques(self) -> np.ndarray:
+        """(N, 7) τ of the actuated joints (lumbar, hips, knees, ankles) [N·m]."""
+        return self.tau[:, 3:]
+
+    @property
+    def base_residual(self) -> np.ndarray:
+        """(N, 3) residual base force/moment (Fx, Fz [N], My [N·m])."""
+        return self.tau[:, :3]
+
+    def torque(self, name: str) -> np.ndarray:
+        """τ of coordinate ``name`` over time."""
+        if name not in self.joint_names:
+            raise RobowalkError(f"unknown joint '{name}'; valid: {', '.join(self.joint_names)}")
+        return self.tau[:, self.joint_names.index(name)]
+
+    def peak_torques(self) -> dict[str, float]:
+        """Max |τ| per actuated joint [N·m]."""
+        return {n: float(np.max(np.abs(self.torque(n)))) for n in JOINT_COORDINATES}
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-friendly summary: frames, phase fractions, peak torques and GRF, flags."""
+        counts = {p.name.lower(): float(np.mean(self.phase == int(p))) for p in Phase}
+        fz = self.wrenches[:, :, 1]
+        return {
+            "frames": int(self.time.size),
+            "duration_s": float(self.time[-1] - self.time[0]),
+            "dsp_method": self.dsp_method,
+            "phase_fraction": counts,
+            "peak_joint_torque_Nm": self.peak_torques(),
+            "peak_vertical_grf_N": {"right": float(fz[:, 0].max()), "left": float(fz[:, 1].max())},
+            "max_base_residual": float(np.max(np.abs(self.base_residual[self.phase != int(Phase.FLIGHT)])))
+            if np.any(self.phase != int(Phase.FLIGHT)) else 0.0,
+            "flags": {k: int(len(v)) for k, v in self.flags.items()},
+        }
+
+
+def generalized_forces(human: HumanModel, q: np.ndarray, loads: dict[str, np.ndarray]) -> np.ndarray:
+    """Generalised forces ``Σ_f J_fᵀ W_f`` of known wrenches on the human, per frame.
+
+    Args:
+        human: the model.
+        q: (N, 10) configurations.
+        loads: frame name → (N, 3) wrench (Fx, Fz, My) at that frame's origin, world axes [N, N·m].
+
+    Returns:
+        (N, 10) [N, N·m].
+    """
+    state = human.tree.state(np.atleast_2d(q))
+    out = np.zeros((state.n, 10))
+    for name, load in loads.items():
+        J = state.sagittal_jacobian(human.model.getFrameId(name))
+        out += np.einsum("nij,ni->nj", J, load)
+    return out
+
+
+def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, contact: np.ndarray | None = None,
+                     friction: float = 0.6, transition: str = "linear",
+                     known_forces: np.ndarray | None = None, terms: HumanTerms | None = None,
+                     ground: float | None = None) -> InverseDynamicsResult:
+    """Joint torques and ground reactions from kinematics only (paper eqs. 12–17).
+
+    Args:
+        human: the model.
+        gait: the motion; a missing pelvis translation is estimated first (eqs. 3–6).
+        dsp: double-support distribution: ``"smooth"`` (default), ``"min_norm"`` or ``"qp"``.
+        contact: (N, 2) contact state (right, left); default from the gait's events, else from
+            kinematics (:func:`detect_contacts`).
+        friction: friction coefficient of the QP's cone.
+        transition: shape of the smooth transition: ``"linear"`` (default: the trailing foot's share
+            of the load falls linearly over double support, which matched the force plates of the
+            subject01 trial best, see :mod:`robowalk_pin.verification.dsp_study`) or ``"cosine"``.
+        known_forces: (N, 10) generalised forces of known external loads on the human, ``Σ J_eᵀ F_e``
+            (e.g. RoboWalk's seat and shoe forces, eq. 15; :func:`generalized_forces`). They are
+            moved to the left-hand side: ``b = M q̈ + h − Σ J_eᵀ F_e``. The gait must then carry its
+            pelvis translation (the known loads were computed on it).
+        terms: the motion's :class:`~robowalk_pin.dynamics.terms.HumanTerms` when already computed
+            (e.g. ``result.terms`` of a first solve of the same gait); RNEA is linear in the known
+            loads, so a second solve with other loads needs no Pinocchio call.
+        ground: the ground height [m] when the gait carries its pelvis translation; default
+            :func:`ground_height` of this gait's contact points (a chunk of a long trial passes the
+            whole trial's value).
+
+    Returns:
+        :class:`InverseDynamicsResult`.
+
+    Raises:
+        GaitDataError: unknown DSP method or contact array of the wrong shape.
+    """
+    if dsp not in DSP_METHODS:
+        raise GaitDataError(f"unknown DSP method {dsp!r}; choose one of {', '.join(DSP_METHODS)}")
+    measured_base = gait.has_base_translation
+    if not measured_base:
+        gait, ground = prepare_gait(human, gait)  # the base estimated on the ground z = 0
+    if terms is None:
+        terms = human_terms(human, gait)
+    else:
+        terms.check_matches(gait)
+    if measured_base and ground is None:  # the ground from the contact points of the one Pinocchio pass
+        ground = ground_height(terms.heel_toe[..., 1])
+    if known_forces is not None:
+        known_forces = np.asarray(known_forces, dtype=float)
+        if known_forces.shape != (gait.n_frames, 10):
+            raise GaitDataError(f"known_forces must have shape ({gait.n_frames}, 10), got {known_forces.shape}")
+    if contact is None:
+        contact = detect_contacts(human, gait, ground=ground)
+    contact = np.asarray(contact, dtype=bool)
+    n = gait.n_frames
+    if contact.shape != (n, 2):
+        raise GaitDataError(f"contact must have shape ({n}, 2), got {contact.shape}")
+    phase = phase_from_contacts(contact)
+    trailing, progress, truncated = dsp_plan(gait.time, phase)
+
+    b = terms.b if known_forces is None else terms.b - known_forces
+    J, soles, heel_toe = terms.J, terms.soles, terms.heel_toe
+    F = np.zeros((n, 2, 3))
+    flags: dict[str, Any] = {"flight": np.flatnonzero(phase == Phase.FLIGHT), "dsp_truncated": truncated}
+    for k, ph in enumerate((Phase.SSP_RIGHT, Phase.SSP_LEFT)):
+        idx = np.flatnonzero(phase == ph)
+        F[idx, k] = solve_single_batch(b[idx], J[idx, k])
+    double = phase == Phase.DSP
+    if dsp == "min_norm":
+        _min_norm(b, J, F, np.flatnonzero(double))
+    elif dsp == "smooth":
+        unknown = np.flatnonzero(double & (trailing < 0))
+        flags["dsp_unknown_trailing"] = unknown
+        _min_norm(b, J, F, unknown)
+        _smooth(b, terms, F, np.flatnonzero(double & (trailing >= 0)), trailing, progress, transition, ground)
+    else:
+        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), TorqueQP(friction=friction), ground)
+    tau = b - np.einsum("nkij,nki->nj", J, F)
+    # centre of pressure per foot in contact (NaN when Fz < 1 N) and the checks on it
+    fz = F[..., 1]
+    cop = np.where(contact, cop_from_wrench(F, soles, ground), np.nan)
+    lo = heel_toe[..., 0].min(axis=2) - 0.01
+    hi = heel_toe[..., 0].max(axis=2) + 0.01
+    with np.errstate(invalid="ignore"):
+        outside = ~np.isnan(cop) & ((cop < lo) | (cop > hi))
+    flags["negative_fz"] = np.flatnonzero((contact & (fz < -1.0)).any(axis=1))
+    flags["cop_outside_foot"] = np.flatnonzero(outside.any(axis=1))
+    lowest = heel_toe[..., 1].min(axis=2) - ground  # (N, 2) lowest contact point of each foot above the ground
+    flags["foot_off_ground"] = np.flatnonzero((contact & (lowest > FOOT_OFF_GROUND_M)).any(axis=1))
+    flags["implausible_motion"] = implausible_motion(gait)
+    for key in ("qp_fallback", "dsp_unknown_trailing"):
+        flags.setdefault(key, np.zeros(0, dtype=int))
+    flags = {k: np.unique(np.asarray(v, dtype=int)) for k, v in flags.items()}
+    return InverseDynamicsResult(
+        time=gait.time.copy(), tau=tau, joint_names=COORDINATES, wrenches=F, sole_positions=soles.copy(),
+        cop=cop, phase=phase, contact=contact, ground_height=ground, dsp_method=dsp, flags=flags, gait=gait,
+        terms=terms,
+    )
+
+
+def _min_norm(b: np.ndarray, J: np.ndarray, F: np.ndarray, idx: np.ndarray) -> None:
+    if idx.size:
+        F[idx, 0], F[idx, 1] = solve_min_norm_batch(b[idx], J[idx, 0], J[idx, 1])
+
+
+def _smooth(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: np.ndarray,
+            progress: np.ndarray, transition: str, ground: float) -> None:
+    """The smooth transition (:func:`~robowalk_pin.dynamics.contact_solve.solve_smooth_batch`) on the frames ``idx``.
+
+    The lighter foot k (share s_k ≤ ½) gets its share of the vertical load at its lowest contact
+    point c (heel at strike, toe at push-off), its force pointing at the centre of mass
+    (``F_x = s_k ΣF_z (x_com − c_x)/(z_com − ground)``, the inverted-pendulum picture of walking);
+    the heavier foot takes the rest of the load and moment (a CoP of a light foot is ill-defined).
+    """
+    if not idx.size:
+        return
+    share = transition_share(progress[idx], transition)
+    trail = trailing[idx]
+    k = np.where(share < 0.5, trail, 1 - trail)
+    s_k = np.where(k == trail, share, 1.0 - share)
+    rows = np.arange(idx.size)
+    points = terms.heel_toe[idx, k]  # (M, heel/toe, x/z)
+    cx = points[rows, np.argmin(points[..., 1], axis=1), 0]
+    com = terms.com[idx]
+    fx = s_k * b[idx, 1] * (com[:, 0] - cx) / (com[:, 2] - ground)
+    Fk, Fo = solve_smooth_batch(b[idx], terms.J[idx, k], terms.J[idx, 1 - k], s_k, terms.soles[idx, k], cx, ground,
+                                fx)
+    F[idx, k] = Fk
+    F[idx, 1 - k] = Fo
+
+
+def _qp(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, qp: TorqueQP, ground: float) -> list[int]:
+    """The torque QP frame by frame on ``idx``; frames where it fails fall back to min-norm (returned)."""
+    fallback = []
+    for i in idx:
+        feet = tuple((terms.soles[i, k], terms.heel_toe[i, k, 0, 0], terms.heel_toe[i, k, 1, 0]) for k in range(2))
+        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground)
+        if not ok:
+            fallback.append(int(i))
+            Fr, Fl = solve_min_norm(b[i], terms.J[i, 0], terms.J[i, 1])
+        F[i, 0], F[i, 1] = Fr, Fl
+    return fallback

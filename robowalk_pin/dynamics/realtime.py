@@ -1,0 +1,129 @@
+"""A real-time step: motor torques of both RoboWalk legs from one human state, with no per-call setup.
+
+:class:`Controller` is built once for a human, a device and a strategy; :meth:`Controller.step`
+then maps ``(q, q̇, q̈, contact)`` of the human to the two motor torques:
+
+1. the human's planar forward kinematics at the arc centre E and both feet (position, pitch,
+   velocity, rate, classical accelerations), from the Pinocchio model's joint placements
+   (:mod:`robowalk_pin.multibody.planar_state`'s recursion for one state);
+2. per leg the closed-form device pose and its rates and accelerations from the two planar loops::
+
+       L1 u(ψ_L) + d u(φ) = E − O        La u(ψ_a) + Lb u(ψ_b) = C − M,    u(ψ) = (sin ψ, cos ψ)
+
+3. one Pinocchio RNEA pass on the worn tree (18 coordinates) for the device rows, and per leg the
+   5 × 5 system of :mod:`robowalk_pin.dynamics.augmented` with the strategy row, solved by blocks.
+
+Steps 1, 2 and the block solve of 3 are compiled scalar kernels (:mod:`robowalk_pin.dynamics.realtime_kernels`,
+numba) working in preallocated buffers; the only Python-level work per call is the three kernel calls
+and ``pin.rnea``. The torques equal :func:`robowalk_pin.compare`'s to round-off (``tests/test_realtime.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..device.model import RoboWalk, WornModel
+from ..device.seat_force import MotorLimitedStrategy, PaperStrategy
+from ..errors import GaitDataError, ModelFileError, ParameterError, UnreachablePoseError
+from ..human.model import HumanModel
+from . import realtime_kernels as kernels
+
+__all__ = [
+    "Controller",
+]
+
+
+class Controller:
+    """Allocation-light per-frame motor torques for a human wearing RoboWalk.
+
+    Args:
+        human: the user.
+        exo: the device (default: the paper's).
+        strategy: :class:`~robowalk_pin.device.seat_force.PaperStrategy` (default) or
+            :class:`~robowalk_pin.device.seat_force.MotorLimitedStrategy`; in double support the two ON legs
+            share p·W equally.
+    """
+
+    def __init__(self, human: HumanModel, exo: RoboWalk | None = None,
+                 strategy: PaperStrategy | MotorLimitedStrategy | None = None):
+        """Build the models, read the planar layout, preallocate every buffer and compile the kernels."""
+        self.human = human
+        self.exo = exo or RoboWalk.paper()
+        self.strategy = strategy or PaperStrategy()
+        if self.strategy.dsp_split != "equal":
+            raise ParameterError("dsp_split", "the real-time step shares p·W equally in double support "
+                                              f"(dsp_split='equal'), got {self.strategy.dsp_split!r}")
+        self.worn = WornModel(human, self.exo)
+        tree = human.tree
+        if tree.planar is None:
+            raise ModelFileError(human.source, None, "the real-time step needs a planar (sagittal) human model")
+        p = self.exo.params
+        self._wm, self._wd = self.worn.model, self.worn.data
+        self._layout = tree.planar.layout
+        frames = [human.frame_ids["seat_arc_center"], human.model.getFrameId("foot_r"),
+                  human.model.getFrameId("foot_l")]
+        self._frame_dof = np.array([tree.frame(f)[0] for f in frames], dtype=np.int64)
+        self._frame_local = np.array([(tree.frame(f)[2][0], tree.frame(f)[2][2],
+                                       math.atan2(tree.frame(f)[1][0, 2], tree.frame(f)[1][0, 0])) for f in frames])
+        self._scratch = np.zeros((13, tree.nv, 1))
+        self._points = np.zeros((3, 9))
+        self._geo = np.zeros((2, 14))
+        ek = p.arc_center_in_upper
+        self._consts = np.array([p.lower_length, float(np.hypot(*ek)), p.crank_length, p.coupler_length,
+                                 math.atan2(ek[0], ek[1]), p.knee_branch, p.transmission_branch,
+                                 *p.ankle_offset, *p.motor_point, *p.lever_point, *np.ravel(p.roller_points),
+                                 p.rail_half_span],
+                                dtype=float)
+        self._params = np.array([float(self.strategy.support) * human.weight,
+                                 float(getattr(self.strategy, "max_torque", None) or 0.0), float(p.arc_radius)])
+        self._q = np.zeros(18)
+        self._v = np.zeros(18)
+        self._a = np.zeros(18)
+        self._out = np.zeros(2)
+        self._rows = (self._q[None], self._v[None], self._a[None])  # (1, 18) views of the worn state
+        kernels.compile_kernels()
+
+    def step(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, contact) -> np.ndarray:
+        """Motor torques (right, left) [N·m] for the human state (q, q̇, q̈) (10,) and stance ``contact`` (2,).
+
+        The returned array is reused by the next call. Float64 arrays of shape (10,) go straight to the
+        kernels; anything else is converted (or refused) first.
+
+        Raises:
+            GaitDataError: q, v or a is not 10 finite-or-NaN numbers.
+            UnreachablePoseError: a leg's knee loop or transmission cannot close at this state, or a roller
+                runs off the rail.
+        """
+        if not (type(q) is np.ndarray and q.shape == _SHAPE and q.dtype == _F64):
+            q = _as_state(q, "q")
+        if not (type(v) is np.ndarray and v.shape == _SHAPE and v.dtype == _F64):
+            v = _as_state(v, "v")
+        if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64):
+            a = _as_state(a, "a")
+        status = kernels.prepare(*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
+                                 self._scratch, self._points, self._geo)
+        if status:
+            what = ("knee loop cannot close", "transmission cannot close",
+                    "roller runs off the rail")[(status - 1) // 2]
+            raise UnreachablePoseError(f"the {'right' if status % 2 else 'left'} device leg's {what} at this state")
+        b = pin.rnea(self._wm, self._wd, self._q, self._v, self._a)
+        kernels.motor_torques(b, self._geo, self._points, bool(contact[0]), bool(contact[1]), self._params, self._out)
+        return self._out
+
+
+_SHAPE = (10,)
+_F64 = np.dtype(np.float64)
+
+
+def _as_state(x, name: str) -> np.ndarray:
+    """The state as a contiguous float64 (10,) array, or GaitDataError (the kernels do not check bounds)."""
+    try:
+        arr = np.ascontiguousarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise GaitDataError(f"{name} must be 10 numbers, got {type(x).__name__}") from None
+    if arr.shape != _SHAPE:
+        raise GaitDataError(f"{name} must have shape (10,), got {arr.shape}")
+    return arr

@@ -1,0 +1,24 @@
+"""Who the person is: segment parameters, the human URDF and model, OpenSim model import, the coupled knee."""
+
+from .knee_coupling import CoupledKneeModel
+from .model import SAGITTAL_ROWS, HumanModel
+from .osim_import import TOE_LENGTH_FRACTION, WALKING_KNEE_RANGE, ImportedModel, LumpedSegment, import_osim
+from .params import Foot, HumanParams, Segment
+from .urdf import HUMAN_URDF, human_urdf, write_human_urdf
+
+__all__ = [
+    "CoupledKneeModel",
+    "Foot",
+    "HUMAN_URDF",
+    "HumanModel",
+    "HumanParams",
+    "ImportedModel",
+    "LumpedSegment",
+    "SAGITTAL_ROWS",
+    "Segment",
+    "TOE_LENGTH_FRACTION",
+    "WALKING_KNEE_RANGE",
+    "human_urdf",
+    "import_osim",
+    "write_human_urdf",
+]

@@ -1,0 +1,23 @@
+"""OpenSim ``.osim`` files without OpenSim: the function classes, the parsed model, the reader."""
+
+from .functions import Constant, LinearFunction, MultiplierFunction, PolynomialFunction, SimmSpline
+from .model import OsimBody, OsimCoordinate, OsimFrame, OsimJoint, OsimModel, TransformAxis
+from .reader import REQUIRED_BODIES, REQUIRED_COORDINATES, check_sagittal, read_osim
+
+__all__ = [
+    "Constant",
+    "LinearFunction",
+    "MultiplierFunction",
+    "OsimBody",
+    "OsimCoordinate",
+    "OsimFrame",
+    "OsimJoint",
+    "OsimModel",
+    "PolynomialFunction",
+    "REQUIRED_BODIES",
+    "REQUIRED_COORDINATES",
+    "SimmSpline",
+    "TransformAxis",
+    "check_sagittal",
+    "read_osim",
+]

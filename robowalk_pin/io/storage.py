@@ -1,0 +1,278 @@
+"""Read and write OpenSim storage files (``.mot``/``.sto``) and CSV tables.
+
+An OpenSim storage file, as written by OpenSim 3.x and 4.x, looks like::
+
+    Coordinates                 <- name line
+    version=1                   <- header: key=value lines and free text
+    nRows=151
+    nColumns=11                 <- counts the time column
+    inDegrees=yes
+    Units are S.I. units (second, meters, Newtons, ...)
+    endheader
+    time<TAB>pelvis_tilt<TAB>...   <- column labels, the first one is time
+    0.000<TAB>10.33<TAB>...        <- numeric rows
+
+Both readers return a :class:`Table`. They check the file's structure and report
+every problem as a :class:`~robowalk_pin.errors.DataFileError` carrying the 1-based
+line number and the column label. They do not check the physics: ``nan`` values pass
+through, and time is not checked for monotonicity (see :mod:`robowalk_pin.motion.filtering`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DataFileError, GaitDataError
+from .atomic import atomic_write_lines
+from .csv_table import CSV_SUFFIXES, read_csv_table
+from .table import (
+    _KEY_VALUE,
+    _KNOWN_KEYS,
+    _WRITTEN_KEYS,
+    Table,
+    _check_labels,
+    _check_time,
+    _format_rows,
+    _in_degrees,
+    _parse_row,
+    _prepare,
+    _read_lines,
+)
+
+__all__ = [
+    "read_storage", "read_table", "write_storage", "STORAGE_SUFFIXES",
+]
+
+#: File suffixes read as OpenSim storage files.
+STORAGE_SUFFIXES: tuple[str, ...] = (".mot", ".sto")
+
+
+def _header_int(
+    header: dict[str, str], lines_of: dict[str, int], key: str, where: str
+) -> tuple[int, int] | None:
+    """Return (value, line) of an integer header entry, None if absent."""
+    for k, value in header.items():
+        if k.lower() == key.lower():
+            try:
+                return int(value), lines_of[k]
+            except ValueError:
+                raise DataFileError(
+                    where, f"{k}={value!r} is not an integer", line=lines_of[k]
+                ) from None
+    return None
+
+
+def read_storage(path: str | os.PathLike[str]) -> Table:
+    """Read an OpenSim storage file (``.mot``/``.sto``, OpenSim 3.x/4.x format).
+
+    The name line is optional when the file starts directly with a header entry such
+    as ``version=1``. Trailing whitespace and tabs, and blank lines, are tolerated.
+
+    Args:
+        path: the file.
+
+    Returns:
+        The table; time [s] and values in the file's units (angles in degrees when
+        :attr:`Table.in_degrees` is True).
+
+    Raises:
+        DataFileError: if the file is missing, empty or malformed: no ``endheader``, no
+            label line, first label not ``time``, duplicate labels, a row with the wrong
+            number of values or a non-numeric value, no data rows, or ``nRows`` /
+            ``nColumns`` disagreeing with the data (``nColumns`` counts time).
+
+    """
+    where, lines = _read_lines(path)
+    first = lines[0].strip()
+    match = _KEY_VALUE.match(first)
+    if first.lower() == "endheader" or (
+        match is not None and match.group(1).lower() in _KNOWN_KEYS
+    ):
+        name, start = "", 0
+    else:
+        name, start = first, 1
+
+    header: dict[str, str] = {}
+    lines_of: dict[str, int] = {}
+    end = None
+    for index in range(start, len(lines)):
+        stripped = lines[index].strip()
+        if stripped.lower() == "endheader":
+            end = index
+            break
+        match = _KEY_VALUE.match(stripped)
+        if match is not None:
+            header[match.group(1)] = match.group(2)
+            lines_of[match.group(1)] = index + 1
+    if end is None:
+        for index, line in enumerate(lines):
+            tokens = line.split()
+            if index >= start and tokens and tokens[0].lower() == "time":
+                raise DataFileError(
+                    where,
+                    "line looks like the column labels, but no 'endheader' line "
+                    "precedes it",
+                    line=index + 1,
+                )
+        raise DataFileError(
+            where,
+            "no 'endheader' line found before the end of the file",
+            line=len(lines),
+        )
+
+    label_index = end + 1
+    while label_index < len(lines) and not lines[label_index].strip():
+        label_index += 1
+    if label_index >= len(lines):
+        raise DataFileError(
+            where, "no column label line after 'endheader'", line=end + 1
+        )
+    label_line = lines[label_index].strip()
+    if "\t" in label_line:
+        labels = [s.strip() for s in label_line.split("\t")]
+    else:
+        labels = label_line.split()
+    _check_labels(labels, where, label_index + 1, first_is_time=True)
+
+    rows: list[list[float]] = []
+    row_lines: list[int] = []
+    for index in range(label_index + 1, len(lines)):
+        tokens = lines[index].split()
+        if not tokens:
+            continue
+        rows.append(_parse_row(tokens, labels, where, index + 1))
+        row_lines.append(index + 1)
+    if not rows:
+        raise DataFileError(
+            where, "no data rows after the column labels", line=label_index + 1
+        )
+
+    n_rows = _header_int(header, lines_of, "nRows", where)
+    if n_rows is not None and n_rows[0] != len(rows):
+        raise DataFileError(
+            where,
+            f"header says nRows={n_rows[0]} but the file has {len(rows)} data rows",
+            line=n_rows[1],
+        )
+    n_cols = _header_int(header, lines_of, "nColumns", where)
+    if n_cols is not None and n_cols[0] != len(labels):
+        raise DataFileError(
+            where,
+            f"header says nColumns={n_cols[0]} but the label line has {len(labels)} "
+            "columns (nColumns counts the time column)",
+            line=n_cols[1],
+        )
+    in_degrees = _in_degrees(header, lines_of, where)
+
+    array = np.array(rows, dtype=float).reshape(len(rows), len(labels))
+    _check_time(array[:, 0], row_lines, where, labels[0])
+    return Table(
+        columns=tuple(labels[1:]),
+        time=array[:, 0].copy(),
+        data=array[:, 1:].copy(),
+        header=header,
+        in_degrees=in_degrees,
+        path=where,
+        name=name,
+    )
+
+
+def read_table(path: str | os.PathLike[str]) -> Table:
+    """Read a table, choosing the reader by the file suffix.
+
+    Args:
+        path: a ``.mot``/``.sto`` (OpenSim storage) or ``.csv`` file.
+
+    Returns:
+        The table.
+
+    Raises:
+        DataFileError: for an unsupported suffix or a malformed file.
+
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix in STORAGE_SUFFIXES:
+        return read_storage(path)
+    if suffix in CSV_SUFFIXES:
+        return read_csv_table(path)
+    supported = ", ".join(STORAGE_SUFFIXES + CSV_SUFFIXES)
+    raise DataFileError(
+        str(path),
+        f"unsupported file type {suffix or '(none)'!r}; supported: {supported}",
+    )
+
+
+def write_storage(
+    path: str | os.PathLike[str],
+    columns: Sequence[str],
+    time: Sequence[float] | np.ndarray,
+    data: Sequence[Sequence[float]] | np.ndarray,
+    name: str = "robowalk",
+    in_degrees: bool = False,
+    extra_header: Mapping[str, str] | Iterable[str] | None = None,
+) -> None:
+    """Write an OpenSim storage file (``.mot``/``.sto``) atomically.
+
+    The layout is OpenSim's: name line, ``version=1``, ``nRows=``, ``nColumns=`` (time
+    included), ``inDegrees=yes|no``, the extra header lines, ``endheader``, a
+    tab-separated label line starting with ``time`` and tab-separated rows. Numbers are
+    written with the shortest representation that reads back exactly (``repr``).
+
+    Args:
+        path: target file; parent directories are created.
+        columns: data column labels (time excluded).
+        time: time of each row [s], shape (N,).
+        data: values, shape (N, len(columns)).
+        name: the name line.
+        in_degrees: whether angles are in degrees (written as ``inDegrees=yes``).
+        extra_header: more header lines: a mapping written as ``key=value`` lines, or
+            an iterable of free-text lines.
+
+    Raises:
+        GaitDataError: for bad labels (empty, repeated, ``time``, with tabs or line
+            breaks), non-numeric values, mismatched shapes, no rows, or bad header text.
+
+    """
+    labels, t, values = _prepare(columns, time, data, forbidden="\t\n\r")
+    name = str(name).strip()
+    if "\n" in name or "\r" in name:
+        raise GaitDataError(f"the table name must be one line, got {name!r}")
+    match = _KEY_VALUE.match(name)
+    if (
+        not name
+        or name.lower() == "endheader"
+        or (match is not None and match.group(1).lower() in _KNOWN_KEYS)
+    ):
+        raise GaitDataError(
+            f"the table name {name!r} would not read back as a name line"
+        )
+    extra: list[str] = []
+    if extra_header is not None:
+        if isinstance(extra_header, str):
+            extra_header = [extra_header]
+        if isinstance(extra_header, Mapping):
+            for key, value in extra_header.items():
+                if key.lower() in _WRITTEN_KEYS:
+                    raise GaitDataError(f"extra header key {key!r} is written already")
+                extra.append(f"{key}={value}")
+        else:
+            extra.extend(str(line) for line in extra_header)
+    for line in extra:
+        if "\n" in line or "\r" in line or line.strip().lower() == "endheader":
+            raise GaitDataError(f"bad extra header line {line!r}")
+    lines = [
+        name,
+        "version=1",
+        f"nRows={t.shape[0]}",
+        f"nColumns={len(labels) + 1}",
+        f"inDegrees={'yes' if in_degrees else 'no'}",
+        *extra,
+        "endheader",
+        "\t".join(("time", *labels)),
+    ]
+    atomic_write_lines(path, itertools.chain(["\n".join(lines) + "\n"], _format_rows(t, values, "\t")))

@@ -1,0 +1,334 @@
+"""Filtering, differentiation and resampling of time series (time along axis 0).
+
+All functions take a time vector [s] of shape (N,) and values of shape (N,) or (N, k),
+and raise :class:`~robowalk_pin.errors.GaitDataError` (naming the frames) for bad input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import interpolate
+from scipy import signal as _sps
+
+from ..errors import GaitDataError
+
+__all__ = [
+    "check_uniform_time", "lowpass", "lowpass_opensim", "spline_derivatives", "resample", "FILTERS",
+]
+
+#: Coordinate filters of the gait readers: ours (4th-order zero-phase Butterworth) or OpenSim's.
+FILTERS = ("butterworth", "opensim")
+
+#: Tolerance [s] for target times of :func:`resample` outside the source time range.
+RESAMPLE_TIME_TOL: float = 1e-9
+
+
+def _as_time(time: object, source: str | None, min_len: int = 2) -> np.ndarray:
+    """Return time as a finite, strictly increasing 1-D float array."""
+    try:
+        t = np.asarray(time, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise GaitDataError(f"time is not numeric: {exc}", source=source) from None
+    if t.ndim != 1:
+        raise GaitDataError(
+            f"time must be 1-D, got shape {t.shape}", column="time", source=source
+        )
+    if t.shape[0] < min_len:
+        raise GaitDataError(
+            f"need at least {min_len} samples, got {t.shape[0]}",
+            column="time",
+            source=source,
+        )
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise GaitDataError(
+            "time is not finite", frames=bad, column="time", source=source
+        )
+    steps = np.diff(t)
+    bad = np.flatnonzero(steps <= 0) + 1
+    if bad.size:
+        i = int(bad[0])
+        raise GaitDataError(
+            "time is not strictly increasing: "
+            f"t[{i}] = {t[i]!r} s <= t[{i - 1}] = {t[i - 1]!r} s",
+            frames=bad,
+            column="time",
+            source=source,
+        )
+    return t
+
+
+def _as_values(x: object, n: int, what: str, source: str | None) -> np.ndarray:
+    """Return values as a finite float array of shape (n,) or (n, k)."""
+    try:
+        values = np.array(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise GaitDataError(f"{what} is not numeric: {exc}", source=source) from None
+    if values.ndim not in (1, 2) or values.shape[0] != n:
+        raise GaitDataError(
+            f"{what} must have shape ({n},) or ({n}, k) to match time, "
+            f"got {values.shape}",
+            source=source,
+        )
+    finite = np.isfinite(values)
+    if not finite.all():
+        bad_rows = np.flatnonzero(~finite.reshape(n, -1).all(axis=1))
+        bad_cols = np.flatnonzero(~finite.reshape(n, -1).all(axis=0))
+        column = f"index {int(bad_cols[0])}" if values.ndim == 2 else None
+        raise GaitDataError(
+            f"{what} contains NaN or infinite values",
+            frames=bad_rows,
+            column=column,
+            source=source,
+        )
+    return values
+
+
+def check_uniform_time(
+    time: object, rtol: float = 1e-3, source: str | None = None
+) -> float:
+    """Check that time is strictly increasing and uniformly sampled.
+
+    Args:
+        time: sample times [s], shape (N,), N >= 2.
+        rtol: allowed relative deviation of each step from the mean step.
+        source: file or data set named in error messages.
+
+    Returns:
+        The sample period [s]: the mean step ``(t[-1] - t[0]) / (N - 1)``.
+
+    Raises:
+        GaitDataError: if time is not 1-D, has fewer than 2 samples, is not finite, is
+            not strictly increasing (names the frames ``i`` with ``t[i] <= t[i-1]``) or
+            is not uniform within ``rtol`` (names the frames ``i`` ending a bad step
+            ``t[i] - t[i-1]``).
+
+    """
+    t = _as_time(time, source)
+    period = float(t[-1] - t[0]) / (t.shape[0] - 1)
+    steps = np.diff(t)
+    bad = np.flatnonzero(np.abs(steps - period) > rtol * period) + 1
+    if bad.size:
+        i = int(bad[0])
+        raise GaitDataError(
+            f"sampling is not uniform within rtol={rtol:g}: mean period {period:.6g} s "
+            f"but t[{i}] - t[{i - 1}] = {steps[i - 1]:.6g} s "
+            f"({bad.size} of {steps.size} steps deviate; resample first)",
+            frames=bad,
+            column="time",
+            source=source,
+        )
+    return period
+
+
+def lowpass(
+    time: object,
+    x: object,
+    cutoff_hz: float | None = 6.0,
+    order: int = 4,
+    *,
+    rtol: float = 1e-3,
+    source: str | None = None,
+) -> np.ndarray:
+    """Zero-phase Butterworth low-pass filter along axis 0.
+
+    The filter is designed with ``scipy.signal.butter(order, cutoff_hz, fs=..., output=
+    "sos")`` and applied forward and backward with ``scipy.signal.sosfiltfilt`` (with
+    odd-extension padding), so there is no phase lag. Filtering twice doubles the
+    effective order (roll-off 2 x ``order`` x 20 dB/decade) and squares the magnitude
+    response: at ``cutoff_hz`` the gain is 0.5 (-6 dB), not 1/sqrt(2). The -3 dB point
+    lies at ``cutoff_hz * (sqrt(2) - 1) ** (1 / (2 * order))``, i.e. at 0.896 x
+    ``cutoff_hz`` for order 4 (0.802 x for order 2, Winter's correction factor). Divide
+    the cutoff by that factor to place the -3 dB point of the combined filter at a given
+    frequency. OpenSim's tools similarly low-pass kinematics with a zero-phase
+    (forward-backward) IIR filter, with 6 Hz a common cutoff for walking.
+
+    Args:
+        time: uniformly sampled times [s], shape (N,).
+        x: values, shape (N,) or (N, k).
+        cutoff_hz: design cutoff frequency [Hz]; None returns an unfiltered copy.
+        order: order of the designed filter (before the forward-backward doubling).
+        rtol: uniformity tolerance of time, see :func:`check_uniform_time` (raise it for
+            files whose times are printed with few digits, e.g. 600 Hz rounded to
+            0.1 ms needs about 0.05).
+        source: file or data set named in error messages.
+
+    Returns:
+        The filtered values, same shape as ``x``.
+
+    Raises:
+        GaitDataError: if time is not uniform and increasing, ``x`` does not match time
+            or is not finite, the cutoff is not in (0, Nyquist), the order is not a
+            positive integer, or there are too few frames for the filter's padding
+            (the message says how many are needed).
+
+    """
+    if cutoff_hz is None:
+        return np.array(x, dtype=float, copy=True)
+    period = check_uniform_time(time, rtol=rtol, source=source)
+    n = int(np.shape(time)[0])
+    values = _as_values(x, n, "x", source)
+    if isinstance(order, bool) or int(order) != order or order < 1:
+        raise GaitDataError(f"filter order must be a positive integer, got {order!r}")
+    order = int(order)
+    fs = 1.0 / period
+    nyquist = 0.5 * fs
+    if not np.isfinite(cutoff_hz) or not 0.0 < cutoff_hz < nyquist:
+        raise GaitDataError(
+            f"cutoff frequency must be in (0, {nyquist:.6g}) Hz (the Nyquist frequency "
+            f"at {fs:.6g} Hz sampling), got {cutoff_hz!r} Hz",
+            source=source,
+        )
+    sos = _sps.butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
+    # The default padlen of scipy.signal.sosfiltfilt.
+    zeros = min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+    padlen = 3 * (2 * len(sos) + 1 - zeros)
+    if n <= padlen:
+        raise GaitDataError(
+            f"too few samples for a zero-phase order-{order} filter: got {n} frames, "
+            f"need at least {padlen + 1} (padding of {padlen} frames at each end)",
+            source=source,
+        )
+    return _sps.sosfiltfilt(sos, values, axis=0)
+
+
+def lowpass_opensim(time: object, x: object, cutoff_hz: float, *, rtol: float = 1e-3,
+                    source: str | None = None) -> np.ndarray:
+    """Low-pass the way OpenSim's InverseDynamicsTool filters coordinates.
+
+    OpenSim pads the trial by half its length at each end with a point-symmetric reflection
+    (``x(t₀ − s) = 2 x(t₀) − x(t₀ + s)``, its ``Storage::pad``), then runs a 3rd-order Butterworth
+    low-pass forward and backward (``Storage::lowpassIIR``) and drops the padding. Reproducing this
+    brings our inverse dynamics within ~0.2 % of OpenSim's output on the same model and trial (see
+    the ``robowalk id`` tests), against ~2 % with :func:`lowpass`'s 4th-order filter.
+
+    Args:
+        time: uniformly sampled times [s], shape (N,).
+        x: values, shape (N,) or (N, k).
+        cutoff_hz: cutoff [Hz].
+        rtol: uniformity tolerance of time.
+        source: file named in error messages.
+    """
+    period = check_uniform_time(time, rtol=rtol, source=source)
+    arr = np.asarray(x, dtype=float)
+    n = arr.shape[0]
+    fs = 1.0 / period
+    if not 0.0 < cutoff_hz < 0.5 * fs:
+        raise GaitDataError(f"cutoff {cutoff_hz} Hz must be in (0, {0.5 * fs:g}) Hz (the Nyquist frequency)",
+                            source=source)
+    if n < 8:
+        raise GaitDataError(f"need at least 8 frames to low-pass, got {n}", source=source)
+    pad = n // 2
+    pre = 2.0 * arr[0] - arr[1:pad + 1][::-1]
+    post = 2.0 * arr[-1] - arr[-pad - 1:-1][::-1]
+    padded = np.concatenate([pre, arr, post], axis=0)
+    b, a = _sps.butter(3, cutoff_hz, fs=fs)
+    return _sps.filtfilt(b, a, padded, axis=0, padtype=None)[pad:pad + n]
+
+
+def _spline_degree(n: int, k: int, order: int, source: str | None) -> int:
+    """Choose the spline degree: ``k`` if possible, else the largest odd degree < n."""
+    if isinstance(k, bool) or int(k) != k or k < 1:
+        raise GaitDataError(f"spline degree must be a positive integer, got {k!r}")
+    degree = int(k)
+    if n < degree + 1:
+        degree = n - 1 if (n - 1) % 2 == 1 else n - 2
+    if order > degree:
+        raise GaitDataError(
+            f"a derivative of order {order} needs a spline of degree >= {order}; with "
+            f"{n} samples the largest usable odd degree is {degree}",
+            source=source,
+        )
+    return degree
+
+
+def spline_derivatives(
+    time: object,
+    x: object,
+    order: int = 2,
+    k: int = 5,
+    *,
+    source: str | None = None,
+) -> tuple[np.ndarray, ...]:
+    """Differentiate by an interpolating B-spline of degree ``k`` through the samples.
+
+    The spline (``scipy.interpolate.make_interp_spline``, not-a-knot ends) passes
+    through every sample, so it does not smooth: low-pass noisy data first (see
+    :func:`lowpass`). Time needs to be strictly increasing but not uniform. With fewer
+    than ``k + 1`` samples the largest odd degree the samples allow is used instead.
+
+    Args:
+        time: sample times [s], shape (N,), N >= 3.
+        x: values, shape (N,) or (N, m), in any unit U.
+        order: highest derivative to return (0 returns the values only).
+        k: spline degree (5, quintic, gives accurate second derivatives).
+        source: file or data set named in error messages.
+
+    Returns:
+        ``(value, d/dt, ..., d^order/dt^order)`` sampled at ``time``, each of the shape
+        of ``x``, in [U], [U/s], [U/s²], ...
+
+    Raises:
+        GaitDataError: if there are fewer than 3 samples, time is not strictly
+            increasing, ``x`` does not match time or is not finite, or ``order`` is
+            higher than the usable degree.
+
+    """
+    t = _as_time(time, source, min_len=3)
+    values = _as_values(x, t.shape[0], "x", source)
+    if isinstance(order, bool) or int(order) != order or order < 0:
+        raise GaitDataError(f"derivative order must be an integer >= 0, got {order!r}")
+    order = int(order)
+    degree = _spline_degree(t.shape[0], k, order, source)
+    spline = interpolate.make_interp_spline(t, values, k=degree, axis=0)
+    result = [spline(t)]
+    for nu in range(1, order + 1):
+        result.append(spline.derivative(nu)(t))
+    return tuple(np.asarray(r, dtype=float) for r in result)
+
+
+def resample(
+    time_src: object,
+    x_src: object,
+    time_dst: object,
+    *,
+    source: str | None = None,
+) -> np.ndarray:
+    """Resample values at new times with a cubic spline (not-a-knot) along axis 0.
+
+    Args:
+        time_src: source times [s], shape (N,), strictly increasing, N >= 2.
+        x_src: source values, shape (N,) or (N, k).
+        time_dst: target times [s], shape (M,), within the source range (1e-9 s slack).
+        source: file or data set named in error messages.
+
+    Returns:
+        The values at ``time_dst``, shape (M,) or (M, k).
+
+    Raises:
+        GaitDataError: if the source time is not strictly increasing, the values do not
+            match it or are not finite, or a target time is outside the source range
+            (names the target frames).
+
+    """
+    t = _as_time(time_src, source)
+    values = _as_values(x_src, t.shape[0], "x_src", source)
+    try:
+        t_dst = np.asarray(time_dst, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise GaitDataError(f"time_dst is not numeric: {exc}", source=source) from None
+    if t_dst.ndim != 1:
+        raise GaitDataError(f"time_dst must be 1-D, got shape {t_dst.shape}")
+    lo, hi = t[0] - RESAMPLE_TIME_TOL, t[-1] + RESAMPLE_TIME_TOL
+    outside = np.flatnonzero(~((t_dst >= lo) & (t_dst <= hi)))
+    if outside.size:
+        i = int(outside[0])
+        raise GaitDataError(
+            f"target time {t_dst[i]!r} s is outside the source range "
+            f"[{t[0]!r}, {t[-1]!r}] s (extrapolation is not allowed)",
+            frames=outside,
+            column="time_dst",
+            source=source,
+        )
+    spline = interpolate.CubicSpline(t, values, axis=0)
+    return np.asarray(spline(np.clip(t_dst, t[0], t[-1])), dtype=float)

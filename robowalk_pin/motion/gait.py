@@ -1,0 +1,280 @@
+"""`Gait`: a time series of generalised coordinates q(t), q̇(t), q̈(t) with named columns.
+
+Readers take OpenSim ``.mot``/``.sto`` files (OpenSim coordinate names, mapped through
+:data:`~robowalk_pin.conventions.OPENSIM_COORDINATES`, or our own names) and CSV files. Angles are
+filtered with a zero-phase Butterworth low-pass (default 6 Hz, as OpenSim's ID tool is commonly run)
+and differentiated with a quintic interpolating spline.
+
+When the data have no pelvis translation (``pelvis_tx``/``pelvis_ty``), ``has_base_translation`` is
+False, the x_p/z_p columns hold NaN, and :func:`robowalk_pin.inverse_dynamics` estimates them from
+the joint angles (paper eqs. 3–6) before solving.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..conventions import COORDINATES, OPENSIM_COORDINATES
+from ..errors import DataFileError, GaitDataError
+from ..io.csv_table import read_csv_table, write_csv
+from ..io.storage import read_storage
+from ..io.table import Table
+from .filtering import FILTERS, check_uniform_time, lowpass, lowpass_opensim, spline_derivatives
+from .phases import GaitEvents
+
+__all__ = [
+    "Gait",
+]
+
+_BASE = slice(0, 2)
+
+
+def _validate(time: np.ndarray, arrays: dict[str, np.ndarray], source: str, skip_cols=()) -> None:
+    n = time.shape[0]
+    if time.ndim != 1 or n < 3:
+        raise GaitDataError(f"need a 1-D time vector with at least 3 frames, got shape {time.shape}", source=source)
+    bad_t = np.flatnonzero(~np.isfinite(time))
+    if bad_t.size:
+        raise GaitDataError("time is not finite", frames=bad_t, column="time", source=source)
+    dec = np.flatnonzero(np.diff(time) <= 0) + 1
+    if dec.size:
+        raise GaitDataError("time is not strictly increasing", frames=dec, column="time", source=source)
+    for what, arr in arrays.items():
+        if arr.shape != (n, len(COORDINATES)):
+            raise GaitDataError(f"{what} must have shape ({n}, {len(COORDINATES)}), got {arr.shape}", source=source)
+        for j, name in enumerate(COORDINATES):
+            if j in skip_cols:
+                continue
+            bad = np.flatnonzero(~np.isfinite(arr[:, j]))
+            if bad.size:
+                raise GaitDataError(f"{what} has NaN/inf values (gaps in the data?)", frames=bad,
+                                    column=name, source=source)
+
+
+@dataclass(frozen=True)
+class Gait:
+    """Generalised coordinates over time (time on axis 0).
+
+    Attributes:
+        time: (N,) [s], strictly increasing.
+        q: (N, 10) in the order of :data:`~robowalk_pin.conventions.COORDINATES` [m, rad].
+        v: (N, 10) q̇ [m/s, rad/s].
+        a: (N, 10) q̈ [m/s², rad/s²].
+        has_base_translation: False when x_p, z_p are unknown (NaN) and must be estimated.
+        events: heel-strike / toe-off times, if known (the built-in gait knows its own).
+        source: where the data came from.
+        cutoff_hz: low-pass cut-off applied to q before differentiation (None: not filtered).
+        ignored_columns: input columns that are not sagittal coordinates of the model.
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    has_base_translation: bool = True
+    events: GaitEvents | None = None
+    source: str = "<arrays>"
+    cutoff_hz: float | None = None
+    ignored_columns: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        """Validate shapes, finiteness and time order."""
+        skip = (0, 1) if not self.has_base_translation else ()
+        _validate(self.time, {"q": self.q, "v": self.v, "a": self.a}, self.source, skip)
+
+    # ------------------------------------------------------------------ basic properties
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """Names of the q columns (the paper's eq. 1 order)."""
+        return COORDINATES
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames N."""
+        return int(self.time.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """time[-1] − time[0] [s]."""
+        return float(self.time[-1] - self.time[0])
+
+    @property
+    def dt(self) -> float:
+        """Median sample period [s]."""
+        return float(np.median(np.diff(self.time)))
+
+    def column(self, name: str) -> np.ndarray:
+        """Q column ``name`` (one of :data:`COORDINATES`)."""
+        if name not in COORDINATES:
+            raise GaitDataError(f"unknown coordinate '{name}'; valid: {', '.join(COORDINATES)}")
+        return self.q[:, COORDINATES.index(name)]
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_arrays(cls, time, q, v=None, a=None, *, cutoff_hz: float | None = 6.0,
+                    has_base_translation: bool = True, events: GaitEvents | None = None,
+                    source: str = "<arrays>", ignored_columns: tuple[str, ...] = (),
+                    filter: str = "butterworth") -> Gait:
+        """Build from arrays; low-pass q and differentiate when v/a are not given.
+
+        Args:
+            time: (N,) [s].
+            q: (N, 10) [m, rad]; x_p/z_p columns may be NaN if ``has_base_translation`` is False.
+            v: (N, 10) or None to differentiate q.
+            a: (N, 10) or None to differentiate q.
+            cutoff_hz: low-pass cut-off applied before differentiation (None: no filter).
+            filter: ``"butterworth"`` (4th-order, zero phase, :func:`~robowalk_pin.motion.filtering.lowpass`)
+                or ``"opensim"`` (as OpenSim's ID tool, :func:`~robowalk_pin.motion.filtering.lowpass_opensim`).
+            has_base_translation: whether q[:, 0:2] hold a measured pelvis translation.
+            events: gait events, if known.
+            source: label for messages.
+            ignored_columns: for the record.
+        """
+        time = np.asarray(time, dtype=float).copy()
+        q = np.asarray(q, dtype=float).copy()
+        skip = (0, 1) if not has_base_translation else ()
+        _validate(time, {"q": q}, source, skip)
+        if v is None or a is None:
+            cols = [j for j in range(q.shape[1]) if j not in skip]
+            if filter not in FILTERS:
+                raise GaitDataError(f"unknown filter {filter!r}; choose one of {', '.join(FILTERS)}", source=source)
+            if cutoff_hz is not None:
+                check_uniform_time(time, source=source)
+                if filter == "opensim":
+                    q[:, cols] = lowpass_opensim(time, q[:, cols], cutoff_hz, source=source)
+                else:
+                    q[:, cols] = lowpass(time, q[:, cols], cutoff_hz, source=source)
+            qs, vs, as_ = spline_derivatives(time, q[:, cols], order=2, source=source)
+            v_full = np.full_like(q, np.nan)
+            a_full = np.full_like(q, np.nan)
+            q[:, cols], v_full[:, cols], a_full[:, cols] = qs, vs, as_
+            v, a = v_full, a_full
+        return cls(time, q, np.asarray(v, dtype=float), np.asarray(a, dtype=float),
+                   has_base_translation, events, source, cutoff_hz, tuple(ignored_columns))
+
+    @classmethod
+    def from_table(cls, table: Table, *, cutoff_hz: float | None = 6.0, degrees: bool | None = None,
+                   filter: str = "butterworth") -> Gait:
+        """Build from a :class:`~robowalk_pin.io.table.Table` with OpenSim or our coordinate names.
+
+        Angles are in degrees if ``degrees`` (default: the file's ``inDegrees`` flag, else radians).
+
+        Raises:
+            DataFileError: a required coordinate is missing (the message lists what is missing and
+                what the file has), or angles look like degrees while the file says radians.
+        """
+        src = table.path or "<table>"
+        in_degrees = degrees if degrees is not None else bool(table.in_degrees)
+        opensim_names = {c.opensim for c in OPENSIM_COORDINATES}
+        use_opensim = any(c in opensim_names for c in table.columns)
+        if use_opensim:
+            mapping = [(c.opensim, c.ours, c.sign, c.is_angle) for c in OPENSIM_COORDINATES]
+        else:
+            mapping = [(n, n, 1, j >= 2) for j, n in enumerate(COORDINATES)]
+        required = [m for m in mapping if m[1] not in ("pelvis_x", "pelvis_z")]
+        missing = [m[0] for m in required if not table.has(m[0])]
+        if missing:
+            raise DataFileError(src, f"missing coordinate column(s) {', '.join(missing)}; the file has: "
+                                f"{', '.join(table.columns)}", column=missing[0])
+        base_cols = [m[0] for m in mapping if m[1] in ("pelvis_x", "pelvis_z")]
+        has_base = all(table.has(c) for c in base_cols)
+        used = {m[0] for m in mapping}
+        ignored = tuple(c for c in table.columns if c not in used)
+        n = table.n_frames
+        q = np.full((n, len(COORDINATES)), np.nan)
+        scale = math.pi / 180.0 if in_degrees else 1.0
+        for name, ours, sign, is_angle in mapping:
+            if not table.has(name):
+                continue
+            col = table.column(name)
+            bad = np.flatnonzero(~np.isfinite(col))
+            if bad.size:
+                shown = ", ".join(f"{i} (t = {table.time[i]:.4f} s)" for i in bad[:5])
+                more = f" and {bad.size - 5} more" if bad.size > 5 else ""
+                raise DataFileError(src, f"NaN/inf values (gaps in the data?) at frames {shown}{more}", column=name)
+            if is_angle and not in_degrees:
+                big = np.flatnonzero(np.abs(col) > 2 * math.pi)
+                if big.size:
+                    raise DataFileError(
+                        src, f"values up to {np.nanmax(np.abs(col)):.4g} exceed 2π: they look like degrees, but "
+                        "the header says inDegrees=no (fix the header or pass degrees=True)",
+                        column=name, line=None)
+            q[:, COORDINATES.index(ours)] = sign * col * (scale if is_angle else 1.0)
+        return cls.from_arrays(table.time, q, cutoff_hz=cutoff_hz, has_base_translation=has_base,
+                               source=src, ignored_columns=ignored, filter=filter)
+
+    @classmethod
+    def from_mot(cls, path: str | Path, *, cutoff_hz: float | None = 6.0, filter: str = "butterworth") -> Gait:
+        """Read an OpenSim ``.mot``/``.sto`` coordinates file (honours ``inDegrees``; ``filter`` as from_arrays)."""
+        return cls.from_table(read_storage(path), cutoff_hz=cutoff_hz, filter=filter)
+
+    @classmethod
+    def from_csv(cls, path: str | Path, *, degrees: bool | None = None, cutoff_hz: float | None = 6.0,
+                 filter: str = "butterworth") -> Gait:
+        """Read a CSV with a ``time`` column and coordinate columns (ours or OpenSim's names).
+
+        Angles are radians unless ``degrees`` is True or the file has a ``# inDegrees=yes`` line.
+        """
+        return cls.from_table(read_csv_table(path), cutoff_hz=cutoff_hz, degrees=degrees, filter=filter)
+
+    @classmethod
+    def from_file(cls, path: str | Path, *, cutoff_hz: float | None = 6.0, filter: str = "butterworth") -> Gait:
+        """Read ``.mot``, ``.sto`` or ``.csv`` by suffix (``filter`` as :meth:`from_arrays`)."""
+        suffix = Path(path).suffix.lower()
+        if suffix in (".mot", ".sto"):
+            return cls.from_mot(path, cutoff_hz=cutoff_hz, filter=filter)
+        if suffix == ".csv":
+            return cls.from_csv(path, cutoff_hz=cutoff_hz, filter=filter)
+        raise DataFileError(str(path), "unsupported gait file; give .mot, .sto or .csv")
+
+    @classmethod
+    def default(cls, **kwargs) -> Gait:
+        """Deprecated alias of :func:`~robowalk_pin.motion.normal_gait.normal_gait` (the built-in normal gait)."""
+        import warnings
+
+        from .normal_gait import normal_gait  # the one allow-listed upward import of motion/ (removed with this alias)
+
+        warnings.warn("Gait.default() is deprecated; use normal_gait()", DeprecationWarning, stacklevel=2)
+        return normal_gait(**kwargs)
+
+    # ------------------------------------------------------------------ derived gaits
+    def with_base(self, x: np.ndarray, z: np.ndarray, cutoff_hz: float | None = None) -> Gait:
+        """Copy with the pelvis translation set to (x, z) and its derivatives recomputed.
+
+        Args:
+            x: (N,) pelvis CoM forward position [m].
+            z: (N,) pelvis CoM height [m].
+            cutoff_hz: low-pass applied to (x, z) first (default: this gait's cut-off).
+        """
+        cutoff = self.cutoff_hz if cutoff_hz is None else cutoff_hz
+        xz = np.column_stack([x, z]).astype(float)
+        if cutoff is not None:
+            check_uniform_time(self.time, source=self.source)
+            xz = lowpass(self.time, xz, cutoff, source=self.source)
+        p, dp, ddp = spline_derivatives(self.time, xz, order=2, source=self.source)
+        q, v, a = self.q.copy(), self.v.copy(), self.a.copy()
+        q[:, _BASE], v[:, _BASE], a[:, _BASE] = p, dp, ddp
+        return replace(self, q=q, v=v, a=a, has_base_translation=True)
+
+    def with_events(self, events: GaitEvents | None) -> Gait:
+        """Copy with user-given heel-strike / toe-off times (they then define the support phases)."""
+        return replace(self, events=events)
+
+    def slice(self, start: int, stop: int) -> Gait:
+        """Frames [start, stop) as a new gait (events kept)."""
+        s = np.s_[start:stop]
+        return replace(self, time=self.time[s].copy(), q=self.q[s].copy(), v=self.v[s].copy(), a=self.a[s].copy())
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write time and q (our names, radians) as CSV, atomically."""
+        write_csv(path, COORDINATES, self.time, self.q)
+        return Path(path)
+
+    def __repr__(self) -> str:
+        """Short description."""
+        return (f"Gait({self.source}, {self.n_frames} frames, {self.duration:.3f} s, "
+                f"base={'measured' if self.has_base_translation else 'unknown'})")

@@ -1,0 +1,471 @@
+"""The built-in default gait: a parametric, kinematically closed normal-walking generator.
+
+Joint angles of a gait must close the kinematic chain through the ground: the stance foot may not
+slip, both feet must touch the ground in double support, the swing foot must clear it, and the
+centre of pressure the motion needs must lie under the feet. Published joint-angle curves from
+different sources do not close exactly for a given set of segment lengths, so the generator plans
+the motion in the task space — pelvis and feet — from normative gait events and excursions, and
+gets the joint angles by inverse kinematics of each leg:
+
+* **Timing** (J. Perry and J. M. Burnfield, *Gait Analysis: Normal and Pathological Function*,
+  2nd ed., SLACK 2010, ch. 2–4): initial contact at 0 %, foot flat at 8 % (end of the heel
+  rocker), heel rise at 34 % (start of the forefoot rocker), toe off at 62 % — so each
+  double-support transition lasts 12 % of the cycle (left toe off at 12 %, left initial contact
+  at 50 %). The stance foot never slips; both feet are on the ground throughout double support.
+* **Forward motion**: the centre of mass follows the linear inverted pendulum
+  ẍ = (g/z₀)(x − p) driven by a centre of pressure p that rolls from 25 % to 90 % of the foot
+  length in single support and moves from the trailing forefoot to the leading foot in double
+  support (S. Kajita et al., IEEE/RSJ IROS 2001). The ground reaction the motion needs therefore
+  stays under the feet.
+* **Pelvis**: mean anterior tilt 10° with a 4° arc twice per stride (M. P. Kadaba,
+  H. K. Ramakrishnan, M. E. Wootten, *J. Orthop. Res.* 8 (1990) 383–392). Height: a sinusoid twice
+  per stride, highest at 25 % and 75 %, set so that the leading knee is flexed 5° at initial
+  contact and the stance knee 5° at 25 % (Perry) — its excursion follows from the leg geometry;
+  the loading-response knee flexion emerges.
+* **Feet**: the foot is 25° toe-up at initial contact and rotates about the heel to flat (heel
+  rocker), stays flat, then rotates about the toe (forefoot rocker) as far as the leg needs for a
+  knee that flexes smoothly from its mid-stance value to 45° at toe off (Perry: ~40°). The swing foot
+  ankle follows a quintic path from its toe-off pose to the next contact pose that matches
+  position, velocity and acceleration at both ends, lifted 2 cm at mid swing; the swing ankle
+  returns from its toe-off angle to neutral by 80 % (Perry) and on to its contact value.
+* **Trunk**: ~4° forward lean with ±1° oscillation.
+
+Speed, cadence and step length are linked by speed = step length × cadence / 60; give any two.
+Every signal is finally represented by its Fourier series up to ``harmonics``, so q, q̇, q̈ are
+exact derivatives of one smooth periodic trajectory. The tests check the resulting joint angles
+against normative ranges and the kinematic closure (no slip, both feet down in double support).
+
+Known limitations: with the knee driving push-off, the ankle is still ~5° dorsiflexed at toe off
+where measured walking shows 15–20° of plantarflexion, the swing knee peaks near 73° (60–65°
+measured), and peak joint moments exceed measured ones (the plan is kinematic, not dynamic).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+
+from ..conventions import COORDINATES
+from ..errors import GaitDataError
+from ..human.model import HumanModel
+from .gait import Gait
+from .phases import GaitEvents
+
+__all__ = [
+    "normal_gait", "GaitPlan", "STANCE_FRACTION", "DEFAULT_CADENCE", "DEFAULT_STEP",
+]
+
+#: Fraction of the cycle a foot is on the ground.
+STANCE_FRACTION = 0.62
+#: Default cadence [steps/min] and step length [m] (0.96 m/s): comfortable walking for the
+#: paper's subject, whose legs (hip to sole) are 0.85 m long.
+DEFAULT_CADENCE = 105.0
+DEFAULT_STEP = 0.55
+_SAMPLES = 512
+
+
+class GaitPlan:
+    """Normative task-space plan of one stride (module docstring). Degrees, cycle fractions, metres."""
+
+    foot_flat = 0.08
+    heel_rise = 0.34
+    toe_off = STANCE_FRACTION
+    contact_pitch = -25.0  # foot pitch at initial contact (toe up)
+    knee_at_contact = 5.0
+    knee_mid_stance = 5.0
+    knee_at_toe_off = 45.0
+    height_peak = 0.25  # cycle fraction of the highest pelvis
+    cop_start = 0.25  # CoP at the start of single support, fraction of the foot length from the heel
+    cop_end = 0.90  # ... at its end (push-off over the toes)
+    pelvis_tilt_mean = 10.0
+    pelvis_tilt_amplitude = 2.0
+    swing_lift = 0.02
+    ankle_neutral_at = 0.80  # cycle fraction at which the swing ankle is back at neutral
+    trunk_lean = 4.0
+    trunk_amplitude = 1.0
+
+
+class _Fourier:
+    """A real periodic signal as a truncated Fourier series with analytic derivatives."""
+
+    def __init__(self, samples: np.ndarray, period: float, harmonics: int):
+        c = np.fft.rfft(samples, axis=0) / samples.shape[0]
+        self.c = c[: harmonics + 1]
+        self.period = period
+
+    def __call__(self, t: np.ndarray, derivative: int = 0) -> np.ndarray:
+        k = np.arange(self.c.shape[0])
+        w = 2 * math.pi * k / self.period
+        e = np.exp(1j * np.outer(t, w)) * (1j * w) ** derivative
+        coef = self.c.copy()
+        coef[1:] *= 2.0
+        return np.real(e @ coef)
+
+
+def _rot(beta, x: float, z: float):
+    """Rotate the foot-frame vector (x, z) by pitch β about +y: (x cos β + z sin β, −x sin β + z cos β)."""
+    return x * np.cos(beta) + z * np.sin(beta), -x * np.sin(beta) + z * np.cos(beta)
+
+
+class _Geometry:
+    """Segment lengths and foot points read from the model (works for any compatible model)."""
+
+    def __init__(self, human: HumanModel):
+        m = human.model
+        self.hip = np.array(m.jointPlacements[m.getJointId("hip_r")].translation)[[0, 2]]
+        self.thigh = float(-m.jointPlacements[m.getJointId("knee_r")].translation[2])
+        self.shank = float(-m.jointPlacements[m.getJointId("ankle_r")].translation[2])
+        heel, toe, _sole = human.foot_points_local("r")
+        self.heel = heel[[0, 2]]
+        self.toe = toe[[0, 2]]
+        self.length = float(toe[0] - heel[0])
+
+    def reach(self, knee: np.ndarray) -> np.ndarray:
+        """Hip–ankle distance for knee flexion κ [rad]: √(L1² + L2² + 2 L1 L2 cos κ)."""
+        return np.sqrt(self.thigh**2 + self.shank**2 + 2 * self.thigh * self.shank * np.cos(knee))
+
+    def ankle_on_heel(self, heel_x: float, beta):
+        """Ankle (x, z) of a foot of pitch β whose heel is on the ground at heel_x."""
+        hx, hz = _rot(beta, *self.heel)
+        return heel_x - hx, -hz
+
+    def ankle_on_toe(self, toe_x: float, beta):
+        """Ankle (x, z) of a foot of pitch β whose toe is on the ground at toe_x."""
+        tx, tz = _rot(beta, *self.toe)
+        return toe_x - tx, -tz
+
+
+def _leg_ik(hip_x, hip_z, ankle_x, ankle_z, thigh: float, shank: float):
+    """Thigh and shank pitch (about +y) of a leg reaching from the hip to the ankle, knee forward.
+
+    A segment of pitch φ points along (−sin φ, −cos φ). With D = |A − H| and ψ its pitch,
+    knee flexion κ = π − acos((L1² + L2² − D²)/(2 L1 L2)), thigh φ1 = ψ − acos((L1² + D² − L2²)/(2 L1 D)),
+    shank φ2 = φ1 + κ. Returns (φ1, φ2, D / (L1 + L2)).
+    """
+    dx, dz = ankle_x - hip_x, ankle_z - hip_z
+    D = np.hypot(dx, dz)
+    reach = D / (thigh + shank)
+    Dc = np.minimum(D, (thigh + shank) * (1 - 1e-12))
+    psi = np.arctan2(-dx, -dz)
+    kappa = math.pi - np.arccos(np.clip((thigh**2 + shank**2 - Dc**2) / (2 * thigh * shank), -1, 1))
+    delta = np.arccos(np.clip((thigh**2 + Dc**2 - shank**2) / (2 * thigh * Dc), -1, 1))
+    phi1 = psi - delta
+    return phi1, phi1 + kappa, reach
+
+
+def _cop_plan(phi: np.ndarray, step: float, g: _Geometry, plan: type[GaitPlan]) -> np.ndarray:
+    """Planned centre of pressure x [m] (right heel contact at x = 0 at φ = 0), piecewise linear."""
+    c0, c1 = plan.cop_start * g.length, plan.cop_end * g.length
+    ds = plan.toe_off - 0.5
+    knots = np.array([0.0, ds, 0.5, 0.5 + ds, 1.0])
+    values = np.array([-step + c1, c0, c1, step + c0, step + c1])
+    return np.interp(phi, knots, values)
+
+
+def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, height: float,
+              gravity: float) -> np.ndarray:
+    """CoM x of the linear inverted pendulum ẍ = (g/z₀)(x − p) for the periodic CoP p (one cycle).
+
+    With x = stride·φ + x̃ and p = stride·φ + p̃, per harmonic k (Ω_k = 2πk/T, ω² = g/z₀):
+    X̃_k = ω² P̃_k / (ω² + Ω_k²) — the CoM is the CoP low-passed by the pendulum.
+    """
+    P = np.fft.rfft(cop - stride * phi)
+    k = np.arange(P.size)
+    omega2 = gravity / height
+    X = omega2 / (omega2 + (2 * math.pi * k / period) ** 2) * P
+    return stride * phi + np.fft.irfft(X, n=phi.size)
+
+
+def _quintic(p0, v0, a0, p1, v1, a1, T, s):
+    """Quintic on [0, T] matching position, velocity and acceleration at both ends; s = t/T."""
+    d = p1 - p0
+    c3 = 10 * d - (6 * v0 + 4 * v1) * T - (1.5 * a0 - 0.5 * a1) * T**2
+    c4 = -15 * d + (8 * v0 + 7 * v1) * T + (1.5 * a0 - a1) * T**2
+    c5 = 6 * d - (3 * v0 + 3 * v1) * T - (0.5 * a0 - 0.5 * a1) * T**2
+    return p0 + v0 * T * s + 0.5 * a0 * T**2 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
+
+
+def _heel_phase_foot(phi: np.ndarray, g: _Geometry, plan: type[GaitPlan]):
+    """Ankle (x, z), pitch β of the right foot from contact to heel rise (heel at x = 0), and its mask."""
+    n = phi.size
+    ax, az, beta = np.zeros(n), np.zeros(n), np.zeros(n)
+    rocker = phi < plan.foot_flat
+    beta[rocker] = math.radians(plan.contact_pitch) * (1.0 - phi[rocker] / plan.foot_flat) ** 2
+    heel_phase = phi <= plan.heel_rise
+    ax[heel_phase], az[heel_phase] = g.ankle_on_heel(0.0, beta[heel_phase])
+    return ax, az, beta, heel_phase
+
+
+def _right_foot(phi, hip_x, hip_z, step: float, period: float, g: _Geometry, plan: type[GaitPlan]):
+    """Ankle (x, z) and pitch β of the right foot over the cycle grid, heel contact at x = 0.
+
+    Heel rocker and foot flat are prescribed; in the forefoot rocker the pitch is solved so that
+    the knee follows a PCHIP from its value at heel rise to ``knee_at_toe_off``; the swing is a
+    quintic between the toe-off and the next contact poses.
+    """
+    n = phi.size
+    dphi = 1.0 / n
+    ax, az, beta, heel_phase = _heel_phase_foot(phi, g, plan)
+    # forefoot rocker: knee from its heel-rise value to the toe-off value
+    i_hr = int(np.searchsorted(phi, plan.heel_rise, side="right")) - 1
+    p1, p2, _ = _leg_ik(hip_x[i_hr], hip_z[i_hr], ax[i_hr], az[i_hr], g.thigh, g.shank)
+    knee_hr = float(p2 - p1)
+    toe = (phi > plan.heel_rise) & (phi <= plan.toe_off)
+    knee = PchipInterpolator([plan.heel_rise, plan.heel_rise + dphi, plan.toe_off],
+                             [knee_hr, knee_hr, math.radians(plan.knee_at_toe_off)])(phi[toe])
+    D = g.reach(knee)
+    lo, hi = np.zeros(toe.sum()), np.full(toe.sum(), math.radians(85.0))
+
+    toe_x = float(g.toe[0] - g.heel[0])  # toe contact x (heel contact at 0)
+    for _ in range(60):  # bisection: the ankle rises (and so the hip distance falls) as β grows
+        mid = 0.5 * (lo + hi)
+        x, z = g.ankle_on_toe(toe_x, mid)
+        far = np.hypot(x - hip_x[toe], z - hip_z[toe]) > D
+        lo, hi = np.where(far, mid, lo), np.where(far, hi, mid)
+    beta[toe] = 0.5 * (lo + hi)
+    x, z = g.ankle_on_toe(toe_x, beta[toe])
+    # where even the flat foot leaves the hip closer than the planned knee allows, the foot stays
+    # flat (β = 0) and the knee flexes more: the heel rises only once the leg needs it
+    miss = np.hypot(x - hip_x[toe], z - hip_z[toe]) - D
+    if np.any(miss > 1e-6) or np.any((miss < -1e-6) & (beta[toe] > 1e-6)):
+        raise GaitDataError(f"step length {step} m cannot be planned: the trailing foot cannot roll far enough "
+                            "over its toe to keep the leg on the ground")
+    ax[toe], az[toe] = x, z
+    # swing: quintic from the toe-off pose (one-sided differences) to the next contact pose
+    i_to = int(np.flatnonzero(toe)[-1])
+    dt = dphi * period
+    span_t = (1.0 - phi[i_to]) * period
+    s = (phi[i_to + 1:] - phi[i_to]) / (1.0 - phi[i_to])
+    for arr, shift in ((ax, 2 * step), (az, 0.0)):
+        p0 = arr[i_to]
+        v0 = (3 * arr[i_to] - 4 * arr[i_to - 1] + arr[i_to - 2]) / (2 * dt)
+        a0 = (2 * arr[i_to] - 5 * arr[i_to - 1] + 4 * arr[i_to - 2] - arr[i_to - 3]) / dt**2
+        p1 = arr[0] + shift
+        v1 = (-3 * arr[0] + 4 * arr[1] - arr[2]) / (2 * dt)
+        a1 = (2 * arr[0] - 5 * arr[1] + 4 * arr[2] - arr[3]) / dt**2
+        arr[i_to + 1:] = _quintic(p0, v0, a0, p1, v1, a1, span_t, s)
+    az[i_to + 1:] += plan.swing_lift * 64.0 * s**3 * (1.0 - s) ** 3
+    beta[i_to + 1:] = np.nan  # the swing foot's pitch follows from its ankle angle (see _assemble)
+    return ax, az, beta
+
+
+def _soft_reach(hx, hz, ax, az, legs: float, swing: np.ndarray, limit: float = 0.9995, width: float = 2e-4):
+    """Pull a swing ankle that the planned path takes beyond reach back, smoothly, below ``limit``.
+
+    The reach r = |A − H| / (L1 + L2) becomes r − w·softplus((r − limit)/w) (≤ ``limit``, and
+    within 2e-5 of r for r ≤ 0.999, so the terminal-swing pose still meets the contact pose).
+    """
+    dx, dz = ax - hx, az - hz
+    r = np.hypot(dx, dz) / legs
+    r_new = r - width * np.logaddexp(0.0, (r - limit) / width)
+    scale = np.where(swing, r_new / r, 1.0)
+    return hx + dx * scale, hz + dz * scale
+
+
+def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
+    """Joint coordinates over one cycle (x_p absolute) on the uniform grid, the legs' reach, the mean speed."""
+    g = _Geometry(human)
+    phi = np.arange(_SAMPLES) / _SAMPLES
+    stride = 2 * step
+    theta = np.radians(plan.pelvis_tilt_mean + plan.pelvis_tilt_amplitude * np.cos(4 * math.pi * (phi - 0.40)))
+    ox, oz = _rot(theta, *g.hip)
+    cop = _cop_plan(phi, step, g, plan)
+    # pelvis height: a sinusoid twice per stride, highest at plan.height_peak (and half a cycle later)
+    peak = plan.height_peak
+    wave = np.cos(4 * math.pi * (phi - peak))
+    i_mid = int(round(peak * _SAMPLES))
+    offset = np.zeros_like(phi)  # CoM x − pelvis x (from the posture; fixed-point passes)
+    height = 0.9 * (g.thigh + g.shank)
+    for _ in range(4):
+        xp = _lipm_com(phi, cop, stride, period, height, human.gravity) - offset
+        hx = xp + ox
+        # at contact: leading knee at knee_at_contact; at the peak: stance knee at knee_mid_stance
+        a0x, a0z = g.ankle_on_heel(0.0, math.radians(plan.contact_pitch))
+        amx, amz = g.ankle_on_heel(0.0, 0.0)
+        d0 = g.reach(math.radians(plan.knee_at_contact))
+        dm = g.reach(math.radians(plan.knee_mid_stance))
+        if abs(hx[0] - a0x) >= d0 or abs(hx[i_mid] - amx) >= dm:
+            raise GaitDataError(f"step length {step} m is out of reach of this model's legs")
+        z_low = a0z + math.sqrt(d0**2 - (hx[0] - a0x) ** 2)
+        z_high = amz + math.sqrt(dm**2 - (hx[i_mid] - amx) ** 2)
+        # z(0) = z_low, z(peak) = z_high for z = z̄ + A·wave
+        amplitude = (z_high - z_low) / (1.0 - wave[0])
+        hz = z_high - amplitude + amplitude * wave
+        hz = _within_reach(g, phi, hx, hz, step, plan)
+        q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, step, period, plan)
+        com = np.array([human.com(qi)[0] for qi in q])
+        offset = com[:, 0] - xp
+        height = float(np.mean(com[:, 2]))
+    return q, reach, stride / period
+
+
+def _within_reach(g: _Geometry, phi, hx, hz, step: float, plan: type[GaitPlan], limit: float = 0.9995,
+                  width: float = 0.002) -> np.ndarray:
+    """Lower the planned hip height smoothly wherever a heel-down stance leg could not reach it.
+
+    z ← −w·log(exp(−z/w) + exp(−z_max/w)) (a smooth minimum, width w), with z_max the height a leg of
+    reach ``limit``·(L1 + L2) attains over its ankle while the heel is down (contact to heel rise).
+    """
+    ax, az, _beta, mask = _heel_phase_foot(phi, g, plan)
+    half = phi.size // 2
+    z_max = np.full_like(hz, np.inf)
+    legs = limit * (g.thigh + g.shank)
+    for x, z, m in ((ax, az, mask), (np.roll(ax, half) + step, np.roll(az, half), np.roll(mask, half))):
+        dx = hx - x
+        ok = m & (np.abs(dx) < legs)
+        z_max[ok] = np.minimum(z_max[ok], z[ok] + np.sqrt(legs**2 - dx[ok] ** 2))
+    finite = np.isfinite(z_max)
+    out = hz.copy()
+    out[finite] = -width * np.logaddexp(-hz[finite] / width, -z_max[finite] / width)
+    return out
+
+
+def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, step, period, plan):
+    """(q with x_p absolute, reach) from the pelvis plan and leg inverse kinematics."""
+    hx = xp + ox
+    stride = 2 * step
+    q = np.zeros((phi.size, len(COORDINATES)))
+    q[:, 0] = xp
+    q[:, 1] = hz - oz
+    q[:, 2] = theta
+    trunk = np.radians(plan.trunk_lean + plan.trunk_amplitude * np.cos(4 * math.pi * (phi - 0.10)))
+    q[:, 3] = trunk - theta
+    ax_r, az_r, beta_r = _right_foot(phi, hx, hz, step, period, g, plan)
+    half = phi.size // 2
+    # the left foot is the right foot half a cycle later and one step ahead (half-period symmetry)
+    ax_l = np.roll(ax_r, half) + step - np.where(phi < 0.5, stride, 0.0)
+    az_l, beta_l = np.roll(az_r, half), np.roll(beta_r, half)
+    reach = np.zeros((phi.size, 2))
+    swing_r = phi > plan.toe_off
+    for k, (side, ax, az, beta, swing) in enumerate((("r", ax_r, az_r, beta_r, swing_r),
+                                                     ("l", ax_l, az_l, beta_l, np.roll(swing_r, half)))):
+        ax, az = _soft_reach(hx, hz, ax, az, g.thigh + g.shank, swing)
+        p1, p2, reach[:, k] = _leg_ik(hx, hz, ax, az, g.thigh, g.shank)
+        ankle = p2 - beta
+        q[:, COORDINATES.index(f"hip_{side}")] = theta - p1
+        q[:, COORDINATES.index(f"knee_{side}")] = p2 - p1
+        q[:, COORDINATES.index(f"ankle_{side}")] = _swing_ankle(phi if k == 0 else np.mod(phi - 0.5, 1.0), ankle, plan)
+    return q, reach
+
+
+def _swing_ankle(ph: np.ndarray, ankle: np.ndarray, plan: type[GaitPlan]) -> np.ndarray:
+    """Fill the swing part (NaN) of one leg's ankle angle.
+
+    A C1 Hermite spline from the toe-off value to neutral at ``plan.ankle_neutral_at`` and on to
+    the contact value, so the foot clears the ground and lands.
+    """
+    order = np.argsort(ph)
+    p, a = ph[order], ankle[order].copy()
+    swing = np.isnan(a)
+    i0 = int(np.flatnonzero(~swing & (p <= plan.toe_off))[-1])
+    d0 = (a[i0] - a[i0 - 1]) / (p[i0] - p[i0 - 1])
+    d1 = (a[1] - a[0]) / (p[1] - p[0])
+    spline = CubicHermiteSpline([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], 0.0, a[0]], [d0, 0.0, d1])
+    a[swing] = spline(p[swing])
+    out = np.empty_like(a)
+    out[order] = a
+    return out
+
+
+def _check_ground(human: HumanModel, series: _Fourier, period: float, speed: float, step: float) -> None:
+    """Refuse a plan whose smooth (Fourier) trajectory puts a foot through the ground.
+
+    Checks, on one cycle: the swing foot's lowest point stays above the ground from 5 % after toe
+    off to 5 % before contact, and the stance foot's lowest point stays within 5 mm of the ground.
+    """
+    ph = np.arange(256) / 256
+    q = series(ph * period)
+    q[:, 0] += speed * period * ph
+    low_r = human.frame_positions(q, ("p1_heel_r", "p2_toe_r"))[:, :, 2].min(axis=1)
+    swing = (ph > STANCE_FRACTION + 0.05) & (ph < 0.95)
+    stance = ph < STANCE_FRACTION
+    below = float(-low_r[swing].min())
+    if below > 0.0:
+        raise GaitDataError(f"step length {step} m is too long for this model's legs: the swing foot would pass "
+                            f"{1000 * below:.1f} mm below the ground; use a shorter step")
+    lift = float(np.abs(low_r[stance]).max())
+    if lift > 0.005:
+        raise GaitDataError(f"step length {step} m cannot be planned for this model: the stance foot leaves the "
+                            f"ground by {1000 * lift:.1f} mm; use a shorter step")
+
+
+def _resolve(speed, cadence, step_length) -> tuple[float, float, float]:
+    given = sum(v is not None for v in (speed, cadence, step_length))
+    if given == 0:
+        cadence, step_length = DEFAULT_CADENCE, DEFAULT_STEP
+    elif given == 1:
+        if cadence is None:
+            cadence = DEFAULT_CADENCE
+        if step_length is None and speed is None:
+            step_length = DEFAULT_STEP
+    if speed is None:
+        speed = step_length * cadence / 60.0
+    elif cadence is None:
+        cadence = 60.0 * speed / step_length
+    elif step_length is None:
+        step_length = 60.0 * speed / cadence
+    elif abs(speed - step_length * cadence / 60.0) > 0.01 * speed:
+        raise GaitDataError(
+            f"speed {speed} m/s, cadence {cadence} steps/min and step length {step_length} m are inconsistent "
+            f"(speed = step length × cadence / 60 = {step_length * cadence / 60:.3f} m/s); give any two")
+    for name, val, lo, hi in (("speed", speed, 0.3, 2.5), ("cadence", cadence, 60.0, 160.0),
+                              ("step_length", step_length, 0.3, 1.0)):
+        if not (lo <= val <= hi):
+            raise GaitDataError(f"{name} = {val:.4g} is outside the walking range [{lo}, {hi}] of the generator")
+    return float(speed), float(cadence), float(step_length)
+
+
+def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, cadence: float | None = None,
+                step_length: float | None = None, cycles: int = 4, rate_hz: float = 100.0,
+                harmonics: int = 10) -> Gait:
+    """Generate steady normal walking (the built-in default gait).
+
+    Give any two of speed, cadence and step length (defaults: 105 steps/min, 0.55 m step,
+    0.96 m/s). The trial starts at right initial contact.
+
+    Args:
+        human: the model whose geometry the legs reach with (default: the paper's subject).
+        speed: walking speed [m/s].
+        cadence: [steps/min].
+        step_length: heel-to-heel distance of one step [m].
+        cycles: number of strides.
+        rate_hz: sample rate [Hz].
+        harmonics: Fourier harmonics kept per signal (10 ≈ 9 Hz at 105 steps/min).
+
+    Returns:
+        A :class:`Gait` with its pelvis translation, exact q̇, q̈ and its :class:`GaitEvents`.
+
+    Raises:
+        GaitDataError: inconsistent or out-of-range speed/cadence/step length, or a step the
+            model's legs cannot reach.
+    """
+    human = human or HumanModel.paper()
+    speed, cadence, step_length = _resolve(speed, cadence, step_length)
+    if not (1 <= int(cycles) <= 1000) or not (10.0 <= rate_hz <= 10000.0) or not (1 <= harmonics <= 40):
+        raise GaitDataError("cycles must be in [1, 1000], rate_hz in [10, 10000], harmonics in [1, 40]")
+    cycles = int(cycles)
+    period = 120.0 / cadence  # one stride = two steps [s]
+    q_cyc, reach, vel = _cycle(human, step_length, period, GaitPlan)
+    q_cyc[:, 0] -= vel * period * np.arange(_SAMPLES) / _SAMPLES  # periodic part of x_p
+    if np.max(reach) > 1.0:
+        worst = float(np.max(reach))
+        raise GaitDataError(f"step length {step_length} m needs a leg {100 * (worst - 1):.1f} % longer than this "
+                            "model's thigh + shank; use a shorter step")
+    series = _Fourier(q_cyc, period, harmonics)
+    _check_ground(human, series, period, vel, step_length)
+    n = int(round(cycles * period * rate_hz)) + 1
+    time = np.arange(n) / rate_hz
+    q, v, a = series(time, 0), series(time, 1), series(time, 2)
+    q[:, 0] += vel * time
+    v[:, 0] += vel
+    starts = [k * period for k in range(cycles + 1)]
+
+    def within(offset: float) -> tuple[float, ...]:
+        return tuple(t + offset * period for t in starts if t + offset * period <= time[-1] + 1e-9)
+
+    events = GaitEvents(heel_strike={"r": within(0.0), "l": within(0.5)},
+                        toe_off={"r": within(STANCE_FRACTION), "l": within(STANCE_FRACTION - 0.5)})
+    src = f"built-in normal gait ({speed:.3f} m/s, {cadence:.1f} steps/min, {step_length:.3f} m step)"
+    return Gait(time, q, v, a, True, events, src, None, ())

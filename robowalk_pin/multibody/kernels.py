@@ -1,0 +1,273 @@
+"""Compiled (numba) loops of the planar trajectory kinematics and of the small per-frame linear solves.
+
+:mod:`robowalk_pin.multibody.planar_state` describes the recursion; here it runs over all frames in one
+compiled call instead of one numpy operation per joint and quantity (each of which costs microseconds
+of interpreter overhead on a few hundred frames). The rows of the work array ``out`` (13, nv, N) are
+
+    0 θ, 1 cos θ, 2 sin θ, 3 o_x, 4 o_z, 5 a_x, 6 a_z (world prismatic axis), 7 ω, 8 v_x, 9 v_z,
+    10 α, 11 acc_x, 12 acc_z
+
+per coordinate and frame (v, acc: velocity and classical acceleration of the joint origin).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "solve_lu",
+    "inverse_condition", "batch_solve",
+]
+
+ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, p):
+    """Coordinate d (parent p) for row i of (q, v, a) into column ``col`` of ``out`` (13, nv, ·)."""
+    if p < 0:
+        thp, c, s = 0.0, 1.0, 0.0
+        oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
+    else:
+        thp, c, s = out[0, p, col], out[1, p, col], out[2, p, col]
+        oxp, ozp = out[3, p, col], out[4, p, col]
+        wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
+        alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
+    rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
+    ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
+    qd, vd, ad = q[i, d], v[i, d], a[i, d]
+    if revolute[d]:
+        th = thp + theta0[d] + sigma[d] * qd
+        w, al = wp + sigma[d] * vd, alp + sigma[d] * ad
+    else:
+        th = thp + theta0[d]
+        rx, rz = rx + ex * qd, rz + ez * qd
+        w, al = wp, alp
+    out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
+    out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
+    out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute[d] else (ex, ez)
+    vx, vz = vxp + wp * rz, vzp - wp * rx
+    accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
+    if not revolute[d]:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
+        vx, vz = vx + ex * vd, vz + ez * vd
+        accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
+    out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
+    out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col):
+    """The recursion for row i of (q, v, a) (N, ≥nv) into column ``col`` of ``out`` (13, nv, ·)."""
+    for d in range(parent.shape[0]):
+        recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, parent[d])
+
+
+@njit(cache=True, error_model="numpy")
+def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
+    """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (module docstring).
+
+    Coordinates outside, frames inside: each coordinate's rows are written contiguously (its parent's
+    rows are complete by then, parents coming first).
+    """
+    n = q.shape[0]
+    for d in range(parent.shape[0]):
+        p = parent[d]
+        for i in range(n):
+            recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, i, d, p)
+
+
+@njit(cache=True, error_model="numpy")
+def planar_jacobian(cols, revolute, sigma, state, s, out):
+    """Rows (vx, vz, ωy) of the Jacobian of the world points s (N, 3) into ``out`` (N, 3, nv) (zeroed first).
+
+    Column k (k in ``cols``, the coordinates supporting the point's body): revolute
+    ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``, prismatic ``(a_kx, a_kz, 0)``; ``state`` is the (13, nv, N)
+    array of :func:`planar_recursion`.
+    """
+    out[:] = 0.0
+    for i in range(s.shape[0]):
+        sx, sz = s[i, 0], s[i, 2]
+        for k in cols:
+            if revolute[k]:
+                out[i, 0, k] = sigma[k] * (sz - state[4, k, i])
+                out[i, 1, k] = -sigma[k] * (sx - state[3, k, i])
+                out[i, 2, k] = sigma[k]
+            else:
+                out[i, 0, k], out[i, 1, k] = state[5, k, i], state[6, k, i]
+
+
+@njit(cache=True, error_model="numpy")
+def points_motion(state, dofs, local, pos, vel, acc):
+    """Position, velocity and classical acceleration (P, N, 3) of P points fixed on bodies.
+
+    Point p sits at ``local[p]`` (x, y, z) in the frame of coordinate ``dofs[p]`` (−1: the world):
+    ``s = o + Ry(θ) l``, ``v = v_o + ω × r``, ``a = a_o + α × r − ω² r`` (r = Ry(θ) l; the y offset is
+    constant and is added to pos by the caller).
+    """
+    for p in range(dofs.shape[0]):
+        d = dofs[p]
+        lx, ly, lz = local[p, 0], local[p, 1], local[p, 2]
+        for i in range(state.shape[2]):
+            if d < 0:
+                pos[p, i, 0], pos[p, i, 1], pos[p, i, 2] = lx, ly, lz
+                for k in range(3):
+                    vel[p, i, k] = 0.0
+                    acc[p, i, k] = 0.0
+                continue
+            c, s = state[1, d, i], state[2, d, i]
+            rx, rz = c * lx + s * lz, c * lz - s * lx
+            w, al = state[7, d, i], state[10, d, i]
+            pos[p, i, 0], pos[p, i, 1], pos[p, i, 2] = state[3, d, i] + rx, ly, state[4, d, i] + rz
+            vel[p, i, 0], vel[p, i, 1], vel[p, i, 2] = state[8, d, i] + w * rz, 0.0, state[9, d, i] - w * rx
+            acc[p, i, 0] = state[11, d, i] + al * rz - w * w * rx
+            acc[p, i, 1] = 0.0
+            acc[p, i, 2] = state[12, d, i] - al * rx - w * w * rz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _solve_one(A, B, X, a, b):
+    """X (m, k) with A X = B (Gaussian elimination with partial pivoting in the work arrays a, b).
+
+    Returns True (and X NaN) when a pivot is exactly zero.
+    """
+    m, k = B.shape
+    a[:, :] = A
+    b[:, :] = B
+    for c in range(m):
+        piv, best = c, abs(a[c, c])
+        for r in range(c + 1, m):
+            if abs(a[r, c]) > best:
+                piv, best = r, abs(a[r, c])
+        if best == 0.0:
+            X[:, :] = np.nan
+            return True
+        if piv != c:
+            for j in range(m):
+                a[c, j], a[piv, j] = a[piv, j], a[c, j]
+            for j in range(k):
+                b[c, j], b[piv, j] = b[piv, j], b[c, j]
+        for r in range(c + 1, m):
+            f = a[r, c] / a[c, c]
+            if f != 0.0:
+                for j in range(c, m):
+                    a[r, j] -= f * a[c, j]
+                for j in range(k):
+                    b[r, j] -= f * b[c, j]
+    for r in range(m - 1, -1, -1):  # back substitution
+        for j in range(k):
+            acc = b[r, j]
+            for c in range(r + 1, m):
+                acc -= a[r, c] * X[c, j]
+            X[r, j] = acc / a[r, r]
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def solve_lu(A, B, X):
+    """X (M, m, k) with A X = B for A (M, m, m), B (M, m, k), by Gaussian elimination with partial pivoting.
+
+    Returns (M,) True where a pivot is exactly zero (singular; that X is left NaN).
+    """
+    M, m, k = B.shape
+    singular = np.zeros(M, dtype=np.bool_)
+    a = np.empty((m, m))
+    b = np.empty((m, k))
+    for n in range(M):
+        singular[n] = _solve_one(A[n], B[n], X[n], a, b)
+    return singular
+
+
+@njit(cache=True, error_model="numpy")
+def inverse_condition(A, inverse, cond):
+    """Inverses (M, m, m) and 1-norm condition numbers ``κ₁ = ‖A‖₁ ‖A⁻¹‖₁`` (M,) of the matrices A.
+
+    A singular or non-finite matrix gets a NaN inverse and κ₁ = inf.
+    """
+    M, m = A.shape[0], A.shape[1]
+    eye = np.eye(m)
+    a = np.empty((m, m))
+    b = np.empty((m, m))
+    for n in range(M):
+        finite = True
+        for r in range(m):
+            for c in range(m):
+                if not np.isfinite(A[n, r, c]):
+                    finite = False
+        if not finite or _solve_one(A[n], eye, inverse[n], a, b):
+            inverse[n] = np.nan
+            cond[n] = np.inf
+            continue
+        norm_a = norm_i = 0.0
+        for c in range(m):
+            sa = si = 0.0
+            for r in range(m):
+                sa += abs(A[n, r, c])
+                si += abs(inverse[n, r, c])
+            norm_a, norm_i = max(norm_a, sa), max(norm_i, si)
+        kappa = norm_a * norm_i
+        cond[n] = kappa if np.isfinite(kappa) else np.inf
+
+
+def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.solve`` for stacks of small systems, compiled: A (..., m, m), b (..., m) or (..., m, k).
+
+    Raises:
+        numpy.linalg.LinAlgError: a system is exactly singular (as numpy does).
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float)
+    vector = b.ndim == A.ndim - 1
+    B = b[..., None] if vector else b
+    shape = B.shape
+    m = A.shape[-1]
+    flat_A = np.ascontiguousarray(A.reshape(-1, m, m))
+    flat_B = np.ascontiguousarray(np.broadcast_to(B, (*A.shape[:-2], *shape[-2:])).reshape(-1, m, shape[-1]))
+    X = np.empty(flat_B.shape)
+    if solve_lu(flat_A, flat_B, X).any():
+        raise np.linalg.LinAlgError("Singular matrix")
+    X = X.reshape(*A.shape[:-2], *shape[-2:])
+    return X[..., 0] if vector else X
+
+
+def kernels_cached() -> bool:
+    """Whether numba's on-disk cache seems to hold this module's kernels (its index files exist).
+
+    A heuristic for telling the user that the first run compiles (numba may also cache elsewhere).
+    """
+    here = Path(__file__).resolve()
+    return any((here.parent / "__pycache__").glob(f"{here.stem}.planar_recursion-*.nbi"))
+
+
+_ANNOUNCE = {"enabled": False, "done": False}
+
+
+def announce_compilation(enabled: bool = True) -> None:
+    """Print one line on stderr before the first kernel call of the process if it will compile (the CLI)."""
+    _ANNOUNCE["enabled"] = enabled
+
+
+def first_use() -> None:
+    """Called before the kernels run: the announcement of :func:`announce_compilation`, at most once."""
+    if _ANNOUNCE["enabled"] and not _ANNOUNCE["done"]:
+        _ANNOUNCE["done"] = True
+        if not kernels_cached():
+            print("robowalk: compiling the numeric kernels on first use (about 15 s; cached for later runs)",
+                  file=sys.stderr, flush=True)
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the kernels once, on dummy arguments."""
+    layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
+    q = np.zeros((1, 2))
+    state = np.zeros((13, 2, 1))
+    planar_recursion(*layout, q, q, q, state)
+    planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
+    points = np.zeros((1, 1, 3))
+    points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
+    batch_solve(np.eye(2)[None], np.ones((1, 2)))
+    inverse_condition(np.eye(2)[None], np.zeros((1, 2, 2)), np.zeros(1))

@@ -1,0 +1,51 @@
+"""One trial end to end (:class:`~robowalk_pin.pipeline.trial.TrialOptions`), and many trials (``batch``)."""
+
+from .batch import (
+    ERROR_COLUMNS,
+    MARKER,
+    OPTION_KEYS,
+    TRIAL_SUFFIXES,
+    BatchResult,
+    dask_executor,
+    find_trials,
+    flatten,
+    is_complete,
+    resolve_options,
+    run_batch,
+    run_trial,
+    trial_names,
+)
+from .trial import (
+    FORMULATION_TOLERANCE,
+    LOOP_TOLERANCE_M,
+    NEWTON_TOLERANCE_N,
+    STRATEGIES,
+    STREAM_FRAMES,
+    TrialOptions,
+    load_gait,
+    run_comparison,
+)
+
+__all__ = [
+    "BatchResult",
+    "ERROR_COLUMNS",
+    "FORMULATION_TOLERANCE",
+    "LOOP_TOLERANCE_M",
+    "MARKER",
+    "NEWTON_TOLERANCE_N",
+    "OPTION_KEYS",
+    "STRATEGIES",
+    "STREAM_FRAMES",
+    "TRIAL_SUFFIXES",
+    "TrialOptions",
+    "dask_executor",
+    "find_trials",
+    "flatten",
+    "is_complete",
+    "load_gait",
+    "resolve_options",
+    "run_batch",
+    "run_comparison",
+    "run_trial",
+    "trial_names",
+]

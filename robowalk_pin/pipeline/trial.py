@@ -1,0 +1,238 @@
+"""One trial end to end: the comparison options, their defaults, and the run of one comparison.
+
+:class:`TrialOptions` is the single definition of the options of a with/without comparison (``robowalk
+compare``, ``motor``, ``play``, and each trial of ``batch``) and of their defaults: the command-line
+parser takes its defaults from ``TrialOptions()`` and ``batch`` validates its options through it.
+:func:`run_comparison` loads the model, the device and the gait named by the options, runs
+:func:`~robowalk_pin.dynamics.comparison.compare` (chunk by chunk for long trials,
+:func:`~robowalk_pin.dynamics.streaming.compare_long`) and judges the self-checks against the
+tolerances below.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import ParameterError
+
+__all__ = [
+    "FORMULATION_TOLERANCE",
+    "LOOP_TOLERANCE_M",
+    "NEWTON_TOLERANCE_N",
+    "STRATEGIES",
+    "STREAM_FRAMES",
+    "TrialOptions",
+    "load_gait",
+    "run_comparison",
+]
+
+#: Whole-system Newton residual above which ``compare`` reports a failed self-check [N].
+NEWTON_TOLERANCE_N = 1e-6
+#: Largest allowed difference between the two with-device formulations [N, N·m].
+FORMULATION_TOLERANCE = 1e-6
+#: Largest allowed loop-closure residual [m].
+LOOP_TOLERANCE_M = 1e-9
+#: Trials longer than this run chunk by chunk (:func:`robowalk_pin.dynamics.streaming.compare_long`).
+STREAM_FRAMES = 20_000
+#: Support strategies of the seat-force module: the paper's ON-in-stance/OFF-in-swing, or the same with
+#: the motor saturating at ``max_torque``.
+STRATEGIES = ("paper", "motor_limited")
+
+
+def _positive(name: str, value: Any, optional: bool = False) -> float | None:
+    """``value`` as a positive finite float (None allowed if ``optional``), else :class:`ParameterError`."""
+    if value is None and optional:
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, f"must be a positive number, got {value!r}") from None
+    if isinstance(value, bool) or not (x > 0 and math.isfinite(x)):
+        raise ParameterError(name, f"must be a positive number, got {value!r}")
+    return x
+
+
+def _path_or_paper(name: str, value: Any) -> str | None:
+    """A model/device option: None for the built-in ('paper') one, else the path as a string."""
+    if value is None:
+        return None
+    try:
+        text = os.fspath(value)
+    except TypeError:
+        raise ParameterError(name, f"must be 'paper' or a file path, got {value!r}") from None
+    return None if text == "paper" else str(text)
+
+
+@dataclass(frozen=True)
+class TrialOptions:
+    """The options of one with/without-RoboWalk comparison, validated (the defaults are the CLI's).
+
+    Attributes:
+        model: human model: None (or ``"paper"``) for the paper's subject, a parameter ``.toml``, a
+            ``.urdf`` or an OpenSim ``.osim`` file.
+        device: RoboWalk parameters: None (or ``"paper"``) or a ``.toml`` file.
+        support: fraction p of body weight the seat carries through a stance leg, in [0, 1).
+        strategy: ``"paper"`` or ``"motor_limited"`` (:data:`STRATEGIES`).
+        max_torque: motor limit of the ``motor_limited`` strategy [N·m].
+        dsp_split: how two ON legs share p·W in double support: ``"equal"`` or ``"transition"``.
+        dsp: double-support distribution of the ground reaction (``smooth``, ``min_norm``, ``qp``;
+            :data:`~robowalk_pin.dynamics.inverse.DSP_METHODS`).
+        lowpass: low-pass cut-off for gait files [Hz].
+        speed: built-in gait: speed [m/s] (None: its default).
+        cadence: built-in gait: cadence [steps/min] (None: its default).
+        step_length: built-in gait: step length [m] (None: its default).
+        cycles: built-in gait: number of strides.
+
+    Raises:
+        ParameterError: a value out of its range or of the wrong kind.
+    """
+
+    model: str | None = None
+    device: str | None = None
+    support: float = 1.0 / 3.0
+    strategy: str = "paper"
+    max_torque: float = 25.0
+    dsp_split: str = "equal"
+    dsp: str = "smooth"
+    lowpass: float = 6.0
+    speed: float | None = None
+    cadence: float | None = None
+    step_length: float | None = None
+    cycles: int = 4
+
+    def __post_init__(self) -> None:
+        from ..device.seat_force import DSP_SPLITS
+        from ..dynamics.inverse import DSP_METHODS
+
+        def put(name: str, value: Any) -> None:
+            object.__setattr__(self, name, value)
+
+        put("model", _path_or_paper("model", self.model))
+        put("device", _path_or_paper("device", self.device))
+        try:
+            support = float(self.support)
+        except (TypeError, ValueError):
+            raise ParameterError("support", f"must be a number in [0, 1), got {self.support!r}") from None
+        if isinstance(self.support, bool) or not 0.0 <= support < 1.0:
+            raise ParameterError("support", f"must be a number in [0, 1), got {self.support!r}")
+        put("support", support)
+        if self.strategy not in STRATEGIES:
+            raise ParameterError("strategy", f"must be 'paper' or 'motor_limited', got {self.strategy!r}")
+        if self.dsp_split not in DSP_SPLITS:
+            raise ParameterError("dsp_split", f"must be one of {', '.join(DSP_SPLITS)}, got {self.dsp_split!r}")
+        if self.dsp not in DSP_METHODS:
+            raise ParameterError("dsp", f"must be one of {', '.join(DSP_METHODS)}, got {self.dsp!r}")
+        for name in ("lowpass", "max_torque"):
+            put(name, _positive(name, getattr(self, name)))
+        for name in ("speed", "cadence", "step_length"):
+            put(name, _positive(name, getattr(self, name), optional=True))
+        if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or self.cycles < 1:
+            raise ParameterError("cycles", f"must be an integer >= 1, got {self.cycles!r}")
+        self.support_strategy()  # the strategy's own checks (support fraction, split)
+
+    @classmethod
+    def fields(cls) -> tuple[str, ...]:
+        """The option names, in declaration order."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any] | Any) -> TrialOptions:
+        """The options named in ``values`` (a mapping, or an object such as an argparse namespace).
+
+        Keys that are not options (e.g. a namespace's ``out`` or ``func``) are ignored; a None value
+        of an option with a non-None default means the default.
+        """
+        get = values.get if isinstance(values, Mapping) else (lambda k, d=None: getattr(values, k, d))
+        defaults = cls()
+        kwargs = {}
+        for name in cls.fields():
+            value = get(name, None)
+            kwargs[name] = getattr(defaults, name) if value is None else value
+        return cls(**kwargs)
+
+    def replace(self, **changes: Any) -> TrialOptions:
+        """A copy with ``changes`` applied (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The options as a JSON-compatible dict (name → value)."""
+        return dataclasses.asdict(self)
+
+    def support_strategy(self):
+        """The seat-force module's strategy object: :class:`~robowalk_pin.device.seat_force.PaperStrategy`
+        or :class:`~robowalk_pin.device.seat_force.MotorLimitedStrategy`.
+        """  # noqa: D205
+        from ..device.seat_force import MotorLimitedStrategy, PaperStrategy
+
+        if self.strategy == "motor_limited":
+            return MotorLimitedStrategy(support=self.support, max_torque=self.max_torque, dsp_split=self.dsp_split)
+        return PaperStrategy(support=self.support, dsp_split=self.dsp_split)
+
+
+def load_gait(options: TrialOptions, gait: str | os.PathLike[str] | None, human):
+    """The gait file ``gait`` (filtered at ``options.lowpass``), or the built-in gait with ``options``' parameters.
+
+    Args:
+        options: the trial options (``lowpass``; ``speed``, ``cadence``, ``step_length``, ``cycles``
+            for the built-in gait).
+        gait: a ``.mot``/``.sto``/``.csv`` file, or None for the built-in normal gait.
+        human: the :class:`~robowalk_pin.human.model.HumanModel` the built-in gait is planned for.
+    """
+    from ..motion.gait import Gait
+    from ..motion.normal_gait import normal_gait
+
+    if gait is None:
+        return normal_gait(human, speed=options.speed, cadence=options.cadence, step_length=options.step_length,
+                           cycles=options.cycles)
+    return Gait.from_file(gait, cutoff_hz=options.lowpass)
+
+
+def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[str] | None = None,
+                   progress: Callable[[int, int], None] | None = None):
+    """Load model, device and gait; run :func:`~robowalk_pin.dynamics.comparison.compare`; return (summary, result).
+
+    A gait longer than :data:`STREAM_FRAMES` frames runs chunk by chunk
+    (:func:`~robowalk_pin.dynamics.streaming.compare_long`, the same numbers in bounded memory).
+
+    Args:
+        options: the comparison options (default ``TrialOptions()``).
+        gait: the gait file, or None for the built-in gait.
+        progress: called as ``progress(done_frames, total_frames)`` while a long trial runs.
+
+    Returns:
+        ``(summary, result)``: the summary of ``summary.json`` (what was run, the comparison's
+        :meth:`~robowalk_pin.dynamics.comparison.ComparisonResult.summary`, ``checks_passed`` per
+        self-check against the tolerances of this module, ``wall_time_s``) and the
+        :class:`~robowalk_pin.dynamics.comparison.ComparisonResult`.
+    """
+    from ..device.model import RoboWalk
+    from ..dynamics.comparison import compare
+    from ..human.model import HumanModel
+
+    options = TrialOptions() if options is None else options
+    t0 = time.perf_counter()
+    human = HumanModel.load(options.model)
+    exo = RoboWalk.load(options.device)
+    motion = load_gait(options, gait, human)
+    strategy = options.support_strategy()
+    if motion.n_frames > STREAM_FRAMES:  # a long trial: chunk by chunk, in bounded memory
+        from ..dynamics.streaming import compare_long
+
+        result = compare_long(human, exo, motion, strategy=strategy, dsp=options.dsp, progress=progress)
+    else:
+        result = compare(human, exo, motion, strategy=strategy, dsp=options.dsp)
+    summary = {"gait": motion.source, "model": human.source, "device": exo.source,
+               "pelvis_translation": "from the gait" if motion.has_base_translation else "estimated (paper eqs. 3-6)",
+               **result.summary()}
+    checks = {"newton": summary["max_newton_residual_N"] <= NEWTON_TOLERANCE_N,
+              "formulations": summary["max_formulation_difference"] <= FORMULATION_TOLERANCE,
+              "loop_closure": summary["max_loop_residual_m"] <= LOOP_TOLERANCE_M}
+    summary["checks_passed"] = checks
+    summary["wall_time_s"] = time.perf_counter() - t0
+    return summary, result

@@ -1,0 +1,51 @@
+"""The report files of one comparison: CSVs, figures and ``summary.json`` (written last)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+__all__ = ["write_report"]
+
+
+def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False) -> list[Path]:
+    """The report, each file written atomically, ``summary.json`` last (its presence marks a complete report).
+
+    Files: joint_torques.csv (without/with), device.csv (rollers, motor), ground_reactions.csv (foot
+    wrenches, CoP, felt load), the figures of :mod:`robowalk_pin.report.figures` if ``figures``, summary.json.
+    """
+    import numpy as np
+
+    from ..io.atomic import atomic_write_text
+    from ..io.csv_table import write_csv
+
+    out.mkdir(parents=True, exist_ok=True)
+    wo, wi, seat = result.without, result.with_device, result.seat
+    names = wo.joint_names[3:]
+    cols = ([f"tau_{n}_without" for n in names] + [f"tau_{n}_with" for n in names]
+            + ["felt_z_r_without", "felt_z_l_without", "felt_z_r_with", "felt_z_l_with", "grf_z_r_with",
+               "grf_z_l_with", "phase"])
+    data = np.column_stack([wo.tau[:, 3:], wi.tau[:, 3:], wo.wrenches[:, :, 1], result.felt_load[:, :, 1],
+                            wi.wrenches[:, :, 1], wo.phase.astype(float)])
+    files = [out / "joint_torques.csv", out / "device.csv", out / "ground_reactions.csv", out / "summary.json"]
+    write_csv(files[0], cols, wo.time, data)
+    gcols = [f"{q}_{s}_{case}" for case in ("without", "with") for s in "rl"
+             for q in ("fx", "fz", "my_sole", "cop_x", "felt_fx", "felt_fz")]
+    gdata = []
+    for res, felt in ((wo, wo.wrenches[:, :, :2]), (wi, result.felt_load)):
+        for k in range(2):
+            gdata += [res.wrenches[:, k, 0], res.wrenches[:, k, 1], res.wrenches[:, k, 2], res.cop[:, k],
+                      felt[:, k, 0], felt[:, k, 1]]
+    write_csv(files[2], gcols, wo.time, np.column_stack(gdata))
+    dcols = [f"{q}_{s}" for s in "rl" for q in ("F1", "F2", "seat_fx", "seat_fz", "target_fz", "motor_torque",
+                                                 "motor_speed_rpm", "motor_power", "knee_torque")]
+    ddata = np.column_stack([np.column_stack([seat.roller_forces[:, k], seat.seat_force[:, k], seat.target[:, k],
+                                              seat.motor_torque[:, k], seat.motor_speed_rpm[:, k],
+                                              seat.motor_power[:, k], seat.knee_torque[:, k]]) for k in range(2)])
+    write_csv(files[1], dcols, wo.time, ddata)
+    if figures:
+        from .figures import write_report_figures
+
+        files[3:3] = write_report_figures(result, human, out, pdf=pdf)
+    atomic_write_text(files[-1], json.dumps(summary, indent=2, allow_nan=False) + "\n")  # written last: complete
+    return files

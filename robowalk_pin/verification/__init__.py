@@ -1,0 +1,77 @@
+"""Independent references and second engines: Newton–Euler, invariants, MuJoCo, OpenSim, ``verify``.
+
+The MuJoCo and OpenSim modules each have a ``compare_with_pinocchio``; import it from its module.
+"""
+
+from .chain import planar_chain
+from .dsp_study import METHODS, MethodScore, dsp_method_study, format_study
+from .invariants import newton_residuals
+from .mujoco import (
+    MASSLESS_JOINT_MASS,
+    SITE_FRAMES,
+    MujocoModel,
+    mjcf_from_urdf,
+    relative_difference,
+)
+from .newton_euler import (
+    DEVICE_UNKNOWNS,
+    HUMAN_BODIES,
+    chain_inverse_dynamics,
+    device_kinematics,
+    device_loads,
+    human_inverse_dynamics,
+    human_kinematics,
+)
+from .opensim import (
+    OPENSIM_SIGNS,
+    WRENCH_METHODS,
+    OpenSimHuman,
+    build_opensim_human,
+    opensim_inverse_dynamics,
+)
+from .verify import (
+    ENGINE_INSTALL,
+    Comparison,
+    VerificationReport,
+    device_sinusoid_gait,
+    energy_residual,
+    out_of_plane_motion,
+    random_states,
+    run_verification,
+    sinusoidal_gait,
+)
+
+__all__ = [
+    "Comparison",
+    "DEVICE_UNKNOWNS",
+    "ENGINE_INSTALL",
+    "HUMAN_BODIES",
+    "MASSLESS_JOINT_MASS",
+    "METHODS",
+    "MethodScore",
+    "MujocoModel",
+    "OPENSIM_SIGNS",
+    "OpenSimHuman",
+    "SITE_FRAMES",
+    "VerificationReport",
+    "WRENCH_METHODS",
+    "build_opensim_human",
+    "chain_inverse_dynamics",
+    "device_kinematics",
+    "device_loads",
+    "device_sinusoid_gait",
+    "dsp_method_study",
+    "energy_residual",
+    "format_study",
+    "human_inverse_dynamics",
+    "human_kinematics",
+    "mjcf_from_urdf",
+    "newton_residuals",
+    "opensim_inverse_dynamics",
+    "out_of_plane_motion",
+    "planar_chain",
+    "random_states",
+    "relative_difference",
+    "run_verification",
+    "sinusoidal_gait",
+]
