@@ -592,7 +592,7 @@ def test_knee_points_equal_the_whole_model_kinematics(imported):
     """The knee report's fast path (parent frame once, the knee CustomJoint vectorised) equals posing every
     body of the model at each angle (OsimModel.body_transforms), the way it was computed before."""
     from robowalk_pin.conventions import OPENSIM_SIGN as _OS_SIGN
-    from robowalk_pin.human.osim_import import _knee_points, _map
+    from robowalk_pin.human.osim_lumping import _knee_points, _map
 
     model, values0 = imported.osim, imported._values0
     angles = np.linspace(-2.0, 0.2, 41)

@@ -2,7 +2,8 @@
 
 from .knee_coupling import CoupledKneeModel
 from .model import SAGITTAL_ROWS, HumanModel
-from .osim_import import TOE_LENGTH_FRACTION, WALKING_KNEE_RANGE, ImportedModel, LumpedSegment, import_osim
+from .osim_import import ImportedModel, import_osim
+from .osim_lumping import TOE_LENGTH_FRACTION, WALKING_KNEE_RANGE, LumpedSegment
 from .params import Foot, HumanParams, Segment
 from .urdf import HUMAN_URDF, human_urdf, write_human_urdf
 

@@ -1,4 +1,28 @@
-"""The parsed content of an OpenSim ``.osim`` file: bodies, frames, coordinates, joints."""
+"""The parsed content of an OpenSim ``.osim`` file, and its kinematics as OpenSim computes them.
+
+:func:`~robowalk_pin.io.osim.reader.read_osim` parses a model file into :class:`OsimModel`: bodies
+(mass, centre of mass, inertia; attached geometry is ignored), joints with their parent/child frames (OpenSim 4
+``<frames>``/``PhysicalOffsetFrame`` with ``socket_parent``, and the OpenSim 3.x
+``location_in_parent``/``orientation_in_parent`` form), coordinates (default value, range, locked,
+clamped), the ``SpatialTransform`` of each ``CustomJoint`` with its functions (``Constant``,
+``LinearFunction``, ``PolynomialFunction``, ``SimmSpline``, ``MultiplierFunction``), gravity.
+:meth:`OsimModel.body_transforms` evaluates the kinematics the way Simbody/OpenSim does.
+
+Kinematics (OpenSim 4 semantics). A joint connects the frame F on the parent and M on the child::
+
+    X_G_child = X_G_parent · X_parent_F · X_FM(q) · X_child_Mᵀ
+
+with ``X_FM`` = Rz(q) (``PinJoint``), a translation along x (``SliderJoint``), the identity
+(``WeldJoint``), Trans(tx, ty, 0)·Rz(rz) (``PlanarJoint``), Rx·Ry (``UniversalJoint``), Rx·Ry·Rz
+(``GimbalJoint``), and for a ``CustomJoint`` with transform axes a₁…a₆ and functions f₁…f₆::
+
+    X_FM = Trans(f₄ a₄ + f₅ a₅ + f₆ a₆) · Rot(a₁, f₁) · Rot(a₂, f₂) · Rot(a₃, f₃)
+
+(translations along axes of F, rotations as a body-fixed sequence). A PhysicalOffsetFrame's
+``orientation`` (a, b, c) is the body-fixed x-y-z sequence Rx(a)·Ry(b)·Rz(c).
+
+Units: SI throughout (kg, m, kg·m², rad, m/s²).
+"""
 
 from __future__ import annotations
 
