@@ -17,8 +17,9 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.cli import batch as batch_cli
-from robowalk_pin.pipeline import batch
-from robowalk_pin.pipeline.batch import find_trials, flatten, is_complete, run_batch, run_trial, trial_names
+from robowalk_pin.pipeline import batch, batch_trial
+from robowalk_pin.pipeline.batch import run_batch
+from robowalk_pin.pipeline.batch_trial import find_trials, flatten, is_complete, run_trial, trial_names
 
 FLAT_KEYS = ("frames", "duration_s", "support_fraction", "felt_load_reduction_ssp", "peak_joint_torque_Nm.with.knee_r",
              "motor.peak_torque_Nm", "max_newton_residual_N")
@@ -166,7 +167,7 @@ def test_batch_rows_errors_and_failure(first_batch, trials):
     assert errors[0]["error_type"] == "DataFileError"
     assert "corrupt.csv" in errors[0]["message"] and "NaN" in errors[0]["message"]
     assert "\n" not in errors[0]["message"]
-    assert not (out / "trials" / "corrupt" / batch.MARKER).exists()
+    assert not (out / "trials" / "corrupt" / batch_trial.MARKER).exists()
     # no temporary files left; the marker makes it a report directory for the CLI's --out check
     assert {p.name for p in out.iterdir()} == {"summary.csv", "errors.csv", "trials", ".robowalk-report"}
 
@@ -212,7 +213,7 @@ def test_incomplete_trial_directory_is_not_complete(tmp_path, gait_csv):
     assert row["trial"] == str(trial) and row["frames"] == rw.normal_gait(cycles=2).n_frames
     assert is_complete(trial, d, {}) and is_complete(trial, d, {"model": "paper", "support": 1 / 3})
     assert not is_complete(trial, d, {"support": 0.25})  # other options
-    marker = d / batch.MARKER
+    marker = d / batch_trial.MARKER
     good = marker.read_text()
     listed = json.loads(good)["files"]
     assert listed[-1] == "summary.json" and {"joint_torques.csv", "device.csv"} <= set(listed)

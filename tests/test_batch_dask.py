@@ -18,7 +18,7 @@ import dask  # noqa: E402  (after the importorskip)
 import robowalk_pin as rw  # noqa: E402
 import robowalk_pin.cli  # noqa: E402
 from robowalk_pin.errors import MissingDependencyError  # noqa: E402
-from robowalk_pin.pipeline import batch  # noqa: E402
+from robowalk_pin.pipeline import batch_trial  # noqa: E402
 from robowalk_pin.pipeline.batch import dask_executor, run_batch  # noqa: E402
 
 #: Keys that measure the run, not its result (they differ between any two runs).
@@ -103,7 +103,7 @@ def test_rows_equal_local_run(local, on_dask, trials):
     assert sorted(result.computed) == sorted(trials[:3]) and result.skipped == []
     assert _results(_read_csv(out / "summary.csv")) == _results(_read_csv(local_out / "summary.csv"))
     for name in ("walk_a", "walk_b", "walk_c"):  # written by the workers
-        assert batch.is_complete(trials[0].parent / f"{name}.csv", out / "trials" / name, {})
+        assert batch_trial.is_complete(trials[0].parent / f"{name}.csv", out / "trials" / name, {})
         for file in ("joint_torques.csv", "device.csv", "ground_reactions.csv"):
             assert (out / "trials" / name / file).read_bytes() == (local_out / "trials" / name / file).read_bytes()
 

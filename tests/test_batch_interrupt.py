@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.pipeline import batch
-from robowalk_pin.pipeline.batch import is_complete
+from robowalk_pin.pipeline import batch_trial
+from robowalk_pin.pipeline.batch_trial import is_complete
 
 TRIALS = 6
 
@@ -41,7 +41,7 @@ def trial_files(tmp_path_factory) -> list[Path]:
 
 
 def _markers(out: Path) -> list[Path]:
-    return sorted((out / "trials").glob(f"*/{batch.MARKER}"))
+    return sorted((out / "trials").glob(f"*/{batch_trial.MARKER}"))
 
 
 def _start(trials: list[Path], out: Path) -> subprocess.Popen:
@@ -78,7 +78,7 @@ def _check_on_disk(trials: list[Path], out: Path) -> list[Path]:
         if is_complete(trial, d, {"model": None}):
             summary = json.loads((d / "summary.json").read_text())
             assert summary["frames"] == rw.normal_gait(cycles=2).n_frames
-            for name in json.loads((d / batch.MARKER).read_text())["files"]:
+            for name in json.loads((d / batch_trial.MARKER).read_text())["files"]:
                 path = d / name
                 assert path.stat().st_size > 0, path
                 if path.suffix == ".csv":
@@ -86,7 +86,7 @@ def _check_on_disk(trials: list[Path], out: Path) -> list[Path]:
                     assert len(rows) >= 2 and len({len(r) for r in rows}) == 1, path  # no truncated row
             complete.append(trial)
         elif d.exists():
-            assert not (d / batch.MARKER).exists(), f"{d}: a marker vouches for an incomplete trial"
+            assert not (d / batch_trial.MARKER).exists(), f"{d}: a marker vouches for an incomplete trial"
     return complete
 
 

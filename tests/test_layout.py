@@ -15,7 +15,8 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.cli import get_parser
-from robowalk_pin.pipeline.batch import OPTION_KEYS, PRELOAD, resolve_options
+from robowalk_pin.pipeline.batch import PRELOAD
+from robowalk_pin.pipeline.batch_trial import OPTION_KEYS, resolve_options
 from robowalk_pin.pipeline.trial import TrialOptions
 
 PACKAGE = Path(rw.__file__).resolve().parent

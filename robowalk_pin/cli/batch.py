@@ -7,7 +7,8 @@ import os
 import sys
 from pathlib import Path
 
-from ..pipeline.batch import dask_executor, find_trials, run_batch
+from ..pipeline.batch import dask_executor, run_batch
+from ..pipeline.batch_trial import find_trials
 
 __all__ = [
     "add_arguments", "command",

@@ -1,17 +1,14 @@
 """One trial end to end (:class:`~robowalk_pin.pipeline.trial.TrialOptions`), and many trials (``batch``)."""
 
-from .batch import (
-    ERROR_COLUMNS,
+from .batch import ERROR_COLUMNS, BatchResult, dask_executor, run_batch
+from .batch_trial import (
     MARKER,
     OPTION_KEYS,
     TRIAL_SUFFIXES,
-    BatchResult,
-    dask_executor,
     find_trials,
     flatten,
     is_complete,
     resolve_options,
-    run_batch,
     run_trial,
     trial_names,
 )
