@@ -12,18 +12,48 @@ from .figures import (
 )
 from .files import write_report
 from .motor_figure import plot_motor_check
+from .style import (
+    BODY_COLOR,
+    DEVICE_COLORS,
+    DPI,
+    GRF_WITH_COLOR,
+    LEFT_COLOR,
+    PLOT_SUFFIXES,
+    RAIL_COLOR,
+    RIGHT_COLOR,
+    SHADE,
+    WITH_COLOR,
+    WITHOUT_COLOR,
+    new_figure,
+    save_figure,
+    style_axes,
+)
 from .verify_figures import plot_verification
 
 __all__ = [
+    "BODY_COLOR",
+    "DEVICE_COLORS",
+    "DPI",
+    "GRF_WITH_COLOR",
+    "LEFT_COLOR",
+    "PLOT_SUFFIXES",
+    "RAIL_COLOR",
     "REPORT_FIGURES",
+    "RIGHT_COLOR",
+    "SHADE",
+    "WITHOUT_COLOR",
+    "WITH_COLOR",
     "cycle_percent",
     "gait_cycles",
+    "new_figure",
     "plot_felt_load",
     "plot_joint_torques",
     "plot_kinematics_strip",
     "plot_motor",
     "plot_motor_check",
     "plot_verification",
+    "save_figure",
+    "style_axes",
     "write_report",
     "write_report_figures",
 ]

@@ -31,9 +31,22 @@ import numpy as np
 from ..device.motor import MotorSpec
 from ..dynamics.comparison import ComparisonResult
 from ..human.model import HumanModel
-from ..io.atomic import atomic_path
 from ..motion.phases import Phase, support_intervals
 from .motor_figure import plot_motor_check
+from .style import (
+    BODY_COLOR,
+    DEVICE_COLORS,
+    GRF_WITH_COLOR,
+    LEFT_COLOR,
+    RAIL_COLOR,
+    RIGHT_COLOR,
+    SHADE,
+    WITH_COLOR,
+    WITHOUT_COLOR,
+    new_figure,
+    save_figure,
+    style_axes,
+)
 
 __all__ = [
     "REPORT_FIGURES", "gait_cycles", "cycle_percent", "plot_joint_torques", "plot_felt_load", "plot_motor",
@@ -43,19 +56,6 @@ __all__ = [
 #: File stems written by :func:`write_report_figures`, in order.
 REPORT_FIGURES: tuple[str, ...] = ("joint_torques", "felt_load", "motor_torque_speed", "kinematics")
 
-#: Curve colours: without the device (red) and with it (blue); ground reaction with the device (green).
-WITHOUT_COLOR = (0.85, 0.10, 0.10)
-WITH_COLOR = (0.10, 0.25, 0.85)
-GRF_WITH_COLOR = (0.15, 0.55, 0.20)
-#: Stick-figure colours: human right/left leg, trunk and pelvis, device right/left leg, rail.
-RIGHT_COLOR = WITHOUT_COLOR
-LEFT_COLOR = WITH_COLOR
-BODY_COLOR = (0.25, 0.25, 0.25)
-DEVICE_COLORS = ((0.0, 0.0, 0.0), (0.55, 0.55, 0.55))
-RAIL_COLOR = (0.0, 0.6, 0.0)
-
-_SHADE = dict(color="0.5", alpha=0.13, linewidth=0)
-_DPI = 130
 _JOINT_TITLES = {"lumbar": "lumbar", "hip": "hip", "knee": "knee", "ankle": "ankle"}
 _SIDES = ("right", "left")
 _SSP = (Phase.SSP_RIGHT, Phase.SSP_LEFT)
@@ -136,31 +136,7 @@ def _shade_phase(ax, result: ComparisonResult, pieces, phases: tuple[Phase, ...]
         ph = result.without.phase[idx]
         for phase in phases:
             for a, b in support_intervals(ph, phase):
-                ax.axvspan(x[a], x[b - 1], **_SHADE)
-
-
-def _figure(**kwargs):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    return Figure(**kwargs)
-
-
-def _save(fig, path: Path) -> Path:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=_DPI, format=path.suffix[1:].lower())
-    return path
-
-
-def _style(ax, ylabel: str | None = None, xlabel: str | None = None) -> None:
-    ax.grid(True, alpha=0.3)
-    ax.tick_params(labelsize=10)
-    if ylabel:
-        ax.set_ylabel(ylabel, fontsize=11)
-    if xlabel:
-        ax.set_xlabel(xlabel, fontsize=11)
+                ax.axvspan(x[a], x[b - 1], **SHADE)
 
 
 # ---------------------------------------------------------------------------- joint torques (Figs. 10/11)
@@ -172,7 +148,7 @@ def _joint_torque_axes(result: ComparisonResult) -> tuple[Any, dict[str, Any]]:
     """
     from matplotlib.patches import Patch
 
-    fig = _figure(figsize=(11, 10), layout="constrained")
+    fig = new_figure(figsize=(11, 10), layout="constrained")
     grid = fig.subplots(4, 2, sharex=True)
     pieces, xlabel = _abscissae(result)
     names = result.without.joint_names
@@ -199,7 +175,7 @@ def _joint_torque_axes(result: ComparisonResult) -> tuple[Any, dict[str, Any]]:
                     label="with RoboWalk" if n == 0 else None)
         ax.axhline(0.0, color="0.3", lw=0.6)
         ax.set_title(title, fontsize=11)
-        _style(ax, ylabel=f"τ {joint} [N·m]", xlabel=xlabel if row == 3 else None)
+        style_axes(ax, ylabel=f"τ {joint} [N·m]", xlabel=xlabel if row == 3 else None)
     if len(pieces) > 1:
         for ax in axes.values():
             ax.set_xlim(0.0, 100.0)
@@ -207,7 +183,7 @@ def _joint_torque_axes(result: ComparisonResult) -> tuple[Any, dict[str, Any]]:
     spare = grid[0, 1]
     spare.axis("off")
     handles, labels = axes["hip_r"].get_legend_handles_labels()
-    handles.append(Patch(**_SHADE))
+    handles.append(Patch(**SHADE))
     labels.append("single support of the panel's side")
     spare.legend(handles, labels, loc="upper center", fontsize=11, frameon=False)
     p = getattr(result.strategy, "support", float("nan"))
@@ -231,7 +207,7 @@ def plot_joint_torques(result: ComparisonResult, path: str | Path) -> Path:
         The written path.
     """
     fig, _ = _joint_torque_axes(result)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 # ---------------------------------------------------------------------------- felt load (Fig. 12)
@@ -241,7 +217,7 @@ def _felt_load_axes(result: ComparisonResult) -> tuple[Any, list[Any]]:
     Lines carry ``gid`` ``"grf_without"``, ``"grf_with"``, ``"felt_with"`` (vertical forces [N] of
     the drawn frames), ``"body_weight"`` and ``"unloaded_weight"`` (the horizontal lines).
     """
-    fig = _figure(figsize=(11, 8.0), layout="constrained")
+    fig = new_figure(figsize=(11, 8.0), layout="constrained")
     axs = list(fig.subplots(2, 1, sharex=True))
     pieces, xlabel = _abscissae(result)
     W = result.body_weight
@@ -261,7 +237,7 @@ def _felt_load_axes(result: ComparisonResult) -> tuple[Any, list[Any]]:
         ax.axhline((1.0 - p) * W, color="0.35", lw=1.0, ls=(0, (6, 3)), gid="unloaded_weight",
                    label=f"(1 − p)·W = {(1.0 - p) * W:.0f} N (p = {p:.2f})")
         ax.set_title(f"{_SIDES[k]} foot — shaded: {_SIDES[k]} single support", fontsize=11)
-        _style(ax, ylabel="vertical force [N]", xlabel=xlabel if k == 1 else None)
+        style_axes(ax, ylabel="vertical force [N]", xlabel=xlabel if k == 1 else None)
         ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
     if len(pieces) > 1:
         axs[0].set_xlim(0.0, 100.0)
@@ -283,7 +259,7 @@ def plot_felt_load(result: ComparisonResult, path: str | Path) -> Path:
         The written path.
     """
     fig, _ = _felt_load_axes(result)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 # ---------------------------------------------------------------------------- motor (Fig. 13)
@@ -412,7 +388,7 @@ def _kinematics_figure(result: ComparisonResult, human: HumanModel, n: int = 6,
         tops.append(pts[:, 1].max())
     half_w = max(spans) + 0.08
     top = max(tops) + 0.08
-    fig = _figure(figsize=(2.35 * len(segs) + 0.6, 5.6), layout="constrained")
+    fig = new_figure(figsize=(2.35 * len(segs) + 0.6, 5.6), layout="constrained")
     axes = list(np.atleast_1d(fig.subplots(1, len(segs), sharey=True)))
     pct = cycle_percent(result.time, gait_cycles(result.time, result.without.contact))
     phase_names = {Phase.FLIGHT: "flight", Phase.SSP_RIGHT: "SSP right", Phase.SSP_LEFT: "SSP left",
@@ -481,7 +457,7 @@ def plot_kinematics_strip(result: ComparisonResult, human: HumanModel, path: str
         The written path.
     """
     fig, _, _ = _kinematics_figure(result, human, n, rail_half_span)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 # ---------------------------------------------------------------------------- all of them
@@ -517,5 +493,5 @@ def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: s
             written += [plot_motor(result, out / f"{stem}{sfx}", spec) for sfx in suffixes]
             continue
         fig = builders[stem]()
-        written += [_save(fig, out / f"{stem}{sfx}") for sfx in suffixes]
+        written += [save_figure(fig, out / f"{stem}{sfx}") for sfx in suffixes]
     return written

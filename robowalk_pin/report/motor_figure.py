@@ -8,12 +8,11 @@ import numpy as np
 
 from ..device.motor import MotorCheck, MotorSpec, check_motor, required_points
 from ..errors import RobowalkError
-from ..io.atomic import atomic_path
+from .style import PLOT_SUFFIXES, new_figure, save_figure
 
 __all__ = [
     "plot_motor_check",
 ]
-_PLOT_SUFFIXES = (".png", ".pdf")
 
 
 def plot_motor_check(spec: MotorSpec, torque_Nm, speed_rpm, path: str | Path,
@@ -42,19 +41,14 @@ def plot_motor_check(spec: MotorSpec, torque_Nm, speed_rpm, path: str | Path,
     """
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix not in _PLOT_SUFFIXES:
+    if suffix not in PLOT_SUFFIXES:
         raise RobowalkError(f"{path}: unsupported plot format '{path.suffix or '(no suffix)'}'; "
-                            f"use one of {', '.join(_PLOT_SUFFIXES)}")
+                            f"use one of {', '.join(PLOT_SUFFIXES)}")
     t, n = required_points(torque_Nm, speed_rpm)
     if check is None:
         check = check_motor(spec, t, n)
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(7.5, 5.5), dpi=150, layout="constrained")
+    fig = new_figure(figsize=(7.5, 5.5), dpi=150, layout="constrained")
     ax = fig.add_subplot()
     env_t, env_n = spec.envelope(300)
     t_peak = spec.output_peak_torque
@@ -83,6 +77,4 @@ def plot_motor_check(spec: MotorSpec, torque_Nm, speed_rpm, path: str | Path,
     ax.set_ylim(0.0, 1.1 * max(spec.output_no_load_speed, float(an.max())))
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=10, loc="upper right")
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=suffix[1:])
-    return path
+    return save_figure(fig, path, dpi=None)

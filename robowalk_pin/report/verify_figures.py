@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.atomic import atomic_path
 from ..verification.verify import VerificationReport
+from .style import new_figure, save_figure
 
 __all__ = [
     "plot_verification",
@@ -28,11 +28,6 @@ def plot_verification(report: VerificationReport, out_dir: str | Path, pdf: bool
     Returns:
         The written paths.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     curves = report.curves["sinusoid"]
@@ -41,7 +36,8 @@ def plot_verification(report: VerificationReport, out_dir: str | Path, pdf: bool
     joints = list(range(3, 10))
     written: list[Path] = []
 
-    fig, axes = plt.subplots(len(joints), 1, figsize=(9, 2.0 * len(joints)), sharex=True)
+    fig = new_figure(figsize=(9, 2.0 * len(joints)))
+    axes = fig.subplots(len(joints), 1, sharex=True)
     for ax, j in zip(axes, joints, strict=True):
         for key, (label, style, width) in _STYLES.items():
             if key in curves:
@@ -53,9 +49,9 @@ def plot_verification(report: VerificationReport, out_dir: str | Path, pdf: bool
     fig.suptitle("Joint torques on the sinusoidal verification input, every formulation", fontsize=12)
     fig.tight_layout()
     written += _save(fig, out / "verify_torques", pdf)
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig = new_figure(figsize=(9, 4.5))
+    ax = fig.add_subplot()
     for key, (label, style, width) in _STYLES.items():
         if key in curves and key != "rnea":
             diff = np.abs(curves[key][:, 3:] - ref[:, 3:]).max(axis=1)
@@ -68,13 +64,9 @@ def plot_verification(report: VerificationReport, out_dir: str | Path, pdf: bool
     ax.legend(fontsize=9)
     fig.tight_layout()
     written += _save(fig, out / "verify_differences", pdf)
-    plt.close(fig)
     return written
 
 
 def _save(fig, stem: Path, pdf: bool) -> list[Path]:
-    paths = [stem.with_suffix(".png")] + ([stem.with_suffix(".pdf")] if pdf else [])
-    for path in paths:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, format=path.suffix[1:])
-    return paths
+    """``stem``.png (and .pdf if ``pdf``), each written atomically."""
+    return [save_figure(fig, stem.with_suffix(suffix), dpi=110) for suffix in (".png", ".pdf")[: 1 + pdf]]
