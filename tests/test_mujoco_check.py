@@ -14,7 +14,8 @@ import robowalk_pin as rw  # noqa: E402
 from robowalk_pin.conventions import JOINT_COORDINATES  # noqa: E402
 from robowalk_pin.device.urdf import DEVICE_JOINTS, robowalk_urdf  # noqa: E402
 from robowalk_pin.errors import MissingDependencyError, ModelFileError  # noqa: E402
-from robowalk_pin.verification.mujoco import MujocoModel, compare_with_pinocchio, mjcf_from_urdf, relative_difference
+from robowalk_pin.verification.mjcf import mjcf_from_urdf  # noqa: E402
+from robowalk_pin.verification.mujoco import MujocoModel, compare_with_pinocchio, relative_difference  # noqa: E402
 
 TOL_REL = 1e-6
 TOL_JAC = 1e-9

@@ -6,13 +6,8 @@ The MuJoCo and OpenSim modules each have a ``compare_with_pinocchio``; import it
 from .chain import planar_chain
 from .dsp_study import METHODS, MethodScore, dsp_method_study, format_study
 from .invariants import newton_residuals
-from .mujoco import (
-    MASSLESS_JOINT_MASS,
-    SITE_FRAMES,
-    MujocoModel,
-    mjcf_from_urdf,
-    relative_difference,
-)
+from .mjcf import MASSLESS_JOINT_MASS, mjcf_from_urdf
+from .mujoco import SITE_FRAMES, MujocoModel, relative_difference
 from .newton_euler import (
     DEVICE_UNKNOWNS,
     HUMAN_BODIES,
@@ -22,13 +17,7 @@ from .newton_euler import (
     human_inverse_dynamics,
     human_kinematics,
 )
-from .opensim import (
-    OPENSIM_SIGNS,
-    WRENCH_METHODS,
-    OpenSimHuman,
-    build_opensim_human,
-    opensim_inverse_dynamics,
-)
+from .opensim import OPENSIM_SIGNS, WRENCH_METHODS, OpenSimHuman, build_opensim_human, opensim_inverse_dynamics
 from .verify import (
     ENGINE_INSTALL,
     Comparison,
