@@ -47,7 +47,7 @@ import math
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
-from ..conventions import COORDINATES
+from ..conventions import COORDINATES, rotate
 from ..errors import GaitDataError
 from ..human.model import HumanModel
 from .gait import Gait
@@ -105,8 +105,8 @@ class _Fourier:
 
 
 def _rot(beta, x: float, z: float):
-    """Rotate the foot-frame vector (x, z) by pitch β about +y: (x cos β + z sin β, −x sin β + z cos β)."""
-    return x * np.cos(beta) + z * np.sin(beta), -x * np.sin(beta) + z * np.cos(beta)
+    """The vector (x, z) turned by pitch β about +y (:func:`~robowalk_pin.conventions.rotate`), as (x', z')."""
+    return np.moveaxis(rotate(beta, (x, z)), -1, 0)
 
 
 class _Geometry:

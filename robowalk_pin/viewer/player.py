@@ -20,6 +20,10 @@ The camera looks at the walker from its right side, slightly from the front and 
 
 meshcat is imported lazily; without it the functions that need it raise
 :class:`~robowalk_pin.errors.MissingDependencyError`.
+
+Length: this module is a little over 500 lines because :class:`GaitPlayer` is one object (scene set-up,
+per-frame poses, force arrows, the animation, the live server's lifetime) whose parts share its state;
+the URDF scene and the server are already their own modules (:mod:`.scene`, :mod:`.server`).
 """
 
 from __future__ import annotations
