@@ -210,3 +210,17 @@ def test_the_imported_model_alias_warns(data_dir):
         via_file = rw.HumanModel.from_osim(subject01_osim)
     assert old.model.nq == new.model.nq == via_file.model.nq == 10
     assert new.gravity == pytest.approx(old.gravity) and new.imported is imported
+
+
+def test_user_input_errors_are_robowalk_errors():
+    """No bare ValueError/RuntimeError: ParameterError (a ValueError) and the other RobowalkError classes."""
+    allowed = {("viewer/server.py", "RuntimeError")}  # the meshcat server process failed: not the user's input
+    bare = []
+    for path in MODULES:
+        relative = path.relative_to(PACKAGE).as_posix()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call):
+                name = getattr(node.exc.func, "id", None)
+                if name in ("ValueError", "RuntimeError") and (relative, name) not in allowed:
+                    bare.append(f"{relative}:{node.lineno} raises {name}")
+    assert not bare, bare

@@ -28,6 +28,7 @@ import numpy as np
 
 from .._paths import URDF_DIR
 from ..conventions import rotate
+from ..errors import ParameterError
 from ..human.params import HumanParams
 from ..human.urdf import human_urdf
 from ..io.atomic import atomic_write_text
@@ -243,7 +244,7 @@ def _joint_origin(robot: ET.Element, child: str) -> np.ndarray:
         if c is not None and c.get("link") == child:
             origin = el.find("origin")
             return np.array([float(x) for x in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()])
-    raise ValueError(f"the human URDF has no joint to '{child}'")
+    raise ParameterError("human", f"the human URDF has no joint to '{child}'")
 
 
 def human_robowalk_urdf(human: HumanParams | str | None = None, exo: RoboWalkParams | None = None) -> str:

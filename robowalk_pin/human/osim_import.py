@@ -38,7 +38,7 @@ from ..conventions import (
     OS_TO_OURS,
     SIDES,
 )
-from ..errors import ModelFileError
+from ..errors import ModelFileError, ParameterError
 from ..io.atomic import atomic_write_text
 from ..io.osim.model import OsimJoint, OsimModel, inverse_transform
 from ..io.osim.reader import REQUIRED_COORDINATES, read_osim
@@ -108,7 +108,7 @@ class ImportedModel:
             (N, 2) knee centre (x forward, z up) relative to the hip joint in the thigh frame [m].
         """
         if side not in SIDES:
-            raise ValueError(f"side must be 'r' or 'l', got {side!r}")
+            raise ParameterError("side", f"must be 'r' or 'l', got {side!r}")
         return _knee_points(self.osim, side, np.atleast_1d(np.asarray(angle, dtype=float)), self._values0,
                             self._hip_origin[side])
 
@@ -127,7 +127,7 @@ class ImportedModel:
             (N, 3) rate [m/rad].
         """
         if side not in SIDES:
-            raise ValueError(f"side must be 'r' or 'l', got {side!r}")
+            raise ParameterError("side", f"must be 'r' or 'l', got {side!r}")
         coord = f"knee_angle_{side}"
         sign = OPENSIM_SIGN[coord]
         joint = self.osim.joints[self.osim.coordinates[coord].joint]

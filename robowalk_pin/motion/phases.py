@@ -22,7 +22,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..errors import GaitDataError
+from ..errors import GaitDataError, ParameterError
 
 __all__ = [
     "transition_share", "dsp_plan", "Phase", "GaitEvents", "phase_from_contacts", "contacts_from_events",
@@ -40,7 +40,7 @@ def transition_share(tau: np.ndarray | float, kind: str = "cosine") -> np.ndarra
         return 0.5 * (1.0 + np.cos(np.pi * t))
     if kind == "linear":
         return 1.0 - t
-    raise ValueError(f"unknown transition kind {kind!r}; use 'cosine' or 'linear'")
+    raise ParameterError("kind", f"unknown transition kind {kind!r}; use 'cosine' or 'linear'")
 
 
 def dsp_plan(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from ..errors import ModelFileError
+from ..errors import ModelFileError, ParameterError
 from ..io.urdf_check import check_urdf
 
 __all__ = [
@@ -105,7 +105,7 @@ def reorder_joints(model: pin.Model, order: tuple[str, ...]) -> pin.Model:
         j = model.getJointId(name)
         parent = model.parents[j]
         if parent not in new_id:
-            raise ValueError(f"joint '{name}' listed before its parent '{model.names[parent]}'")
+            raise ParameterError("order", f"joint '{name}' listed before its parent '{model.names[parent]}'")
         jm = model.joints[j]
         qs, vs = slice(jm.idx_q, jm.idx_q + jm.nq), slice(jm.idx_v, jm.idx_v + jm.nv)
         jid = new.addJoint(new_id[parent], jm, model.jointPlacements[j], name,

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..device.motor import MotorSpec
 from ..dynamics.comparison import ComparisonResult
+from ..errors import ParameterError
 from ..human.model import HumanModel
 from ..motion.phases import Phase, support_intervals
 from .motor_figure import plot_motor_check
@@ -86,7 +87,7 @@ def gait_cycles(time: np.ndarray, contact: np.ndarray) -> list[tuple[int, int]]:
     c = np.asarray(contact, dtype=bool)
     right = c[:, 0] if c.ndim == 2 else c
     if right.shape[0] != np.asarray(time).shape[0]:
-        raise ValueError(f"time has {np.asarray(time).shape[0]} frames, contact {right.shape[0]}")
+        raise ParameterError("contact", f"time has {np.asarray(time).shape[0]} frames, contact {right.shape[0]}")
     onsets = np.flatnonzero(np.diff(right.astype(np.int8)) == 1) + 1
     return [(int(a), int(b)) for a, b in zip(onsets[:-1], onsets[1:], strict=True)]
 
@@ -374,7 +375,7 @@ def _kinematics_figure(result: ComparisonResult, human: HumanModel, n: int = 6,
     from matplotlib.lines import Line2D
 
     if n < 1:
-        raise ValueError(f"n must be at least 1, got {n}")
+        raise ParameterError("n", f"must be at least 1, got {n}")
     keys = _key_frames(result, n)
     segs = _stick_segments(result, human, [i for i, _ in keys], rail_half_span)
     ground = result.without.ground_height

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..conventions import JOINT_COORDINATES
-from ..errors import MissingDependencyError, ModelFileError
+from ..errors import MissingDependencyError, ModelFileError, ParameterError
 from .mjcf import mjcf_from_urdf
 
 __all__ = ["SITE_FRAMES", "MujocoModel", "compare_with_pinocchio", "relative_difference"]
@@ -136,7 +136,7 @@ class MujocoModel:
     def _check(self, x: np.ndarray, what: str) -> np.ndarray:
         x = np.atleast_2d(np.asarray(x, dtype=float))
         if x.ndim != 2 or x.shape[1] != self.nv:
-            raise ValueError(f"{what} must have shape (N, {self.nv}) or ({self.nv},), got {np.shape(x)}")
+            raise ParameterError(what, f"must have shape (N, {self.nv}) or ({self.nv},), got {np.shape(x)}")
         return x
 
     def _set_q(self, q: np.ndarray) -> None:
@@ -157,7 +157,7 @@ class MujocoModel:
         """
         q, v, a = self._check(q, "q"), self._check(v, "v"), self._check(a, "a")
         if not (q.shape == v.shape == a.shape):
-            raise ValueError(f"q, v, a must have the same shape, got {q.shape}, {v.shape}, {a.shape}")
+            raise ParameterError("q, v, a", f"must have the same shape, got {q.shape}, {v.shape}, {a.shape}")
         m, d = self.model, self.data
         out = np.empty_like(q)
         for i in range(q.shape[0]):
@@ -213,7 +213,7 @@ class MujocoModel:
         loads = {name: np.atleast_2d(np.asarray(w, dtype=float)) for name, w in wrenches_by_site.items()}
         for name, w in loads.items():
             if w.shape != (q.shape[0], 3):
-                raise ValueError(f"wrench at {name!r} must have shape ({q.shape[0]}, 3), got {w.shape}")
+                raise ParameterError(f"wrenches[{name!r}]", f"must have shape ({q.shape[0]}, 3), got {w.shape}")
         for i in range(q.shape[0]):
             for name, w in loads.items():
                 out[i] += self.site_jacobian(q[i], name).T @ w[i]
@@ -238,7 +238,7 @@ def relative_difference(value: np.ndarray, reference: np.ndarray) -> tuple[float
     """
     value, reference = np.asarray(value, dtype=float), np.asarray(reference, dtype=float)
     if value.shape != reference.shape:
-        raise ValueError(f"shapes differ: {value.shape} vs {reference.shape}")
+        raise ParameterError("reference", f"shapes differ: {value.shape} vs {reference.shape}")
     n = value.shape[0] if value.ndim > 1 else 1
     diff = np.abs(value - reference).reshape(n, -1).max(axis=1)
     scale = np.abs(reference).reshape(n, -1).max(axis=1)
@@ -278,7 +278,7 @@ def compare_with_pinocchio(pin_model, pin_data, mj: MujocoModel, q: np.ndarray, 
 
     names = tuple(pin_model.names[j] for j in range(2, pin_model.njoints))
     if pin_model.nv != mj.nv or names != mj.joint_order:
-        raise ValueError(f"coordinate orders differ: Pinocchio {names} (nv={pin_model.nv}) vs MuJoCo "
+        raise ParameterError("pin_model", f"coordinate orders differ: Pinocchio {names} (nv={pin_model.nv}) vs MuJoCo "
                          f"{mj.joint_order} (nv={mj.nv})")
     q, v, a = mj._check(q, "q"), mj._check(v, "v"), mj._check(a, "a")
     tau_pin = np.array([pin.rnea(pin_model, pin_data, q[i], v[i], a[i]) for i in range(q.shape[0])])

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ..errors import GaitDataError, ModelFileError
+from ..errors import GaitDataError, ModelFileError, ParameterError
 from ..io.atomic import atomic_write_text
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -394,7 +394,7 @@ class GaitPlayer:
         else:
             rate = float(fps)
             if not rate > 0 or not math.isfinite(rate):
-                raise ValueError(f"fps must be positive, got {fps!r}")
+                raise ParameterError("fps", f"must be positive, got {fps!r}")
             count = math.floor(self.duration * rate + 1e-9)
             times = self.time[0] + np.arange(count + 1) / rate
             if self.duration * rate - count > 1e-6:

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import ParameterError
+
 __all__ = [
     "Constant", "LinearFunction", "PolynomialFunction", "SimmSpline", "MultiplierFunction",
 ]
@@ -98,9 +100,10 @@ class SimmSpline:
         x, y = [float(v) for v in self.x], [float(v) for v in self.y]
         n = len(x)
         if n < 2 or len(y) != n:
-            raise ValueError(f"SimmSpline needs >= 2 knots and as many y as x values (got {len(x)} x, {len(y)} y)")
+            raise ParameterError("SimmSpline",
+                                 f"needs >= 2 knots and as many y as x values (got {len(x)} x, {len(y)} y)")
         if any(x[i + 1] <= x[i] for i in range(n - 1)):
-            raise ValueError("SimmSpline knots x must be strictly increasing")
+            raise ParameterError("SimmSpline", "knots x must be strictly increasing")
         b, c, d = _simm_coefficients(x, y)
         object.__setattr__(self, "x", tuple(x))
         object.__setattr__(self, "y", tuple(y))
@@ -141,7 +144,7 @@ class SimmSpline:
     def derivative(self, x: float, order: int = 1) -> float:
         """First or second derivative at ``x`` (OpenSim ``SimmSpline::calcDerivative``)."""
         if order not in (1, 2):
-            raise ValueError("SimmSpline derivative order must be 1 or 2")
+            raise ParameterError("order", "SimmSpline derivative order must be 1 or 2")
         xs = self.x
         if x < xs[0] or x > xs[-1]:
             return (self.b[0] if x < xs[0] else self.b[-1]) if order == 1 else 0.0
@@ -174,7 +177,7 @@ class SimmSpline:
             out = np.where(x > xs[-1], ys[-1] + (x - xs[-1]) * b[-1], out)
             return np.where(x < xs[0], ys[0] + (x - xs[0]) * b[0], out)
         if order not in (1, 2):
-            raise ValueError("SimmSpline derivative order must be 1 or 2")
+            raise ParameterError("order", "SimmSpline derivative order must be 1 or 2")
         if order == 1:
             out = b[k] + dx * (2.0 * c[k] + 3.0 * dx * d[k])
             first, last, below, above = b[0], b[-1], b[0], b[-1]
