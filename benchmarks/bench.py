@@ -37,11 +37,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import robowalk_pin as rw  # noqa: E402
+from robowalk_pin.conventions import OPENSIM_FOOT_BODIES as FEET  # noqa: E402
 from robowalk_pin.verification.chain import planar_chain  # noqa: E402
 from robowalk_pin.verification.newton_euler import chain_inverse_dynamics  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "opensim_gait10dof18musc_subject01"
-FEET = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes")}
 
 
 def _runs(fn, repeats: int) -> list[float]:

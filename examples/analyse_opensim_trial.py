@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 
 import robowalk_pin as rw
+from robowalk_pin.conventions import OPENSIM_FOOT_BODIES
 from robowalk_pin.dynamics.measured import measured_inverse_dynamics
 from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
 from robowalk_pin.io.force_plates import read_force_plates
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "opensim_gait10dof18musc_subject01"
-FEET = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes")}
 
 
 def main(data_dir: str | Path = DATA) -> dict | None:
@@ -27,7 +27,7 @@ def main(data_dir: str | Path = DATA) -> dict | None:
     human = rw.HumanModel.from_osim(d / "subject01.osim")
     gait = rw.Gait.from_mot(d / "subject01_walk_IK.mot", filter="opensim")
     loads = body_wrenches(read_external_loads(d / "subject01_walk_grf.xml"),
-                          read_force_plates(d / "subject01_walk_grf.mot"), gait.time, FEET)
+                          read_force_plates(d / "subject01_walk_grf.mot"), gait.time, OPENSIM_FOOT_BODIES)
     measured = measured_inverse_dynamics(human, gait, loads)
     estimated = rw.inverse_dynamics(human, gait)
     out = {}

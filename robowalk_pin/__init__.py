@@ -10,7 +10,7 @@ Public API::
     cmp = rw.compare(human, rw.RoboWalk.paper(), gait, support=1/3)   # without vs with RoboWalk
     cmp.summary()["felt_load_reduction_ssp"], cmp.seat.motor_torque
 
-The names below come from the role subpackages (``../shared/docs/LAYOUT.md``), grouped by subpackage
+The names below come from the role subpackages (README, *Layout*), grouped by subpackage
 in import order. *User tier* names are the everyday API; *building blocks* are documented in their
 subpackage and may leave the top level after a deprecation cycle.
 """

@@ -28,13 +28,15 @@ segment about +y is then (the paper's eq. 2 with signed axes)::
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = [
-    "COORDINATES", "BASE_COORDINATES", "JOINT_COORDINATES", "AXIS_SIGN", "OpenSimCoordinate",
-    "OPENSIM_COORDINATES", "SIDES", "CONTACT_POINTS", "SOLE_FRAMES", "GRAVITY", "rotate", "angle_of", "OS_TO_OURS",
+    "COORDINATES", "BASE_COORDINATES", "JOINT_COORDINATES", "AXIS_SIGN", "OpenSimCoordinate", "OPENSIM_COORDINATES",
+    "OPENSIM_FOOT_BODIES", "OPENSIM_SIGN", "OS_TO_OURS", "SIDES", "CONTACT_POINTS", "SOLE_FRAMES", "GRAVITY",
+    "rotate", "rotation_y", "angle_of",
 ]
 
 #: The 10 generalised coordinates in the paper's eq. 1 order.
@@ -111,6 +113,12 @@ def rotate(angle: float | np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
 
 
+def rotation_y(angle: float) -> np.ndarray:
+    """The 3×3 rotation by ``angle`` about +y, R_y(θ) = [[c, 0, s], [0, 1, 0], [−s, 0, c]] (:func:`rotate` in 3-D)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
 def angle_of(v: np.ndarray) -> np.ndarray:
     """Angle of sagittal vectors ``v`` (..., 2) from +z about +y: atan2(x, z) (inverse of :func:`rotate`)."""
     v = np.asarray(v, dtype=float)
@@ -119,4 +127,8 @@ def angle_of(v: np.ndarray) -> np.ndarray:
 
 #: Vector map OpenSim ground → our world: ``v_ours = OS_TO_OURS @ v_os``.
 OS_TO_OURS = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-OPENSIM_SIGN = {c.opensim: c.sign for c in OPENSIM_COORDINATES}
+#: OpenSim coordinate → the sign of our coordinate (``ours = sign × opensim``; the table above).
+OPENSIM_SIGN: dict[str, int] = {c.opensim: c.sign for c in OPENSIM_COORDINATES}
+#: OpenSim foot bodies (and our own foot links) → our foot link: where a plate's load acts on our model.
+OPENSIM_FOOT_BODIES: dict[str, str] = {f"{b}_{s}": f"foot_{s}" for s in SIDES
+                                       for b in ("calcn", "talus", "toes", "foot")}

@@ -311,7 +311,7 @@ def test_joint_angles_normative(gait, side):
 
 @pytest.mark.xfail(strict=True, reason="the default gait's ankle is dorsiflexed at toe off (~+5°); normal "
                    "gait is plantarflexed there (Perry & Burnfield 2010: ~-20°; Winter 2009: ~-15°): a known "
-                   "limitation of the kinematic plan (gait_generator docstring)")
+                   "limitation of the kinematic plan (robowalk_pin.motion.normal_gait docstring)")
 @pytest.mark.parametrize("side", SIDES)
 def test_ankle_plantarflexed_at_toe_off(gait, side):
     for _t0, t_to, _t1 in _strides(gait, side):

@@ -49,9 +49,13 @@ def _imports(path: Path):
             yield module, tuple(a.name for a in node.names), node.lineno
 
 
+#: The package's module files (update when a module is added or removed: the static tests walk them all).
+MODULE_COUNT = 90
+
+
 def test_the_walk_sees_every_module():
     # 56 flat modules became 11 subpackages (+ their __init__ files) over 6 leaf modules
-    assert len(MODULES) >= 70
+    assert len(MODULES) == MODULE_COUNT, f"{len(MODULES)} modules: update MODULE_COUNT if one was added or removed"
     for sub in SUBPACKAGES:
         assert (PACKAGE / sub / "__init__.py").is_file(), sub
 
@@ -141,6 +145,24 @@ def test_trial_options_refuse_bad_values_naming_the_option(bad):
     with pytest.raises(rw.ParameterError) as info:
         TrialOptions(**bad)
     assert next(iter(bad)) in str(info.value)
+
+
+def test_trial_options_are_the_defaults_of_the_library_too():
+    """The comparison's own defaults (strategies, compare, the built-in gait) are TrialOptions'."""
+    import inspect
+
+    from robowalk_pin.device.seat_force import MotorLimitedStrategy, PaperStrategy
+    from robowalk_pin.dynamics.comparison import compare
+    from robowalk_pin.motion.normal_gait import normal_gait
+
+    d = TrialOptions()
+    assert (PaperStrategy().support, PaperStrategy().dsp_split) == (d.support, d.dsp_split)
+    assert (MotorLimitedStrategy().support, MotorLimitedStrategy().max_torque) == (d.support, d.max_torque)
+    assert d.support_strategy() == PaperStrategy()
+    params = inspect.signature(compare).parameters
+    assert params["dsp"].default == d.dsp and params["support"].default == d.support
+    gait = inspect.signature(normal_gait).parameters
+    assert [gait[k].default for k in TrialOptions.BUILT_IN_GAIT] == [getattr(d, k) for k in TrialOptions.BUILT_IN_GAIT]
 
 
 def test_trial_options_normalise_the_paper_model():

@@ -7,6 +7,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.cli import main
+from robowalk_pin.conventions import OPENSIM_FOOT_BODIES as FEET
 from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
 from robowalk_pin.io.force_plates import read_force_plates
 from robowalk_pin.io.storage import read_storage
@@ -15,7 +16,6 @@ from robowalk_pin.verification.dsp_study import dsp_method_study, format_study
 COORDS = ("pelvis_tilt_moment", "pelvis_tx_force", "pelvis_ty_force", "hip_flexion_r_moment", "knee_angle_r_moment",
           "ankle_angle_r_moment", "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment",
           "lumbar_extension_moment")
-FEET = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes")}
 
 
 @pytest.fixture(scope="module")

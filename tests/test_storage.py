@@ -559,7 +559,7 @@ def test_every_writer_in_the_package_is_atomic():
     bare = re.compile(r"open\([^)]*['\"][wa]b?['\"]|\.write_text\(|\.write_bytes\(|np\.save|\.to_csv\(")
     offenders = []
     sources = sorted(package.rglob("*.py"))
-    assert len(sources) >= 56, f"the walk saw only {len(sources)} modules under {package}"
+    assert len(sources) >= 80, f"the walk saw only {len(sources)} modules under {package}"
     for source in sources:
         if source.relative_to(package).as_posix() == "io/atomic.py":
             continue

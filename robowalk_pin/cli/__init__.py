@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from fractions import Fraction
 
 from ._types import _positive_float, _positive_int, _support
 from .batch import add_arguments as add_batch_arguments
@@ -35,7 +36,7 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--device", default=d.device, help="RoboWalk parameters: 'paper' (default) or a .toml file")
     p.add_argument("--support", type=_support, default=d.support, metavar="P",
                    help="fraction of body weight the seat carries through a stance leg, in [0, 1) "
-                   f"(default {d.support:.4g})")
+                   f"(default {Fraction(d.support).limit_denominator(1000)})")
     p.add_argument("--strategy", choices=STRATEGIES, default=d.strategy,
                    help="support strategy: the paper's ON-in-stance/OFF-in-swing, or the same with the motor "
                    f"saturating at --max-torque (default: {d.strategy})")

@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..conventions import OPENSIM_FOOT_BODIES
 from ..io.report_dir import check_report_dir, prepare_report_dir
 from ..pipeline.trial import TrialOptions, run_comparison
 from ..report.files import write_report
@@ -133,8 +134,6 @@ def _cmd_play(args) -> int:
     return 0
 
 
-#: OpenSim bodies whose loads act on our foot_r / foot_l (our own names map to themselves).
-_FOOT_BODIES = {f"{b}_{s}": f"foot_{s}" for s in "rl" for b in ("calcn", "talus", "toes", "foot")}
 
 
 def _cmd_id(args) -> int:
@@ -159,7 +158,7 @@ def _cmd_id(args) -> int:
 
         loads = read_external_loads(args.loads)
         plates = read_force_plates(args.grf)
-        wrenches = body_wrenches(loads, plates, gait.time, _FOOT_BODIES)
+        wrenches = body_wrenches(loads, plates, gait.time, OPENSIM_FOOT_BODIES)
         tau = measured_inverse_dynamics(human, gait, wrenches).tau
         prepare_report_dir(out, "id")
         mode = f"measured ground reactions ({Path(args.grf).name}, {Path(args.loads).name})"

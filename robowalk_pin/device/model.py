@@ -7,7 +7,7 @@
   robot knee, motor (link a) and coupler (link b); 18 in all, 8 loop constraints. The augmented
   inverse dynamics runs on it.
 
-:func:`exo_ik` maps a human trajectory to the device pose (closed form, :mod:`exo_kinematics`).
+:func:`exo_ik` maps a human trajectory to the device pose (closed form, :mod:`robowalk_pin.device.kinematics`).
 """
 
 from __future__ import annotations

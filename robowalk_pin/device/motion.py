@@ -96,7 +96,10 @@ def loop_points_and_jacobians(worn: WornModel, q: np.ndarray) -> tuple[np.ndarra
 
 
 def _loop_drifts(worn: WornModel, q: np.ndarray, v: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """The drift J̇_c q̇ over N frames (module docstring; P: the loop frames' positions from :func:`_loop_jacobians`)."""
+    """The drift J̇_c q̇ over N frames (module docstring).
+
+    P: the loop frames' positions, from :func:`loop_points_and_jacobians`.
+    """
     fids = _loop_frames(worn)
     n = q.shape[0]
     state = worn.tree.state(q, v, np.zeros_like(v))

@@ -27,12 +27,12 @@ from pathlib import Path
 import numpy as np
 
 from .._paths import URDF_DIR
-from ..conventions import rotate
+from ..conventions import rotate, rotation_y
 from ..errors import ParameterError
 from ..human.params import HumanParams
 from ..human.urdf import human_urdf
 from ..io.atomic import atomic_write_text
-from ..io.urdf_xml import add_frame, add_joint, add_visual, fmt, vec
+from ..io.urdf_xml import add_frame, add_inertia_tensor, add_joint, add_materials, add_visual, fmt, vec
 from .kinematics import rail_reference_pitch
 from .params import TUBE_RADIUS, RoboWalkParams
 
@@ -112,19 +112,9 @@ class _Placement:
         return self.xz + rotate(self.pitch, np.asarray(p2, dtype=float))
 
     def inertia(self, com3: np.ndarray, inertia3: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        c, s = math.cos(self.pitch), math.sin(self.pitch)
-        Ry = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        Ry = rotation_y(self.pitch)
         com = Ry @ com3 + np.array([self.xz[0], 0.0, self.xz[1]])
         return com, Ry @ inertia3 @ Ry.T
-
-
-def _inertial(link: ET.Element, mass: float, com: np.ndarray, inertia: np.ndarray) -> None:
-    el = ET.SubElement(link, "inertial")
-    ET.SubElement(el, "origin", xyz=vec(*com), rpy="0 0 0")
-    ET.SubElement(el, "mass", value=fmt(mass))
-    I = 0.5 * (inertia + inertia.T)  # noqa: E741
-    ET.SubElement(el, "inertia", ixx=fmt(I[0, 0]), ixy=fmt(I[0, 1]), ixz=fmt(I[0, 2]), iyy=fmt(I[1, 1]),
-                  iyz=fmt(I[1, 2]), izz=fmt(I[2, 2]))
 
 
 def _rod(link: ET.Element, name: str, a2: np.ndarray, b2: np.ndarray, radius: float, color: str, y: float = 0.0):
@@ -134,11 +124,8 @@ def _rod(link: ET.Element, name: str, a2: np.ndarray, b2: np.ndarray, radius: fl
     length = float(np.hypot(*d))
     pitch = math.atan2(d[0], d[1])
     mid = 0.5 * (a2 + b2)
-    el = ET.SubElement(link, "visual", name=name)
-    ET.SubElement(el, "origin", xyz=vec(mid[0], y, mid[1]), rpy=vec(0, pitch, 0))
-    geo = ET.SubElement(el, "geometry")
-    ET.SubElement(geo, "cylinder", radius=fmt(radius), length=fmt(max(length, 1e-4)))
-    ET.SubElement(el, "material", name=color)
+    add_visual(link, name, (mid[0], y, mid[1]), ("cylinder", {"radius": fmt(radius), "length": fmt(max(length, 1e-4))}),
+               color, pitch=pitch)
 
 
 def _sphere(link: ET.Element, name: str, p2: np.ndarray, radius: float, color: str, y: float = 0.0):
@@ -150,7 +137,7 @@ def _device_link(robot: ET.Element, name: str, body: tuple[float, np.ndarray, np
     link = ET.SubElement(robot, "link", name=name)
     mass, com, inertia = body
     com_p, inertia_p = place.inertia(com, inertia)
-    _inertial(link, mass, com_p, inertia_p)
+    add_inertia_tensor(link, mass, com_p, inertia_p)
     return link
 
 
@@ -171,12 +158,6 @@ def _seat(robot: ET.Element, exo: RoboWalkParams) -> None:
             pa = R * np.array([math.sin(a), -math.cos(a)])
             pb = R * np.array([math.sin(b), -math.cos(b)])
             _rod(seat, f"exo_rail_{side}_{k}", pa, pb, 0.008, "exo_rail", y)
-
-
-def _materials(robot: ET.Element) -> None:
-    for cname, rgba in _COLORS.items():
-        mat = ET.SubElement(robot, "material", name=cname)
-        ET.SubElement(mat, "color", rgba=vec(*rgba))
 
 
 def _leg_visuals(exo: RoboWalkParams, links: dict[str, ET.Element], places: dict[str, _Placement], y: float,
@@ -204,7 +185,7 @@ def robowalk_urdf(exo: RoboWalkParams | None = None) -> str:
     exo = exo or RoboWalkParams.paper()
     bodies = body_inertias(exo)
     robot = ET.Element("robot", name=f"robowalk_{exo.name}")
-    _materials(robot)
+    add_materials(robot, _COLORS)
     _seat(robot, exo)
     beta0 = rail_reference_pitch(exo)
     knee0 = -rotate(beta0, exo.arc_center_in_upper)  # K in the rail frame at rail angle 0 (E at the origin)
@@ -264,7 +245,7 @@ def human_robowalk_urdf(human: HumanParams | str | None = None, exo: RoboWalkPar
         robot = ET.fromstring(human)
         name = robot.get("name", "human")
     robot.set("name", f"human_{name}_robowalk_{exo.name}")
-    _materials(robot)
+    add_materials(robot, _COLORS)
     bodies = body_inertias(exo)
     seat = _joint_origin(robot, "seat_arc_center")
     half_width = abs(float(_joint_origin(robot, "thigh_r")[1]))

@@ -27,7 +27,7 @@ from ..conventions import (
 from ..errors import ModelFileError, ParameterError
 from ..io.osim.functions import evaluate_function
 from ..io.osim.model import OsimJoint, OsimModel, axis_angle, axis_rotation
-from ..io.urdf_xml import COLORS, add_frame, add_visual, fmt, vec
+from ..io.urdf_xml import add_frame, add_inertia_tensor, add_materials, add_visual, fmt, vec
 from .params import Foot, HumanParams, Segment
 
 __all__ = ["LumpedSegment", "TOE_LENGTH_FRACTION", "WALKING_KNEE_RANGE"]
@@ -194,26 +194,15 @@ def _joint_axis(model: OsimModel, joint: OsimJoint, coord: str, values0, tvals0,
     return r_g_f @ found[0]
 
 
-def _inertial_full(link: ET.Element, mass: float, com, inertia: np.ndarray) -> None:
-    el = ET.SubElement(link, "inertial")
-    ET.SubElement(el, "origin", xyz=vec(*com), rpy="0 0 0")
-    ET.SubElement(el, "mass", value=fmt(mass))
-    i = 0.5 * (inertia + inertia.T)
-    ET.SubElement(el, "inertia", ixx=fmt(i[0, 0]), ixy=fmt(i[0, 1]), ixz=fmt(i[0, 2]), iyy=fmt(i[1, 1]),
-                  iyz=fmt(i[1, 2]), izz=fmt(i[2, 2]))
-
-
 def _imported_urdf(model: OsimModel, segments: dict[str, LumpedSegment], axes: dict[str, np.ndarray],
                    contact: dict[str, dict[str, Any]], seat: np.ndarray) -> str:
     robot = ET.Element("robot", name=f"human_osim_{re.sub(r'[^A-Za-z0-9_]+', '_', model.name)}")
-    for cname, rgba in COLORS.items():
-        mat = ET.SubElement(robot, "material", name=cname)
-        ET.SubElement(mat, "color", rgba=vec(*rgba))
+    add_materials(robot)
     color = {"pelvis": "pelvis", "torso": "trunk"}
     for link in _LINK_ORDER:
         seg = segments[link]
         el = ET.SubElement(robot, "link", name=link)
-        _inertial_full(el, seg.mass, seg.com, seg.inertia)
+        add_inertia_tensor(el, seg.mass, seg.com, seg.inertia)
         side_color = color.get(link, "right" if link.endswith("_r") else "left")
         if link == "pelvis":
             z_hip = segments["thigh_r"].origin[2] - seg.origin[2]

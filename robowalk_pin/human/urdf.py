@@ -20,7 +20,7 @@ from pathlib import Path
 from .._paths import URDF_DIR
 from ..conventions import AXIS_SIGN
 from ..io.atomic import atomic_write_text
-from ..io.urdf_xml import COLORS, add_frame, add_inertial, add_joint, add_visual, fmt, vec
+from ..io.urdf_xml import add_frame, add_inertial, add_joint, add_materials, add_visual, fmt, vec
 from .params import Foot, HumanParams, Segment
 
 __all__ = [
@@ -47,9 +47,7 @@ def human_urdf(params: HumanParams | None = None) -> str:
     """
     p = params or HumanParams.paper()
     robot = ET.Element("robot", name=f"human_sagittal_{p.name}")
-    for cname, rgba in COLORS.items():
-        mat = ET.SubElement(robot, "material", name=cname)
-        ET.SubElement(mat, "color", rgba=vec(*rgba))
+    add_materials(robot)
 
     # pelvis: origin at its CoM (the floating base); lumbar joint above, hips below
     z_l, z_h = p.pelvis_com_to_lumbar, -p.pelvis_com_to_hip

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-__all__ = ["COLORS", "add_frame", "add_inertial", "add_joint", "add_visual", "fmt", "vec"]
+__all__ = ["COLORS", "add_frame", "add_inertia_tensor", "add_inertial", "add_joint", "add_materials", "add_visual",
+           "fmt", "vec"]
 
 #: Material colours (RGBA, 0–1) of the links by role; the URDF writers name them in ``<material>``.
 COLORS = {
@@ -44,10 +45,34 @@ def add_inertial(parent: ET.Element, mass: float, com: tuple[float, float, float
     ET.SubElement(el, "inertia", ixx=fmt(ixx), ixy="0", ixz="0", iyy=fmt(iyy), iyz="0", izz=fmt(izz))
 
 
-def add_visual(parent: ET.Element, name: str, xyz, geometry: tuple[str, dict[str, str]], color: str) -> None:
-    """Add a ``<visual>`` at ``xyz`` [m]: ``geometry`` is (tag, attributes), e.g. ``("box", {"size": ...})``."""
+def add_inertia_tensor(parent: ET.Element, mass: float, com, inertia) -> None:
+    """Add ``<inertial>`` with a full tensor: mass [kg], centre of mass [m], 3×3 inertia about it [kg·m²].
+
+    The tensor is symmetrised (``(I + Iᵀ)/2``) before its six entries are written.
+    """
+    el = ET.SubElement(parent, "inertial")
+    ET.SubElement(el, "origin", xyz=vec(*com), rpy="0 0 0")
+    ET.SubElement(el, "mass", value=fmt(mass))
+    i = 0.5 * (inertia + inertia.T)
+    ET.SubElement(el, "inertia", ixx=fmt(i[0, 0]), ixy=fmt(i[0, 1]), ixz=fmt(i[0, 2]), iyy=fmt(i[1, 1]),
+                  iyz=fmt(i[1, 2]), izz=fmt(i[2, 2]))
+
+
+def add_materials(robot: ET.Element, colors: dict[str, tuple[float, ...]] | None = None) -> None:
+    """Add a ``<material>`` per colour name (default :data:`COLORS`), RGBA 0–1."""
+    for name, rgba in (COLORS if colors is None else colors).items():
+        mat = ET.SubElement(robot, "material", name=name)
+        ET.SubElement(mat, "color", rgba=vec(*rgba))
+
+
+def add_visual(parent: ET.Element, name: str, xyz, geometry: tuple[str, dict[str, str]], color: str,
+               pitch: float = 0.0) -> None:
+    """Add a ``<visual>`` at ``xyz`` [m], pitched by ``pitch`` [rad] about y: ``geometry`` is (tag, attributes).
+
+    E.g. ``("box", {"size": vec(0.1, 0.2, 0.3)})`` or ``("cylinder", {"radius": ..., "length": ...})``.
+    """
     el = ET.SubElement(parent, "visual", name=name)
-    ET.SubElement(el, "origin", xyz=vec(*xyz), rpy="0 0 0")
+    ET.SubElement(el, "origin", xyz=vec(*xyz), rpy=vec(0, pitch, 0))
     geo = ET.SubElement(el, "geometry")
     ET.SubElement(geo, geometry[0], **geometry[1])
     ET.SubElement(el, "material", name=color)

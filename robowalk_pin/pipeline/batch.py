@@ -305,7 +305,6 @@ class _Batch:
         return broken, list(pending)
 
 
-#: Modules the fork server imports once, so that each worker starts in milliseconds, not seconds.
 #: Modules the fork server imports once, so that every worker starts with them (multiprocessing ignores a
 #: name that fails to import: ``tests/test_layout.py`` imports each).
 PRELOAD = ["pinocchio", "robowalk_pin.pipeline.trial", "robowalk_pin.dynamics.comparison",

@@ -33,7 +33,7 @@ TRIAL_SUFFIXES = (".mot", ".sto", ".csv")
 #: Completion marker of a trial's report directory, written last.
 MARKER = "batch.json"
 #: Comparison options a batch accepts: the fields of :class:`TrialOptions` that apply to a gait file.
-OPTION_KEYS = ("model", "device", "support", "strategy", "max_torque", "dsp_split", "dsp", "lowpass")
+OPTION_KEYS = tuple(f for f in TrialOptions.fields() if f not in TrialOptions.BUILT_IN_GAIT)
 _DEFAULTS = TrialOptions()
 
 

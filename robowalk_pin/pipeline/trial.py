@@ -17,7 +17,7 @@ import os
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from ..errors import ParameterError
 
@@ -92,6 +92,9 @@ class TrialOptions:
     Raises:
         ParameterError: a value out of its range or of the wrong kind.
     """
+
+    #: The fields that only the built-in gait uses (a gait file ignores them).
+    BUILT_IN_GAIT: ClassVar[tuple[str, ...]] = ("speed", "cadence", "step_length", "cycles")
 
     model: str | None = None
     device: str | None = None

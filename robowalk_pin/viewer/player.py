@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ..conventions import rotation_y
 from ..errors import GaitDataError, ModelFileError, ParameterError
 from ..io.atomic import atomic_write_text
 
@@ -86,8 +87,7 @@ def _arrow_pose(point: np.ndarray, force_xz: np.ndarray, weight: float) -> tuple
     fx, fz = float(force_xz[0]), float(force_xz[1])
     length = ARROW_METRES_PER_BW * math.hypot(fx, fz) / weight
     theta = math.atan2(fx, fz) if length > 0 else 0.0  # Ry(θ) takes +z to the force direction
-    c, s = math.cos(theta), math.sin(theta)
-    R = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    R = rotation_y(theta)
     shaft_len = max(length - _HEAD_LENGTH, 0.0)
     head_scale = min(1.0, length / _HEAD_LENGTH)
     shaft = np.eye(4)

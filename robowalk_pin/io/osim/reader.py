@@ -340,7 +340,9 @@ def _parse_joints_3x(p: _Parser, body_els: list[ET.Element], bodies: set[str]):
 
 def check_sagittal(model: OsimModel, problems: list[str] | None = None, problem_lines: list[int] | None = None
                    ) -> None:
-    """Check that ``model`` has what :func:`import_osim` needs; one error lists everything missing.
+    """Check that ``model`` has what the sagittal import needs; one error lists everything missing.
+
+    (The import is :func:`~robowalk_pin.human.osim_import.import_osim`.)
 
     Args:
         model: the parsed model.
