@@ -12,7 +12,7 @@ import argparse
 import sys
 from fractions import Fraction
 
-from ._types import _positive_float, _positive_int, _support
+from ._types import _cutoff, _positive_float, _positive_int, _support
 from .batch import add_arguments as add_batch_arguments
 from .commands import _cmd_compare, _cmd_id, _cmd_motor, _cmd_osim, _cmd_play, _cmd_verify
 
@@ -131,23 +131,34 @@ def get_parser() -> argparse.ArgumentParser:
     idp = sub.add_parser(
         "id",
         help="inverse dynamics of a trial, with measured ground reactions (--grf) or estimated ones",
-        description="Inverse dynamics like OpenSim's InverseDynamicsTool. With --grf and --loads the force plates "
-        "are applied as measured and the pelvis residuals reported; without them the ground reactions are "
-        "estimated from kinematics (the paper's method) and written as an OpenSim force-plate file "
-        "(grf_estimated.mot) with a matching ExternalLoads file (grf_estimated.xml). Always writes "
-        "inverse_dynamics.sto in OpenSim's format and column names.",
+        description="Inverse dynamics like OpenSim's InverseDynamicsTool. With an OpenSim .osim and --grf/--loads "
+        "the full 3-D model is solved: every coordinate, the plates' force, centre of pressure and free torque in "
+        "3-D, OpenSim's columns (--sagittal: our 10-coordinate sagittal human instead). Without plates the ground "
+        "reactions are estimated from kinematics on the sagittal model (the paper's method) and written as an "
+        "OpenSim force-plate file (grf_estimated.mot) with a matching ExternalLoads file (grf_estimated.xml). "
+        "Always writes inverse_dynamics.sto in OpenSim's format and column names; the pelvis columns are the "
+        "residual forces and moments. The solve runs on the time the motion, --start/--end and the plates share.",
     )
     idp.add_argument("model", help="human model: an OpenSim .osim, our .urdf or .toml, or 'paper'")
     idp.add_argument("motion", help="coordinates (.mot/.sto, e.g. OpenSim IK output) or .csv")
     idp.add_argument("--grf", default=None, metavar="GRF.mot", help="force-plate file (OpenSim .mot)")
     idp.add_argument("--loads", default=None, metavar="LOADS.xml", help="OpenSim ExternalLoads .xml (with --grf)")
-    idp.add_argument("--lowpass", type=_positive_float, default=6.0, metavar="HZ",
-                     help="low-pass cut-off for the coordinates [Hz] (default 6, as OpenSim's ID setup)")
+    idp.add_argument("--lowpass", type=_cutoff, default=6.0, metavar="HZ",
+                     help="low-pass cut-off for the coordinates [Hz], or 'none' (default 6, as OpenSim's ID setup)")
     idp.add_argument("--filter", choices=("opensim", "butterworth"), default="opensim",
                      help="coordinate filter: 'opensim' (3rd-order Butterworth forward-backward after half-length "
                      "point-symmetric padding, as OpenSim's ID tool; default) or 'butterworth' (4th order)")
     idp.add_argument("--dsp", choices=DSP_METHODS, default=TrialOptions().dsp,
                      help="without --grf: double-support distribution (default: smooth)")
+    idp.add_argument("--sagittal", action="store_true",
+                     help="with an .osim and plates: solve our 10-coordinate sagittal human (the out-of-plane "
+                     "coordinates held, the plates' loads projected on the plane) instead of the full 3-D model")
+    idp.add_argument("--match-opensim", action="store_true",
+                     help="full 3-D: differentiate the rotation axes of a CustomJoint whose coordinate drives "
+                     "several rotations (e.g. a walker knee) as OpenSim's Simbody does, instead of exactly "
+                     "(reproduces OpenSim's output to ~0.04 %% of peak; the exact default differs by up to ~0.4 %%)")
+    idp.add_argument("--start", type=float, default=None, metavar="S", help="first time to solve [s]")
+    idp.add_argument("--end", type=float, default=None, metavar="S", help="last time to solve [s]")
     idp.add_argument("--reference", default=None, metavar="ID.sto",
                      help="an OpenSim ID output to compare with: RMS difference per coordinate in %% of its peak")
     idp.add_argument("--out", default="robowalk_id", metavar="DIR", help="output directory (default ./robowalk_id)")

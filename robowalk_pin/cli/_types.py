@@ -33,3 +33,10 @@ def _support(text: str) -> float:
     if not 0.0 <= value < 1.0:
         raise argparse.ArgumentTypeError(f"the support fraction must be in [0, 1), got {text!r}")
     return value
+
+
+def _cutoff(text: str) -> float | None:
+    """A low-pass cut-off [Hz], or ``none`` for no filtering."""
+    if text.strip().lower() in ("none", "off"):
+        return None
+    return _positive_float(text)

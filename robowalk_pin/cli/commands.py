@@ -9,9 +9,7 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
-from ..conventions import OPENSIM_FOOT_BODIES
 from ..io.report_dir import check_report_dir, prepare_report_dir
 from ..pipeline.trial import TrialOptions, run_comparison
 from ..report.files import write_report
@@ -139,62 +137,47 @@ def _cmd_play(args) -> int:
 def _cmd_id(args) -> int:
     import numpy as np
 
-    from ..dynamics.measured import opensim_generalized_forces
-    from ..human.model import HumanModel
-    from ..io.storage import read_storage, write_storage
-    from ..motion.gait import Gait
+    from ..io.storage import write_storage
+    from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
     out = check_report_dir(args.out)
-    human = HumanModel.load(args.model)
-    gait = Gait.from_file(args.motion, cutoff_hz=args.lowpass, filter=args.filter)
-    if (args.grf is None) != (args.loads is None):
-        print("robowalk id: error: --grf and --loads go together (the loads file says which body each plate loads)",
-              file=sys.stderr)
-        return 2
-    if args.grf:
-        from ..dynamics.measured import measured_inverse_dynamics
-        from ..io.external_loads import body_wrenches, read_external_loads
-        from ..io.force_plates import read_force_plates
-
-        loads = read_external_loads(args.loads)
-        plates = read_force_plates(args.grf)
-        wrenches = body_wrenches(loads, plates, gait.time, OPENSIM_FOOT_BODIES)
-        tau = measured_inverse_dynamics(human, gait, wrenches).tau
-        prepare_report_dir(out, "id")
-        mode = f"measured ground reactions ({Path(args.grf).name}, {Path(args.loads).name})"
-        files = [out / "inverse_dynamics.sto"]
-    else:
-        from ..dynamics.inverse import inverse_dynamics
+    run = run_inverse_dynamics(args.model, args.motion, grf=args.grf, loads=args.loads, sagittal=args.sagittal,
+                               lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
+                               match_opensim=args.match_opensim)
+    for note in run.notes:
+        print(f"robowalk id: note: {note}", file=sys.stderr)
+    ref, ref_notes = reference_differences(run, args.reference) if args.reference else ({}, [])
+    for note in ref_notes:
+        print(f"robowalk id: note: {note}", file=sys.stderr)
+    prepare_report_dir(out, "id")
+    files = [out / "inverse_dynamics.sto"]
+    if run.estimated is not None:
         from ..io.external_loads import write_external_loads
         from ..io.force_plates import write_force_plates
 
-        result = inverse_dynamics(human, gait, dsp=args.dsp)
-        tau = result.tau
-        prepare_report_dir(out, "id")
-        mode = f"ground reactions estimated from kinematics (DSP: {args.dsp})"
-        files = [out / "inverse_dynamics.sto", out / "grf_estimated.mot", out / "grf_estimated.xml"]
+        result = run.estimated
+        files += [out / "grf_estimated.mot", out / "grf_estimated.xml"]
         side = {"r": 0, "l": 1}
         write_force_plates(files[1], result.time, {s: result.wrenches[:, k] for s, k in side.items()},
                            {s: result.sole_positions[:, k] for s, k in side.items()}, result.ground_height)
         foot = "calcn" if str(args.model).lower().endswith(".osim") else "foot"
         write_external_loads(files[2], files[1].name, bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
-    labels, values = opensim_generalized_forces(tau, human.coordinate_names)
-    write_storage(files[0], labels, gait.time, values, name="Inverse Dynamics Generalized Forces")
-    print(f"robowalk id — {human.source}, {gait.source}: {gait.n_frames} frames, {mode}")
-    ref = None
-    if args.reference:
-        table = read_storage(args.reference)
-        ref = {c: np.interp(gait.time, table.time, table.column(c)) for c in labels if c in table.columns}
+    write_storage(files[0], run.labels, run.time, run.values, name="Inverse Dynamics Generalized Forces")
+    print(f"robowalk id — {run.model}, {run.motion}: {run.time.size} frames, {run.mode}")
     head = f"{'coordinate':<26}{'peak |τ|':>12}{'RMS':>12}" + (f"{'RMS diff vs ref':>18}{'% of ref peak':>15}"
                                                                  if ref else "")
     print(head)
-    for k, label in enumerate(labels):
-        col = values[:, k]
+    for k, label in enumerate(run.labels):
+        col = run.values[:, k]
         line = f"{label:<26}{np.abs(col).max():>12.2f}{np.sqrt(np.mean(col ** 2)):>12.2f}"
-        if ref and label in ref:
-            d = np.sqrt(np.mean((col - ref[label]) ** 2))
-            line += f"{d:>18.3f}{100 * d / np.abs(ref[label]).max():>14.2f}%"
+        if label in ref:
+            d, rel = ref[label]
+            line += f"{d:>18.3f}{100 * rel:>14.2f}%"
         print(line)
+    if ref:
+        rel = sorted(r for _, r in ref.values())
+        print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
+              f"reference's peak (RMS, {len(rel)} columns)")
     print("wrote: " + ", ".join(str(f) for f in files))
     return 0
 

@@ -22,6 +22,7 @@ from .measured import (
     opensim_generalized_forces,
     write_inverse_dynamics_sto,
 )
+from .osim_inverse import osim_inverse_dynamics
 from .realtime import Controller
 from .realtime_kernels import device_state, human_points, motor_torques, prepare
 from .streaming import CHUNK_FRAMES, PAD_S, compare_long
@@ -51,6 +52,7 @@ __all__ = [
     "measured_inverse_dynamics",
     "motor_torques",
     "opensim_generalized_forces",
+    "osim_inverse_dynamics",
     "prepare",
     "shoe_loads_on_human",
     "solve_min_norm",

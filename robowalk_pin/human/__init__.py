@@ -4,6 +4,7 @@ from .knee_coupling import CoupledKneeModel
 from .model import SAGITTAL_ROWS, HumanModel
 from .osim_import import ImportedModel, import_osim
 from .osim_lumping import TOE_LENGTH_FRACTION, WALKING_KNEE_RANGE, LumpedSegment
+from .osim_tree import OsimAxis, OsimTree
 from .params import Foot, HumanParams, Segment
 from .urdf import HUMAN_URDF, human_urdf, write_human_urdf
 
@@ -15,6 +16,8 @@ __all__ = [
     "HumanParams",
     "ImportedModel",
     "LumpedSegment",
+    "OsimAxis",
+    "OsimTree",
     "SAGITTAL_ROWS",
     "Segment",
     "TOE_LENGTH_FRACTION",

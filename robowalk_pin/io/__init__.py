@@ -20,7 +20,17 @@ from .storage import STORAGE_SUFFIXES, read_storage, read_table, write_storage
 from .table import Table
 from .toml_file import built_from, check_float_range, key_line, located, read_toml
 from .urdf_check import check_urdf
-from .urdf_xml import COLORS, add_frame, add_inertial, add_joint, add_visual, fmt, vec
+from .urdf_xml import (
+    COLORS,
+    add_frame,
+    add_inertia_tensor,
+    add_inertial,
+    add_joint,
+    add_materials,
+    add_visual,
+    fmt,
+    vec,
+)
 from .xml_file import XmlDocument, parse_xml, read_xml
 
 __all__ = [
@@ -36,8 +46,10 @@ __all__ = [
     "Table",
     "XmlDocument",
     "add_frame",
+    "add_inertia_tensor",
     "add_inertial",
     "add_joint",
+    "add_materials",
     "add_visual",
     "atomic_path",
     "atomic_write_bytes",

@@ -253,6 +253,91 @@ def _interp(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray) -> np.ndar
     return np.column_stack([np.interp(t_dst, t_src, values[:, j]) for j in range(values.shape[1])])
 
 
+def _plate_time(plates: ForcePlateData, time: np.ndarray) -> np.ndarray:
+    """``time`` as a finite 1-D array inside the plates' time range (else :class:`GaitDataError`)."""
+    source = plates.path
+    try:
+        t = np.asarray(time, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise GaitDataError(f"time is not numeric: {exc}") from None
+    if t.ndim != 1:
+        raise GaitDataError(f"time must be 1-D, got shape {t.shape}", column="time")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise GaitDataError("time is not finite", frames=bad, column="time")
+    t_src = plates.time
+    if t_src.shape[0] < 2:
+        raise GaitDataError(f"need at least 2 plate samples, got {t_src.shape[0]}", source=source)
+    _check_increasing(t_src, source)
+    outside = np.flatnonzero((t < t_src[0] - _TIME_TOL) | (t > t_src[-1] + _TIME_TOL))
+    if outside.size:
+        i = int(outside[0])
+        raise GaitDataError(
+            f"time {t[i]!r} s is outside the plate time range [{t_src[0]!r}, {t_src[-1]!r}] s",
+            frames=outside,
+            column="time",
+            source=source,
+        )
+    return t
+
+
+def _check_ground_force(force: ExternalForce, index: int, where: str) -> str:
+    """The force's label; :class:`ModelFileError` unless it is expressed in ground and has a point."""
+    label = f"ExternalForce '{force.name}'" if force.name else f"ExternalForce #{index + 1}"
+    for prop in ("force_expressed_in_body", "point_expressed_in_body"):
+        body = getattr(force, prop)
+        if body.lower() != _GROUND:
+            raise ModelFileError(
+                where,
+                f"{label}/{prop}",
+                f"expressed in body {body!r}: not supported, only loads expressed in ground are",
+            )
+    if force.point_identifier is None:
+        raise ModelFileError(
+            where,
+            f"{label}/point_identifier",
+            "no point identifier (OpenSim applies such a force at the body origin, which needs the "
+            "body's kinematics): not supported",
+        )
+    return label
+
+
+def ground_wrenches(loads: ExternalLoads, plates: ForcePlateData, time: np.ndarray) -> dict[str, np.ndarray]:
+    """The 3-D wrench of every enabled ``ExternalForce`` on its body, about the ground origin, OpenSim axes.
+
+    Per force: the force f [N], its point p [m] and torque τ [N·m] (zero without a torque identifier),
+    all in ground, linearly interpolated at ``time``; the wrench about the ground origin is
+    ``(f, τ + p × f)``. Forces on the same body add up. Nothing is dropped: this is the load of the
+    full 3-D model (:class:`~robowalk_pin.human.osim_tree.OsimTree`); :func:`body_wrenches` is the
+    sagittal one.
+
+    Args:
+        loads: the ExternalLoads file (forces and points expressed in ground).
+        plates: the data file it names.
+        time: (N,) the motion's times [s], inside the plates' time range.
+
+    Returns:
+        OpenSim body name → (N, 6) ``(fx, fy, fz, mx, my, mz)``.
+
+    Raises:
+        ModelFileError, GaitDataError, DataFileError: as :func:`body_wrenches`.
+    """
+    where = loads.source or "<external loads>"
+    t = _plate_time(plates, time)
+    out: dict[str, np.ndarray] = {}
+    for index, force in enumerate(loads.forces):
+        if not force.applies_force:
+            continue
+        _check_ground_force(force, index, where)
+        f = _interp(plates.time, plates.vector(force.force_identifier), t)
+        p = _interp(plates.time, plates.vector(force.point_identifier), t)
+        torque = (_interp(plates.time, plates.vector(force.torque_identifier), t)
+                  if force.torque_identifier is not None else np.zeros_like(f))
+        w = np.column_stack([f, torque + np.cross(p, f)])
+        out[force.applied_to_body] = out[force.applied_to_body] + w if force.applied_to_body in out else w
+    return out
+
+
 def body_wrenches(
     loads: ExternalLoads,
     plates: ForcePlateData,
@@ -294,50 +379,12 @@ def body_wrenches(
 
     """
     where = loads.source or "<external loads>"
-    source = plates.path
-    try:
-        t = np.asarray(time, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise GaitDataError(f"time is not numeric: {exc}") from None
-    if t.ndim != 1:
-        raise GaitDataError(f"time must be 1-D, got shape {t.shape}", column="time")
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise GaitDataError("time is not finite", frames=bad, column="time")
-    t_src = plates.time
-    if t_src.shape[0] < 2:
-        raise GaitDataError(f"need at least 2 plate samples, got {t_src.shape[0]}", source=source)
-    _check_increasing(t_src, source)
-    outside = np.flatnonzero((t < t_src[0] - _TIME_TOL) | (t > t_src[-1] + _TIME_TOL))
-    if outside.size:
-        i = int(outside[0])
-        raise GaitDataError(
-            f"time {t[i]!r} s is outside the plate time range [{t_src[0]!r}, {t_src[-1]!r}] s",
-            frames=outside,
-            column="time",
-            source=source,
-        )
-
+    t = _plate_time(plates, time)
     parts: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
     for index, force in enumerate(loads.forces):
         if not force.applies_force:
             continue
-        label = f"ExternalForce '{force.name}'" if force.name else f"ExternalForce #{index + 1}"
-        for prop in ("force_expressed_in_body", "point_expressed_in_body"):
-            body = getattr(force, prop)
-            if body.lower() != _GROUND:
-                raise ModelFileError(
-                    where,
-                    f"{label}/{prop}",
-                    f"expressed in body {body!r}: not supported, only loads expressed in ground are",
-                )
-        if force.point_identifier is None:
-            raise ModelFileError(
-                where,
-                f"{label}/point_identifier",
-                "no point identifier (OpenSim applies such a force at the body origin, which needs the "
-                "body's kinematics): not supported",
-            )
+        label = _check_ground_force(force, index, where)
         ours = body_map.get(force.applied_to_body)
         if ours is None:
             keys = ", ".join(body_map) if body_map else "(empty)"
@@ -346,10 +393,10 @@ def body_wrenches(
                 f"{label}/applied_to_body",
                 f"body {force.applied_to_body!r} is not in body_map (keys: {keys})",
             )
-        f = _interp(t_src, plates.vector(force.force_identifier), t)
-        p = _interp(t_src, plates.vector(force.point_identifier), t)
+        f = _interp(plates.time, plates.vector(force.force_identifier), t)
+        p = _interp(plates.time, plates.vector(force.point_identifier), t)
         if force.torque_identifier is not None:
-            my = 0.0 - _interp(t_src, plates.vector(force.torque_identifier), t)[:, 2]
+            my = 0.0 - _interp(plates.time, plates.vector(force.torque_identifier), t)[:, 2]
         else:
             my = np.zeros(t.shape[0])
         point = np.column_stack([p[:, 0], p[:, 1]])

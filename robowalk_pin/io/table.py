@@ -13,7 +13,7 @@ import difflib
 import os
 import re
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -136,6 +136,22 @@ class Table:
         except ValueError:
             raise self._unknown_column(name) from None
         return self.data[:, index]
+
+    def window(self, start: float | None = None, end: float | None = None) -> Table:
+        """The rows with ``start ≤ time ≤ end`` [s] (either bound None: open); a new table.
+
+        Raises:
+            DataFileError: fewer than 2 rows in the window.
+        """
+        keep = np.ones(self.n_frames, dtype=bool)
+        if start is not None:
+            keep &= self.time >= float(start) - 1e-9
+        if end is not None:
+            keep &= self.time <= float(end) + 1e-9
+        if keep.sum() < 2:
+            raise DataFileError(self._where(), f"fewer than 2 rows in the time window [{start}, {end}] s (the file "
+                                f"covers {self.time[0]:g}–{self.time[-1]:g} s)")
+        return replace(self, time=self.time[keep], data=self.data[keep])
 
     def select(self, names: Iterable[str]) -> Table:
         """Return a new table with only the given columns, in the given order.

@@ -4,6 +4,7 @@ from .filtering import FILTERS, check_uniform_time, lowpass, lowpass_opensim, re
 from .floating_base import contact_points_relative, estimate_floating_base
 from .gait import Gait
 from .normal_gait import DEFAULT_CADENCE, DEFAULT_STEP, STANCE_FRACTION, GaitPlan, normal_gait
+from .osim_motion import OsimMotion
 from .phases import (
     GaitEvents,
     Phase,
@@ -24,6 +25,7 @@ __all__ = [
     "Gait",
     "GaitEvents",
     "GaitPlan",
+    "OsimMotion",
     "Phase",
     "STANCE_FRACTION",
     "belt_speed",

@@ -64,7 +64,8 @@ class PlanarTreeState:
     # ------------------------------------------------------------------ points and frames
     def _rotate(self, d: int, lx: float, lz: float) -> tuple[np.ndarray, np.ndarray]:
         """:func:`~robowalk_pin.conventions.rotate` of (lx, lz) by coordinate d's frame pitch, with the
-        recursion's cos/sin (computed once per frame, not again per point)."""  # noqa: D205
+        recursion's cos/sin (computed once per frame, not again per point).
+        """  # noqa: D205
         c, s = self._c[d], self._s[d]
         return c * lx + s * lz, c * lz - s * lx
 

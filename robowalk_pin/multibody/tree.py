@@ -242,3 +242,25 @@ class TreeKinematics:
             J = state.sagittal_point_jacobian(self.frame(fid)[0], points)
             tau -= np.einsum("nij,ni->nj", J, np.asarray(w, dtype=float))
         return tau
+
+    def rnea_with_wrenches(self, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                           loads: dict[int, np.ndarray]) -> np.ndarray:
+        """(N, nv) ``rnea(q, q̇, q̈, f_ext) = rnea(q, q̇, q̈) − Σ_b J_bᵀ W_b`` for 3-D wrenches on joints' bodies.
+
+        ``loads``: Pinocchio joint id → (N, 6) wrench ``(f, m)`` on the bodies moving with that joint,
+        world axes, the moment about the world origin. ``J_b`` is the joint's Jacobian at the world
+        origin in world axes (the LOCAL_WORLD_ALIGNED Jacobian of the point s = 0 moving with the body),
+        so that ``J_bᵀ W_b`` is the wrench's virtual power. Wrenches on the world (joint 0) do nothing.
+        """
+        tau = self.rnea(q, v, a)
+        if not loads:
+            return tau
+        state = self.state(q, planar=False)
+        origin = np.zeros((tau.shape[0], 3))
+        for joint, w in loads.items():
+            d = self.last_dof[joint]
+            if d < 0:
+                continue
+            J = state.point_jacobian(d, origin)
+            tau -= np.einsum("nij,ni->nj", J, np.asarray(w, dtype=float))
+        return tau

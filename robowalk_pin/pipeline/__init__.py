@@ -12,6 +12,7 @@ from .batch_trial import (
     run_trial,
     trial_names,
 )
+from .inverse_run import InverseDynamicsRun, reference_differences, run_inverse_dynamics
 from .trial import (
     FORMULATION_TOLERANCE,
     LOOP_TOLERANCE_M,
@@ -27,6 +28,7 @@ __all__ = [
     "BatchResult",
     "ERROR_COLUMNS",
     "FORMULATION_TOLERANCE",
+    "InverseDynamicsRun",
     "LOOP_TOLERANCE_M",
     "MARKER",
     "NEWTON_TOLERANCE_N",
@@ -40,9 +42,11 @@ __all__ = [
     "flatten",
     "is_complete",
     "load_gait",
+    "reference_differences",
     "resolve_options",
     "run_batch",
     "run_comparison",
+    "run_inverse_dynamics",
     "run_trial",
     "trial_names",
 ]

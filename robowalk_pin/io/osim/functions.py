@@ -32,6 +32,10 @@ class Constant:
         """d^order f / dx^order = 0."""
         return 0.0
 
+    def evaluate(self, x: np.ndarray, order: int = 0) -> np.ndarray:
+        """The value (order 0) or 0 at every entry of ``x``."""
+        return np.full(np.shape(x), self.value if order == 0 else 0.0)
+
 
 @dataclass(frozen=True)
 class LinearFunction:
@@ -47,6 +51,13 @@ class LinearFunction:
     def derivative(self, x: float, order: int = 1) -> float:
         """``slope`` for order 1, 0 above."""
         return self.slope if order == 1 else 0.0
+
+    def evaluate(self, x: np.ndarray, order: int = 0) -> np.ndarray:
+        """Value or derivative at every entry of ``x``."""
+        x = np.asarray(x, dtype=float)
+        if order == 0:
+            return self.slope * x + self.intercept
+        return np.full(x.shape, self.slope if order == 1 else 0.0)
 
 
 @dataclass(frozen=True)
@@ -66,6 +77,11 @@ class PolynomialFunction:
         """d^order f / dx^order at ``x``."""
         poly = np.poly1d(self.coefficients)
         return float(np.polyder(poly, order)(x))
+
+    def evaluate(self, x: np.ndarray, order: int = 0) -> np.ndarray:
+        """Value or derivative at every entry of ``x``."""
+        poly = np.poly1d(self.coefficients)
+        return np.asarray((np.polyder(poly, order) if order else poly)(np.asarray(x, dtype=float)), dtype=float)
 
 
 @dataclass(frozen=True)

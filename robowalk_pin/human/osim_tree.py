@@ -1,0 +1,240 @@
+"""The full 3-D Pinocchio model of an OpenSim model: every body, every coordinate, OpenSim's own frames.
+
+Unlike :func:`~robowalk_pin.human.osim_import.import_osim` (our sagittal 10-DoF human), this keeps the
+model as OpenSim has it: the ground frame and gravity of the file (y up), every body with its mass,
+centre of mass and full inertia tensor, and every coordinate.
+
+Each joint's motion ``X_FM(q)`` (:meth:`~robowalk_pin.io.osim.model.OsimModel.joint_motion`) is written as
+a chain of 1-DoF Pinocchio joints, one per *transform axis* k: translations along the axes of the parent
+frame F first, then the rotations as a body-fixed sequence::
+
+    X_FM = Trans(x₄ a₄ + x₅ a₅ + x₆ a₆) · Rot(a₁, x₁) · Rot(a₂, x₂) · Rot(a₃, x₃),   x_k = f_k(q_c(k))
+
+(a ``CustomJoint``'s six ``TransformAxis``; a ``PinJoint`` is one rotation about z, a ``UniversalJoint``
+rotations about x then y, …). The axis values are functions of one coordinate each, so the map
+q ↦ x is a holonomic parametrisation with the diagonal Jacobian ``∂x_k/∂q_c = f_k'(q_c)``:
+
+    ẋ_k = f_k' q̇_c,    ẍ_k = f_k'' q̇_c² + f_k' q̈_c,    τ_c = Σ_{k: c(k) = c} f_k'(q_c) τ_k      (virtual power)
+
+so RNEA on the expanded chain, projected, is the inverse dynamics in OpenSim's coordinates — the
+generalised force of every mobility, as OpenSim's InverseDynamicsSolver computes it (constraints such
+as a ``CoordinateCouplerConstraint`` are not enforced: a coupled coordinate is driven by its own values
+in the motion and gets its own generalised force, e.g. ``knee_angle_r_beta_force``).
+
+Axes whose function is constant (or that have no coordinate) keep their constant value; axes of value
+zero with no coordinate are left out. Units: SI (kg, m, kg·m², rad).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ModelFileError, ParameterError
+from ..io.osim.functions import LinearFunction, evaluate_function
+from ..io.osim.model import OsimJoint, OsimModel, inverse_transform
+from ..multibody.tree import TreeKinematics
+
+__all__ = ["OsimAxis", "OsimTree"]
+
+_X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+_IDENTITY = LinearFunction(1.0, 0.0)
+
+
+@dataclass(frozen=True)
+class OsimAxis:
+    """One 1-DoF joint of the expanded chain.
+
+    Attributes:
+        joint: the OpenSim joint it belongs to.
+        name: e.g. ``"hip_r/rotation1"``.
+        rotation: revolute (True) or prismatic (False).
+        axis: unit axis in the joint frame.
+        coordinate: the OpenSim coordinate driving it, or None (a constant value).
+        function: ``x = function(q_coordinate)`` (value, derivatives by :func:`evaluate_function`).
+    """
+
+    joint: str
+    name: str
+    rotation: bool
+    axis: tuple[float, float, float]
+    coordinate: str | None
+    function: object
+
+
+def _axes_of(joint: OsimJoint, path: str) -> list[tuple[str, bool, tuple[float, float, float], str | None, object]]:
+    """The transform axes of one joint: (name, rotation, axis, coordinate, function), translations first."""
+    c = joint.coordinates
+    if joint.type == "CustomJoint":
+        translations = [(ax.name, False, ax.axis, ax.coordinates[0] if ax.coordinates else None, ax.function)
+                        for ax in joint.transform_axes if not ax.is_rotation]
+        rotations = [(ax.name, True, ax.axis, ax.coordinates[0] if ax.coordinates else None, ax.function)
+                     for ax in joint.transform_axes if ax.is_rotation]
+        return translations + rotations
+    simple = {
+        "WeldJoint": [],
+        "PinJoint": [("rz", True, _Z, 0)],
+        "SliderJoint": [("tx", False, _X, 0)],
+        "PlanarJoint": [("tx", False, _X, 1), ("ty", False, _Y, 2), ("rz", True, _Z, 0)],
+        "UniversalJoint": [("rx", True, _X, 0), ("ry", True, _Y, 1)],
+        "GimbalJoint": [("rx", True, _X, 0), ("ry", True, _Y, 1), ("rz", True, _Z, 2)],
+    }
+    if joint.type not in simple:
+        raise ModelFileError(path, f'<{joint.type} name="{joint.name}">',
+                             "joint type not supported by the 3-D model (supported: CustomJoint, PinJoint, "
+                             "WeldJoint, SliderJoint, PlanarJoint, UniversalJoint, GimbalJoint)")
+    out = []
+    for name, rotation, axis, k in simple[joint.type]:
+        if k >= len(c):
+            raise ModelFileError(path, f'<{joint.type} name="{joint.name}">',
+                                 f"needs at least {k + 1} coordinates, has {len(c)}")
+        out.append((name, rotation, axis, c[k], _IDENTITY))
+    return out
+
+
+def _is_constant(function) -> bool:
+    return type(function).__name__ == "Constant"
+
+
+def _is_linear(function) -> bool:
+    """Whether ``function`` is a LinearFunction (f(q) = ±q on a mirrored side, or any slope)."""
+    return isinstance(function, LinearFunction)
+
+
+class OsimTree:
+    """The full 3-D Pinocchio model of an :class:`~robowalk_pin.io.osim.model.OsimModel` (module docstring).
+
+    Attributes:
+        osim: the parsed model.
+        model: the expanded ``pin.Model`` (ground frame and gravity of the file).
+        data: its data.
+        kinematics: its :class:`~robowalk_pin.multibody.tree.TreeKinematics` (trajectories at once).
+        axes: the expanded joints, in Pinocchio's joint order (joint ``i + 1`` is ``axes[i]``).
+        coordinates: the OpenSim coordinates, in file order (the columns of every result).
+        body_joint: OpenSim body → the Pinocchio joint its frame moves with.
+        body_placement: OpenSim body → the 4×4 pose of its frame in that joint's frame.
+        rotational: per coordinate, OpenSim's motion type: True when a rotation axis takes it linearly
+            (its generalised force is ``<name>_moment``, a motion file in degrees holds it in degrees);
+            False for translational and coupled coordinates (``<name>_force``, never converted).
+    """
+
+    def __init__(self, osim: OsimModel):
+        """Build the expanded model (module docstring)."""
+        self.osim = osim
+        model = pin.Model()
+        model.name = osim.name or "osim"
+        model.gravity = pin.Motion(np.asarray(osim.gravity, dtype=float), np.zeros(3))
+        self.axes: list[OsimAxis] = []
+        self.body_joint: dict[str, int] = {"ground": 0}
+        #: OpenSim body → its frame in the frame of :attr:`body_joint` (4×4)
+        self.body_placement: dict[str, np.ndarray] = {"ground": np.eye(4)}
+        body_in_joint = self.body_placement  # pose of each body's frame in the frame of the joint it moves with
+        by_child = {j.child_body: j for j in osim.joints.values()}
+        order: list[str] = []
+
+        def visit(body: str, seen: tuple[str, ...] = ()) -> None:
+            if body in body_in_joint or body in order:
+                return
+            joint = by_child.get(body)
+            if joint is None or body in seen:
+                raise ModelFileError(osim.path, f'<Body name="{body}">', "body not connected to the ground by joints")
+            visit(joint.parent_body, (*seen, body))
+            order.append(body)
+            parent_joint = self.body_joint[joint.parent_body]
+            placement = body_in_joint[joint.parent_body] @ joint.parent.transform()  # F in the parent joint frame
+            axes = _axes_of(joint, osim.path) if joint.type != "CustomJoint" or joint.transform_axes else []
+            for name, rotation, axis, coord, function in axes:
+                if coord is None and _is_constant(function) and float(function(0.0)) == 0.0:
+                    continue  # no motion at all
+                if coord is not None and coord not in osim.coordinates:
+                    raise ModelFileError(osim.path, f'<{joint.type} name="{joint.name}">/{name}',
+                                         f"unknown coordinate {coord!r}")
+                a = np.asarray(axis, dtype=float)
+                a = a / np.linalg.norm(a)
+                jm = pin.JointModelRevoluteUnaligned(a) if rotation else pin.JointModelPrismaticUnaligned(a)
+                jname = f"{joint.name}/{name}"
+                parent_joint = model.addJoint(parent_joint, jm, pin.SE3(placement[:3, :3], placement[:3, 3]), jname)
+                self.axes.append(OsimAxis(joint.name, jname, rotation, tuple(a), coord, function))
+                placement = np.eye(4)
+            x_joint_body = placement @ inverse_transform(joint.child.transform())  # body frame in the last joint
+            b = osim.bodies[body]
+            com = x_joint_body[:3, :3] @ np.asarray(b.mass_center) + x_joint_body[:3, 3]
+            inertia = x_joint_body[:3, :3] @ b.inertia_matrix() @ x_joint_body[:3, :3].T
+            # a welded body (no axes) joins the inertia of its parent's joint
+            model.appendBodyToJoint(parent_joint, pin.Inertia(float(b.mass), com, inertia), pin.SE3.Identity())
+            self.body_joint[body] = parent_joint
+            body_in_joint[body] = x_joint_body
+
+        for body in osim.bodies:
+            visit(body)
+        self.model = model
+        self.data = model.createData()
+        self.kinematics = TreeKinematics(model)
+        self.coordinates: tuple[str, ...] = tuple(osim.coordinates)
+        index = {c: i for i, c in enumerate(self.coordinates)}
+        self._coord_of_axis = np.array([-1 if ax.coordinate is None else index[ax.coordinate] for ax in self.axes])
+        # OpenSim's motion type: a coordinate is rotational when a rotation axis takes it linearly (f = a q + b);
+        # otherwise translational or coupled (a knee's patella coordinate): its force is "_force", and
+        # a motion file in degrees holds it unconverted
+        self.rotational = {c: any(ax.rotation and ax.coordinate == c and _is_linear(ax.function) for ax in self.axes)
+                           for c in self.coordinates}
+
+    @classmethod
+    def from_file(cls, path) -> OsimTree:
+        """Read an ``.osim`` file (:func:`~robowalk_pin.io.osim.reader.read_osim`) and build its tree."""
+        from ..io.osim.reader import read_osim
+
+        return cls(read_osim(path, sagittal=False))
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """OpenSim's generalised-force column names: ``<coordinate>_moment`` or ``<coordinate>_force``."""
+        return tuple(f"{c}_{'moment' if self.rotational[c] else 'force'}" for c in self.coordinates)
+
+    def expand(self, q: np.ndarray, v: np.ndarray | None = None, a: np.ndarray | None = None):
+        """The expanded chain's (x, ẋ, ẍ) from OpenSim coordinates (module docstring).
+
+        Args:
+            q: (N, n) coordinate values in :attr:`coordinates` order [rad, m].
+            v: (N, n) their rates, or None.
+            a: (N, n) their accelerations, or None (needs ``v``).
+
+        Returns:
+            ``(x, xd, xdd, slope)``, each (N, nv); ``xd``/``xdd`` are None without ``v``/``a``; ``slope``
+            is ``f_k'(q_c)`` (0 for constant axes), the Jacobian of :meth:`project`.
+        """
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        n, nv = q.shape[0], len(self.axes)
+        if q.shape[1] != len(self.coordinates):
+            raise ParameterError("q", f"expected {len(self.coordinates)} columns (the model's coordinates), "
+                                 f"got {q.shape[1]}")
+        x, slope = np.zeros((n, nv)), np.zeros((n, nv))
+        curve = np.zeros((n, nv))
+        for k, ax in enumerate(self.axes):
+            c = self._coord_of_axis[k]
+            arg = q[:, c] if c >= 0 else np.zeros(n)
+            x[:, k] = evaluate_function(ax.function, arg, 0)
+            if c >= 0:
+                slope[:, k] = evaluate_function(ax.function, arg, 1)
+                curve[:, k] = evaluate_function(ax.function, arg, 2) if a is not None else 0.0
+        xd = xdd = None
+        cols = np.where(self._coord_of_axis >= 0, self._coord_of_axis, 0)
+        if v is not None:
+            qd = np.atleast_2d(np.asarray(v, dtype=float))[:, cols]
+            xd = slope * qd
+            if a is not None:
+                qdd = np.atleast_2d(np.asarray(a, dtype=float))[:, cols]
+                xdd = curve * qd ** 2 + slope * qdd
+        return x, xd, xdd, slope
+
+    def project(self, tau_x: np.ndarray, slope: np.ndarray) -> np.ndarray:
+        """Generalised forces of the coordinates from those of the axes: τ_c = Σ_k f_k'(q_c) τ_k."""
+        tau_x = np.atleast_2d(tau_x)
+        out = np.zeros((tau_x.shape[0], len(self.coordinates)))
+        for k in range(len(self.axes)):
+            c = self._coord_of_axis[k]
+            if c >= 0:
+                out[:, c] += slope[:, k] * tau_x[:, k]
+        return out

@@ -1,0 +1,148 @@
+"""A motion in an OpenSim model's own coordinates (every coordinate, OpenSim's units), filtered and differentiated.
+
+What :class:`~robowalk_pin.motion.gait.Gait` is for our 10 sagittal coordinates, :class:`OsimMotion` is
+for all the coordinates of an :class:`~robowalk_pin.human.osim_tree.OsimTree`, read the way OpenSim's
+InverseDynamicsTool reads a coordinates file:
+
+* a ``.mot``/``.sto`` with ``inDegrees=yes`` — or with no ``inDegrees`` line at all, which OpenSim reads
+  as degrees — holds the *rotational* coordinates in degrees; translational and coupled ones (e.g. a
+  patella's ``knee_angle_r_beta``) are never converted;
+* a coordinate of the model absent from the file is held at its ``default_value``; a *locked*
+  coordinate is held at its default value whatever the file says (OpenSim locks it there); both are
+  named in :attr:`OsimMotion.notes`;
+* columns that are not coordinates of the model are ignored (and named);
+* the coordinates are low-passed as OpenSim does (:func:`~robowalk_pin.motion.filtering.lowpass_opensim`,
+  default 6 Hz) and differentiated by an interpolating quintic spline
+  (:func:`~robowalk_pin.motion.filtering.spline_derivatives`).
+
+Degrees and radians are checked both ways: rotational values over 2π in a file that says radians are
+refused (as :meth:`Gait.from_table <robowalk_pin.motion.gait.Gait.from_table>` does); a whole trial whose
+rotational values span less than 0.2 in a file read as degrees gets a warning note (radians labelled as
+degrees, or a trial without motion).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DataFileError
+from ..human.osim_tree import OsimTree
+from ..io.storage import read_table
+from ..io.table import Table
+from .filtering import FILTERS, check_uniform_time, lowpass, lowpass_opensim, spline_derivatives
+
+__all__ = ["OsimMotion"]
+
+
+@dataclass(frozen=True)
+class OsimMotion:
+    """Coordinates of an OpenSim model over time, with their rates and accelerations.
+
+    Attributes:
+        time: (N,) [s].
+        q: (N, n) values in :attr:`coordinates` order [rad, m].
+        v: (N, n) rates [rad/s, m/s].
+        a: (N, n) accelerations [rad/s², m/s²].
+        coordinates: the model's coordinate names, in its order.
+        source: the file read.
+        notes: one line per thing the reader decided (held, locked, ignored, assumed degrees).
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    coordinates: tuple[str, ...]
+    source: str
+    notes: tuple[str, ...] = ()
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames N."""
+        return int(self.time.shape[0])
+
+    @classmethod
+    def from_file(cls, path, tree: OsimTree, *, cutoff_hz: float | None = 6.0, filter: str = "opensim",
+                  start: float | None = None, end: float | None = None) -> OsimMotion:
+        """Read a coordinates file for ``tree``'s model (module docstring).
+
+        Args:
+            path: a ``.mot``/``.sto`` (OpenSim IK output) or CSV with OpenSim coordinate names.
+            tree: the model.
+            cutoff_hz: low-pass cut-off [Hz] (None: no filter).
+            filter: ``"opensim"`` (default, as OpenSim's ID tool) or ``"butterworth"``.
+            start: first time to keep [s] (default: the file's first).
+            end: last time to keep [s] (default: the file's last).
+
+        Raises:
+            DataFileError: no coordinate of the model in the file, NaN values, degrees/radians mismatch,
+                an empty time window.
+        """
+        return cls.from_table(read_table(path), tree, cutoff_hz=cutoff_hz, filter=filter, start=start, end=end)
+
+    @classmethod
+    def from_table(cls, table: Table, tree: OsimTree, *, cutoff_hz: float | None = 6.0, filter: str = "opensim",
+                   start: float | None = None, end: float | None = None) -> OsimMotion:
+        """The same as :meth:`from_file` for a table already read."""
+        src = table.path or "<table>"
+        if filter not in FILTERS:
+            raise DataFileError(src, f"unknown filter {filter!r}; choose one of {', '.join(FILTERS)}")
+        osim = tree.osim
+        names = tree.coordinates
+        present = [c for c in names if table.has(c)]
+        if not present:
+            raise DataFileError(src, f"no coordinate of the model {osim.name!r} in the file; it has: "
+                                f"{', '.join(table.columns)}; the model's coordinates: {', '.join(names)}")
+        notes = []
+        in_degrees = table.in_degrees
+        if in_degrees is None:
+            in_degrees = True
+            notes.append("no inDegrees in the header: rotational coordinates read as degrees (as OpenSim does)")
+        ignored = [c for c in table.columns if c not in names]
+        if ignored:
+            notes.append(f"ignored columns (not coordinates of the model): {', '.join(ignored)}")
+        table = table.window(start, end) if (start is not None or end is not None) else table
+        time = np.asarray(table.time, dtype=float)
+        n = time.shape[0]
+        q = np.empty((n, len(names)))
+        held, locked = [], []
+        rotational_values = []
+        for j, c in enumerate(names):
+            coord = osim.coordinates[c]
+            if coord.locked:
+                q[:, j] = coord.default_value
+                locked.append(c)
+                continue
+            if not table.has(c):
+                q[:, j] = coord.default_value
+                held.append(f"{c}={coord.default_value:g}")
+                continue
+            col = np.asarray(table.column(c), dtype=float)
+            bad = np.flatnonzero(~np.isfinite(col))
+            if bad.size:
+                raise DataFileError(src, f"NaN/inf values at frames {', '.join(map(str, bad[:5]))}", column=c)
+            if tree.rotational[c]:
+                rotational_values.append(col)
+                col = np.radians(col) if in_degrees else col
+            q[:, j] = col
+        if rotational_values:
+            values = np.abs(np.concatenate(rotational_values))
+            spans = max(float(np.ptp(v)) for v in rotational_values)
+            if not in_degrees and values.max() > 2 * math.pi:
+                raise DataFileError(src, f"rotational values up to {values.max():.4g} exceed 2π: they look like "
+                                    "degrees, but the header says inDegrees=no")
+            if in_degrees and spans < 0.2:
+                notes.append(f"warning: the rotational coordinates move by at most {spans:.3g} deg over the trial: "
+                             "radians labelled as degrees? (set inDegrees=no if so)")
+        if held:
+            notes.append(f"not in the motion, held at their default value: {', '.join(held)}")
+        if locked:
+            notes.append(f"locked in the model, held at their default value: {', '.join(locked)}")
+        if cutoff_hz is not None:
+            check_uniform_time(time, source=src)
+            q = (lowpass_opensim if filter == "opensim" else lowpass)(time, q, cutoff_hz, source=src)
+        q, v, a = spline_derivatives(time, q, order=2, source=src)
+        return cls(time, q, v, a, names, src, tuple(notes))

@@ -1,0 +1,195 @@
+"""One ``robowalk id`` run: inverse dynamics of a trial as OpenSim's InverseDynamicsTool computes it.
+
+Two solves, chosen by the model and the options:
+
+* **Full 3-D** (an OpenSim ``.osim`` model with force plates, the default): every coordinate of the
+  model (:class:`~robowalk_pin.human.osim_tree.OsimTree`), the plates' force, centre of pressure and
+  free torque applied in 3-D (:func:`~robowalk_pin.io.external_loads.ground_wrenches`),
+  :func:`~robowalk_pin.dynamics.osim_inverse.osim_inverse_dynamics`: OpenSim's columns, OpenSim's values.
+* **Sagittal** (``sagittal=True``, our own ``.toml``/``.urdf`` models, or no plates): our 10-coordinate
+  human, with the measured loads projected on the sagittal plane
+  (:func:`~robowalk_pin.dynamics.measured.measured_inverse_dynamics`) or, without plates, the ground
+  reactions estimated from the kinematics (:func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`).
+
+The time window is the motion's, cut to ``[start, end]`` when given and to the plates' time range when
+the plates cover less (with a note): the solve runs on the overlap.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..conventions import OPENSIM_FOOT_BODIES
+from ..errors import DataFileError, ParameterError
+
+__all__ = ["InverseDynamicsRun", "reference_differences", "run_inverse_dynamics"]
+
+
+@dataclass(frozen=True)
+class InverseDynamicsRun:
+    """The generalised forces of one trial, in OpenSim's format.
+
+    Attributes:
+        time: (N,) [s].
+        labels: OpenSim column names (``<coordinate>_moment`` [N·m] / ``<coordinate>_force`` [N]).
+        values: (N, n) generalised forces.
+        mode: how they were computed (one line, for the report).
+        model: the model's source.
+        motion: the motion's source.
+        notes: one line per decision the run made (held coordinates, a trimmed window, …).
+        estimated: without plates, the :class:`~robowalk_pin.dynamics.inverse.InverseDynamicsResult` whose
+            ground reactions were estimated (to write as a force-plate file), else None.
+        full_model: True for the full 3-D solve.
+    """
+
+    time: np.ndarray
+    labels: tuple[str, ...]
+    values: np.ndarray
+    mode: str
+    model: str
+    motion: str
+    notes: tuple[str, ...] = ()
+    estimated: object = field(default=None, repr=False)
+    full_model: bool = False
+
+
+def _window(motion_time: np.ndarray, plate_time: np.ndarray | None, start: float | None, end: float | None,
+            source: str, notes: list[str]) -> tuple[float | None, float | None]:
+    """The solve's time window: [start, end] ∩ the plates' range, with a note when the plates cut it."""
+    lo = motion_time[0] if start is None else max(float(start), motion_time[0])
+    hi = motion_time[-1] if end is None else min(float(end), motion_time[-1])
+    if plate_time is not None:
+        p0, p1 = float(plate_time[0]), float(plate_time[-1])
+        if p0 > lo + 1e-9 or p1 < hi - 1e-9:
+            new_lo, new_hi = max(lo, p0), min(hi, p1)
+            if new_hi - new_lo <= 0:
+                raise DataFileError(source, f"the plates cover {p0:g}–{p1:g} s and the motion {lo:g}–{hi:g} s: no "
+                                    "overlap")
+            notes.append(f"the plates cover {p0:g}–{p1:g} s: solved on the overlap {new_lo:g}–{new_hi:g} s "
+                         f"(the motion covers {lo:g}–{hi:g} s)")
+            lo, hi = new_lo, new_hi
+    return (None if start is None and lo == motion_time[0] else lo,
+            None if end is None and hi == motion_time[-1] else hi)
+
+
+def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLike[str], *,
+                         grf: str | os.PathLike[str] | None = None, loads: str | os.PathLike[str] | None = None,
+                         sagittal: bool = False, lowpass: float | None = 6.0, filter: str = "opensim",
+                         dsp: str = "smooth", start: float | None = None, end: float | None = None,
+                         match_opensim: bool = False) -> InverseDynamicsRun:
+    """Inverse dynamics of one trial (module docstring).
+
+    Args:
+        model: an OpenSim ``.osim``, our ``.toml``/``.urdf``, or ``"paper"``.
+        motion: the coordinates (``.mot``/``.sto``, e.g. OpenSim IK output, or ``.csv``).
+        grf: the force-plate file (with ``loads``).
+        loads: the OpenSim ExternalLoads ``.xml`` naming the body each plate loads.
+        sagittal: solve our 10-coordinate sagittal human even for an ``.osim`` with plates.
+        lowpass: coordinate low-pass cut-off [Hz] (None: none).
+        filter: ``"opensim"`` (as OpenSim's ID tool) or ``"butterworth"``.
+        dsp: without plates, the double-support distribution.
+        start: first time to solve [s].
+        end: last time to solve [s].
+        match_opensim: full 3-D: reproduce Simbody's velocity-product approximation of a CustomJoint
+            whose coordinate drives several rotations (a walker knee;
+            :func:`~robowalk_pin.dynamics.osim_inverse.simbody_rate_correction`) instead of the exact
+            derivative.
+
+    Raises:
+        ParameterError: ``grf`` without ``loads`` or the reverse; ``start`` after ``end``.
+        RobowalkError: a model, motion or plate file that cannot be used.
+    """
+    from ..io.storage import read_table
+
+    if (grf is None) != (loads is None):
+        raise ParameterError("grf", "--grf and --loads go together (the loads file says which body each plate loads)")
+    if start is not None and end is not None and start >= end:
+        raise ParameterError("start", f"must be before end, got start={start:g} s, end={end:g} s")
+    notes: list[str] = []
+    table = read_table(motion)
+    external = plates = None
+    if grf is not None:
+        from ..io.external_loads import read_external_loads
+        from ..io.force_plates import read_force_plates
+
+        external, plates = read_external_loads(loads), read_force_plates(grf)
+    lo, hi = _window(table.time, None if plates is None else plates.time, start, end, str(grf or motion), notes)
+    if lo is not None or hi is not None:
+        table = table.window(lo, hi)
+    full = str(model).lower().endswith(".osim") and plates is not None and not sagittal
+    if full:
+        from ..dynamics.osim_inverse import osim_inverse_dynamics
+        from ..human.osim_tree import OsimTree
+        from ..io.external_loads import ground_wrenches
+        from ..motion.osim_motion import OsimMotion
+
+        tree = OsimTree.from_file(model)
+        m = OsimMotion.from_table(table, tree, cutoff_hz=lowpass, filter=filter)
+        notes += list(m.notes)
+        tau = osim_inverse_dynamics(tree, m, ground_wrenches(external, plates, m.time), match_opensim=match_opensim)
+        mode = (f"full 3-D model, {len(tree.coordinates)} coordinates, measured ground reactions "
+                f"({Path(grf).name}, {Path(loads).name})"
+                + (", CustomJoint rates as Simbody's" if match_opensim else ""))
+        return InverseDynamicsRun(m.time, tree.labels, tau, mode, str(model), m.source, tuple(notes), None, True)
+
+    from ..dynamics.measured import opensim_generalized_forces
+    from ..human.model import HumanModel
+    from ..motion.gait import Gait
+
+    human = HumanModel.load(model)
+    gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)
+    estimated = None
+    if plates is not None:
+        from ..dynamics.measured import measured_inverse_dynamics
+        from ..io.external_loads import body_wrenches
+
+        wrenches = body_wrenches(external, plates, gait.time, OPENSIM_FOOT_BODIES)
+        tau = measured_inverse_dynamics(human, gait, wrenches).tau
+        mode = f"sagittal model, measured ground reactions ({Path(grf).name}, {Path(loads).name})"
+    else:
+        from ..dynamics.inverse import inverse_dynamics
+
+        estimated = inverse_dynamics(human, gait, dsp=dsp)
+        tau = estimated.tau
+        mode = f"sagittal model, ground reactions estimated from kinematics (DSP: {dsp})"
+    labels, values = opensim_generalized_forces(tau, human.coordinate_names)
+    return InverseDynamicsRun(gait.time, tuple(labels), values, mode, human.source, gait.source, tuple(notes),
+                              estimated, False)
+
+
+def reference_differences(run: InverseDynamicsRun, reference: str | os.PathLike[str]
+                          ) -> tuple[dict[str, tuple[float, float]], list[str]]:
+    """RMS difference of each column from a reference ID output (e.g. OpenSim's), over their common times.
+
+    The reference is interpolated at the run's times inside its own time range only (never
+    extrapolated); the frames outside it are left out, with a note.
+
+    Returns:
+        ``({label: (RMS difference, RMS difference / peak |reference|)}, notes)`` for the labels both have.
+
+    Raises:
+        DataFileError: the reference covers none of the run's times.
+    """
+    from ..io.storage import read_storage
+
+    table = read_storage(reference)
+    inside = (run.time >= table.time[0] - 1e-9) & (run.time <= table.time[-1] + 1e-9)
+    if not inside.any():
+        raise DataFileError(str(reference), f"covers {table.time[0]:g}–{table.time[-1]:g} s, none of the run's "
+                            f"{run.time[0]:g}–{run.time[-1]:g} s")
+    notes = []
+    if not inside.all():
+        notes.append(f"the reference covers {table.time[0]:g}–{table.time[-1]:g} s: compared on "
+                     f"{int(inside.sum())} of {inside.size} frames")
+    t = run.time[inside]
+    out = {}
+    for k, label in enumerate(run.labels):
+        if table.has(label):
+            ref = np.interp(t, table.time, table.column(label))
+            d = float(np.sqrt(np.mean((run.values[inside, k] - ref) ** 2)))
+            out[label] = (d, d / max(float(np.abs(ref).max()), 1e-12))
+    return out, notes
