@@ -5,6 +5,8 @@ Reports median and p99 per-frame times [µs] and ratios for:
 * human inverse dynamics with measured ground reactions on the subject01 trial, against OpenSim's
   InverseDynamicsTool on the same trial and setup (its ``run()`` only; needs the opensim wheel and
   ../shared/data);
+* full 3-D inverse dynamics with measured ground reactions on the Rajagopal 2016 walk (39 coordinates)
+  against OpenSim's InverseDynamicsTool ``run()`` in the same process (key ``measured_id_rajagopal2016``);
 * kinematics-only human inverse dynamics (SSP/DSP) on the built-in gait;
 * the full with/without comparison (device IK, seat forces, augmented dynamics and its checks);
 * one trajectory-kinematics pass of the worn tree (states and frame Jacobians for all frames) against
@@ -89,19 +91,30 @@ def bench_measured_id(repeats: int) -> dict:
     except ImportError:
         out["opensim"] = {"skipped": 'not installed: pip install "robowalk-pin[engines]"'}
         return out
+    times = _opensim_id_runs(osim, DATA / "subject01.osim", DATA / "subject01_walk_IK.mot",
+                             DATA / "subject01_walk_grf.xml", (0.0, 2.5), repeats)
+    out["opensim"] = _per_frame(times, frames)
+    out["speedup_compute"] = out["opensim"]["median_us"] / out["ours_compute"]["median_us"]
+    out["speedup_end_to_end"] = out["opensim"]["median_us"] / out["ours_end_to_end"]["median_us"]
+    return out
+
+
+def _opensim_id_runs(osim, model_path: Path, motion: Path, loads: Path, window: tuple[float, float],
+                     repeats: int) -> list[float]:
+    """Wall times of OpenSim's InverseDynamicsTool.run() on a trial (6 Hz coordinate filter, muscles off)."""
     osim.Logger.setLevelString("error")
     workdir = Path(tempfile.mkdtemp(prefix="bench_osim_"))
-    model = osim.Model(str(DATA / "subject01.osim"))
+    model = osim.Model(str(model_path))
     model.initSystem()
     times = []
     for k in range(repeats):
         tool = osim.InverseDynamicsTool()
         tool.setModel(model)
-        tool.setCoordinatesFileName(str(DATA / "subject01_walk_IK.mot"))
+        tool.setCoordinatesFileName(str(motion))
         tool.setLowpassCutoffFrequency(6.0)
-        tool.setExternalLoadsFileName(str(DATA / "subject01_walk_grf.xml"))
-        tool.setStartTime(0.0)
-        tool.setEndTime(2.5)
+        tool.setExternalLoadsFileName(str(loads))
+        tool.setStartTime(window[0])
+        tool.setEndTime(window[1])
         excluded = osim.ArrayStr()
         excluded.append("Muscles")
         tool.setExcludedForces(excluded)
@@ -110,6 +123,45 @@ def bench_measured_id(repeats: int) -> dict:
         t0 = time.perf_counter()
         tool.run()
         times.append(time.perf_counter() - t0)
+    return times
+
+
+def bench_measured_id_rajagopal(repeats: int) -> dict:
+    """Full 3-D measured-load ID of the Rajagopal 2016 walk (39 coordinates) vs OpenSim's tool, same process.
+
+    ``ours_compute``: the solve on the read motion and plates; ``ours_end_to_end``: reading, filtering and
+    differentiating the motion, reading the plates, then the solve (the model is built once, as OpenSim's
+    tool gets its model built). OpenSim: ``InverseDynamicsTool.run()`` with the model set.
+    """
+    folder = DATA.parent / "opensim_rajagopal2016_walk"
+    if not (folder / "subject_scaled_walk.osim").is_file():
+        return {"skipped": f"no reference data at {folder}"}
+    from robowalk_pin.dynamics.osim_inverse import osim_inverse_dynamics
+    from robowalk_pin.human.osim_tree import OsimTree
+    from robowalk_pin.io.external_loads import ground_wrenches, read_external_loads
+    from robowalk_pin.io.force_plates import read_force_plates
+    from robowalk_pin.motion.osim_motion import OsimMotion
+
+    tree = OsimTree.from_file(folder / "subject_scaled_walk.osim")
+
+    def prepare():
+        motion = OsimMotion.from_file(folder / "walk_IK.mot", tree)
+        loads = read_external_loads(folder / "walk_grf.xml")
+        return motion, ground_wrenches(loads, read_force_plates(loads.datafile), motion.time)
+
+    motion, wrenches = prepare()
+    osim_inverse_dynamics(tree, motion, wrenches)  # warm-up (compiled kernels)
+    frames = motion.n_frames
+    out = {"ours_compute": _per_frame(_runs(lambda: osim_inverse_dynamics(tree, motion, wrenches), repeats), frames),
+           "ours_end_to_end": _per_frame(_runs(lambda: osim_inverse_dynamics(tree, *prepare()), repeats), frames),
+           "coordinates": len(tree.coordinates), "expanded_axes": tree.model.nv}
+    try:
+        import opensim as osim
+    except ImportError:
+        out["opensim"] = {"skipped": 'not installed: pip install "robowalk-pin[engines]"'}
+        return out
+    times = _opensim_id_runs(osim, folder / "subject_scaled_walk.osim", folder / "walk_IK.mot",
+                             folder / "walk_grf.xml", (0.0, 2.37), max(3, repeats // 3))
     out["opensim"] = _per_frame(times, frames)
     out["speedup_compute"] = out["opensim"]["median_us"] / out["ours_compute"]["median_us"]
     out["speedup_end_to_end"] = out["opensim"]["median_us"] / out["ours_end_to_end"]["median_us"]
@@ -306,6 +358,7 @@ def main(argv: list[str] | None = None) -> dict:
     calls = 10_000 if args.quick else 100_000
     results = {"machine": {"python": sys.version.split()[0], "pinocchio": pin.__version__}}
     steps = [("measured_id_subject01", lambda: bench_measured_id(max(3, args.repeats // 3))),
+             ("measured_id_rajagopal2016", lambda: bench_measured_id_rajagopal(args.repeats)),
              ("kinematic_id_default_gait", lambda: bench_kinematic_id(args.repeats)),
              ("full_comparison_default_gait", lambda: bench_comparison(args.repeats)),
              ("trajectory_kinematics_worn_tree", lambda: bench_trajectory_kinematics(args.repeats)),

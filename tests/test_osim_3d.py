@@ -282,3 +282,15 @@ def test_a_model_without_the_coordinates_is_a_model_error(tmp_path):
                                                        "<coordinates>no_such</coordinates>", 1))
     with pytest.raises(ModelFileError):
         OsimTree.from_file(path)
+
+
+def test_all_orders_at_once_equal_each_order():
+    from robowalk_pin.io.osim.functions import MultiplierFunction, SimmSpline, evaluate_function, evaluate_orders
+
+    x = np.linspace(-2.0, 1.5, 9)
+    spline = SimmSpline(tuple(x), tuple(0.1 * np.sin(x) + 0.02 * x ** 2))
+    t = np.concatenate([np.linspace(-3.0, 2.5, 301), x, x + 1e-14])  # outside, inside, on and next to the knots
+    for function in (spline, MultiplierFunction(spline, 1.7)):
+        together = evaluate_orders(function, t, 2)
+        for order in range(3):
+            np.testing.assert_array_equal(together[order], evaluate_function(function, t, order))

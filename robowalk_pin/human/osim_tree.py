@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelFileError, ParameterError
-from ..io.osim.functions import LinearFunction, evaluate_function
+from ..io.osim.functions import LinearFunction, evaluate_function, evaluate_orders
 from ..io.osim.model import OsimJoint, OsimModel, inverse_transform
 from ..multibody.tree import TreeKinematics
 
@@ -214,11 +214,13 @@ class OsimTree:
         curve = np.zeros((n, nv))
         for k, ax in enumerate(self.axes):
             c = self._coord_of_axis[k]
-            arg = q[:, c] if c >= 0 else np.zeros(n)
-            x[:, k] = evaluate_function(ax.function, arg, 0)
-            if c >= 0:
-                slope[:, k] = evaluate_function(ax.function, arg, 1)
-                curve[:, k] = evaluate_function(ax.function, arg, 2) if a is not None else 0.0
+            if c < 0:
+                x[:, k] = evaluate_function(ax.function, np.zeros(n), 0)
+                continue
+            values = evaluate_orders(ax.function, q[:, c], 2 if a is not None else 1)
+            x[:, k], slope[:, k] = values[0], values[1]
+            if a is not None:
+                curve[:, k] = values[2]
         xd = xdd = None
         cols = np.where(self._coord_of_axis >= 0, self._coord_of_axis, 0)
         if v is not None:

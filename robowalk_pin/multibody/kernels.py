@@ -21,7 +21,7 @@ from numba import njit
 
 __all__ = [
     "ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "solve_lu",
-    "inverse_condition", "batch_solve",
+    "inverse_condition", "batch_solve", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -234,6 +234,81 @@ def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return X[..., 0] if vector else X
 
 
+@njit(cache=True, error_model="numpy")
+def wrench_forces(parent, revolute, R0, p0, axis, q, load_dof, load_wrench, out):
+    """``out[i] = Σ_b J_bᵀ W_b`` for 3-D wrenches on bodies of a tree of 1-DoF joints, all frames.
+
+    The joint frames by the recursion of :mod:`robowalk_pin.multibody.tree` (positions only): per
+    coordinate d with parent p, ``R_d = R_p R₀ Rot(u, q)`` (revolute) or ``R_p R₀`` (prismatic),
+    ``o_d = o_p + R_p p₀ (+ a_d q)``, world axis ``a_d = R_p R₀ u``. A wrench ``W = (f, m)`` about the world
+    origin on the body of coordinate b has virtual power ``a_k·(m − o_k × f)`` (revolute k) or ``a_k·f``
+    (prismatic k) on every coordinate k on the path from b to the root.
+
+    Args:
+        parent: (nv,) parent coordinate (−1: the world), parents before children.
+        revolute: (nv,) True for revolute coordinates.
+        R0: (nv, 3, 3) constant placement rotations.
+        p0: (nv, 3) constant placement translations.
+        axis: (nv, 3) local unit axes.
+        q: (N, nv) coordinates.
+        load_dof: (L,) the coordinate each load's body moves with (−1: the world: no effect).
+        load_wrench: (L, N, 6) the wrenches (f, m), world axes, moment about the origin.
+        out: (N, nv) written.
+    """
+    n, nv = q.shape
+    R = np.empty((nv, 3, 3))
+    o = np.empty((nv, 3))
+    ax = np.empty((nv, 3))
+    M = np.empty((3, 3))
+    for i in range(n):
+        for d in range(nv):
+            p = parent[d]
+            for r in range(3):  # M = R_p R0, o = o_p + R_p p0
+                orow = p0[d, r] if p < 0 else o[p, r]
+                for k in range(3):
+                    if p < 0:
+                        M[r, k] = R0[d, r, k]
+                    else:
+                        M[r, k] = R[p, r, 0] * R0[d, 0, k] + R[p, r, 1] * R0[d, 1, k] + R[p, r, 2] * R0[d, 2, k]
+                    if p >= 0:
+                        orow += R[p, r, k] * p0[d, k]
+                o[d, r] = orow
+            ux, uy, uz = axis[d, 0], axis[d, 1], axis[d, 2]
+            for r in range(3):
+                ax[d, r] = M[r, 0] * ux + M[r, 1] * uy + M[r, 2] * uz
+            if revolute[d]:
+                c, s = math.cos(q[i, d]), math.sin(q[i, d])
+                t = 1.0 - c  # Rodrigues: Rot(u, θ) = c I + s [u]x + (1 − c) u uᵀ
+                r00, r01, r02 = c + t * ux * ux, t * ux * uy - s * uz, t * ux * uz + s * uy
+                r10, r11, r12 = t * ux * uy + s * uz, c + t * uy * uy, t * uy * uz - s * ux
+                r20, r21, r22 = t * ux * uz - s * uy, t * uy * uz + s * ux, c + t * uz * uz
+                for r in range(3):
+                    m0, m1, m2 = M[r, 0], M[r, 1], M[r, 2]
+                    R[d, r, 0] = m0 * r00 + m1 * r10 + m2 * r20
+                    R[d, r, 1] = m0 * r01 + m1 * r11 + m2 * r21
+                    R[d, r, 2] = m0 * r02 + m1 * r12 + m2 * r22
+            else:
+                for r in range(3):
+                    R[d, r, 0], R[d, r, 1], R[d, r, 2] = M[r, 0], M[r, 1], M[r, 2]
+                    o[d, r] += ax[d, r] * q[i, d]
+        for d in range(nv):
+            out[i, d] = 0.0
+        for b in range(load_dof.shape[0]):
+            fx, fy, fz = load_wrench[b, i, 0], load_wrench[b, i, 1], load_wrench[b, i, 2]
+            mx, my, mz = load_wrench[b, i, 3], load_wrench[b, i, 4], load_wrench[b, i, 5]
+            k = load_dof[b]
+            while k >= 0:
+                if revolute[k]:
+                    cx = o[k, 1] * fz - o[k, 2] * fy
+                    cy = o[k, 2] * fx - o[k, 0] * fz
+                    cz = o[k, 0] * fy - o[k, 1] * fx
+                    out[i, k] += ax[k, 0] * (mx - cx) + ax[k, 1] * (my - cy) + ax[k, 2] * (mz - cz)
+                else:
+                    out[i, k] += ax[k, 0] * fx + ax[k, 1] * fy + ax[k, 2] * fz
+                k = parent[k]
+    return out
+
+
 def kernels_cached() -> bool:
     """Whether numba's on-disk cache seems to hold this module's kernels (its index files exist).
 
@@ -271,3 +346,6 @@ def compile_kernels() -> None:
     points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
     batch_solve(np.eye(2)[None], np.ones((1, 2)))
     inverse_condition(np.eye(2)[None], np.zeros((1, 2, 2)), np.zeros(1))
+    eye = np.repeat(np.eye(3)[None], 2, axis=0)
+    wrench_forces(layout[0], layout[1], eye, np.zeros((2, 3)), np.array([[0.0, 1.0, 0.0]] * 2), q, np.array([1]),
+                  np.zeros((1, 1, 6)), np.zeros((1, 2)))

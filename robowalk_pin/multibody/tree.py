@@ -38,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelFileError
+from .kernels import first_use, wrench_forces
 from .planar_state import PlanarTreeState
 from .spatial_state import TreeState
 
@@ -159,6 +160,7 @@ class TreeKinematics:
                         for j in range(1, model.njoints) if model.inertias[j].mass > 0.0]
         self.total_mass = float(sum(m for _, _, m, _ in self._bodies))
         self._pool: tuple | None = None
+        self._spatial: tuple | None = None  # the layout arrays of the compiled wrench kernel
         self._last: tuple | None = None
         self._sharing = 0
 
@@ -255,12 +257,11 @@ class TreeKinematics:
         tau = self.rnea(q, v, a)
         if not loads:
             return tau
-        state = self.state(q, planar=False)
-        origin = np.zeros((tau.shape[0], 3))
-        for joint, w in loads.items():
-            d = self.last_dof[joint]
-            if d < 0:
-                continue
-            J = state.point_jacobian(d, origin)
-            tau -= np.einsum("nij,ni->nj", J, np.asarray(w, dtype=float))
-        return tau
+        if self._spatial is None:
+            self._spatial = (np.array(self.parent_dof, dtype=np.int64), np.array(self._rev, dtype=np.bool_),
+                             np.array(self._R0), np.array(self._p0), np.array(self._axis))
+        q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
+        dofs = np.array([self.last_dof[j] for j in loads], dtype=np.int64)
+        wrenches = np.ascontiguousarray(np.stack([np.asarray(w, dtype=float) for w in loads.values()]))
+        first_use()
+        return tau - wrench_forces(*self._spatial, q, dofs, wrenches, np.empty_like(tau))

@@ -110,6 +110,7 @@ class SimmSpline:
     b: tuple[float, ...] = field(init=False, repr=False)
     c: tuple[float, ...] = field(init=False, repr=False)
     d: tuple[float, ...] = field(init=False, repr=False)
+    _arrays: tuple = field(init=False, repr=False, compare=False)  # x, y, b, c, d as arrays, for evaluate
 
     def __post_init__(self) -> None:
         """Compute the polynomial coefficients b, c, d."""
@@ -126,6 +127,7 @@ class SimmSpline:
         object.__setattr__(self, "b", tuple(b))
         object.__setattr__(self, "c", tuple(c))
         object.__setattr__(self, "d", tuple(d))
+        object.__setattr__(self, "_arrays", tuple(np.asarray(v, dtype=float) for v in (x, y, b, c, d)))
 
     def _interval(self, xv: float) -> int:
         """Index k of the interval [x_k, x_{k+1}] holding ``xv`` (same bisection as OpenSim)."""
@@ -181,8 +183,7 @@ class SimmSpline:
         the interval by a sorted search.
         """
         x = np.asarray(x, dtype=float)
-        xs, ys = np.asarray(self.x), np.asarray(self.y)
-        b, c, d = np.asarray(self.b), np.asarray(self.c), np.asarray(self.d)
+        xs, ys, b, c, d = self._arrays
         n = xs.size
         k = np.zeros(x.shape, dtype=int) if n < 3 else np.clip(np.searchsorted(xs, x, side="right") - 1, 0, n - 2)
         dx = x - xs[k]
@@ -204,6 +205,27 @@ class SimmSpline:
         out = np.where(np.abs(x - xs[0]) <= _ROUNDOFF, first, out)
         out = np.where(x > xs[-1], above, out)
         return np.where(x < xs[0], below, out)
+
+    def evaluate_orders(self, x: np.ndarray, max_order: int = 2) -> list[np.ndarray]:
+        """``[f, f', …, f^(max_order)]`` at every entry of ``x`` (:meth:`evaluate`, one interval search)."""
+        x = np.asarray(x, dtype=float)
+        xs, ys, b, c, d = self._arrays
+        n = xs.size
+        k = np.zeros(x.shape, dtype=int) if n < 3 else np.clip(np.searchsorted(xs, x, side="right") - 1, 0, n - 2)
+        dx = x - xs[k]
+        bk, ck, dk = b[k], c[k], d[k]
+        at_last, at_first = np.abs(x - xs[-1]) <= _ROUNDOFF, np.abs(x - xs[0]) <= _ROUNDOFF
+        above, below = x > xs[-1], x < xs[0]
+        f = np.where(at_first, ys[0], np.where(at_last, ys[-1], ys[k] + dx * (bk + dx * (ck + dx * dk))))
+        f = np.where(below, ys[0] + (x - xs[0]) * b[0], np.where(above, ys[-1] + (x - xs[-1]) * b[-1], f))
+        out = [f]
+        if max_order >= 1:
+            f1 = np.where(at_first, b[0], np.where(at_last, b[-1], bk + dx * (2.0 * ck + 3.0 * dx * dk)))
+            out.append(np.where(below, b[0], np.where(above, b[-1], f1)))
+        if max_order >= 2:
+            f2 = np.where(at_first, 2.0 * c[0], np.where(at_last, 2.0 * c[-1], 2.0 * ck + 6.0 * dx * dk))
+            out.append(np.where(below | above, 0.0, f2))
+        return out
 
 
 def _simm_coefficients(x: list[float], y: list[float]) -> tuple[list[float], list[float], list[float]]:
@@ -272,6 +294,17 @@ class MultiplierFunction:
     def evaluate(self, x: np.ndarray, order: int = 0) -> np.ndarray:
         """``scale · g^(order)`` at every entry of ``x``."""
         return self.scale * evaluate_function(self.function, x, order)
+
+    def evaluate_orders(self, x: np.ndarray, max_order: int = 2) -> list[np.ndarray]:
+        """``scale · [g, g', …]`` at every entry of ``x``."""
+        return [self.scale * f for f in evaluate_orders(self.function, x, max_order)]
+
+
+def evaluate_orders(function: Any, x: np.ndarray, max_order: int = 2) -> list[np.ndarray]:
+    """``[f, f', …, f^(max_order)]`` of an OpenSim function at every entry of ``x``."""
+    if hasattr(function, "evaluate_orders"):
+        return function.evaluate_orders(x, max_order)
+    return [evaluate_function(function, x, k) for k in range(max_order + 1)]
 
 
 def evaluate_function(function: Any, x: np.ndarray, order: int = 0) -> np.ndarray:
