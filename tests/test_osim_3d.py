@@ -294,3 +294,40 @@ def test_all_orders_at_once_equal_each_order():
         together = evaluate_orders(function, t, 2)
         for order in range(3):
             np.testing.assert_array_equal(together[order], evaluate_function(function, t, order))
+
+
+def test_estimated_plates_file_is_named_relative_to_the_loads_file(subject01, tmp_path, monkeypatch):
+    """grf_estimated.xml names grf_estimated.mot so that OpenSim finds it from any working directory."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["id", str(subject01["osim"]), str(subject01["ik"]), "--out", "deep/out"]) == 0
+    xml = (tmp_path / "deep" / "out" / "grf_estimated.xml").read_text()
+    assert "<datafile>grf_estimated.mot</datafile>" in xml
+    loads = read_external_loads(tmp_path / "deep" / "out" / "grf_estimated.xml")
+    assert loads.datafile is not None and read_force_plates(loads.datafile).time.size > 0
+
+
+def test_a_motion_without_indegrees_is_read_in_degrees_as_opensim_does(tmp_path):
+    paths = synthetic_osim.write_trial(tmp_path)
+    text = paths["mot"].read_text().replace("inDegrees=yes\n", "")
+    no_header = tmp_path / "no_header.mot"
+    no_header.write_text(text)
+    tree = OsimTree.from_file(paths["osim"])
+    with_header = OsimMotion.from_file(paths["mot"], tree, cutoff_hz=None)
+    without = OsimMotion.from_file(no_header, tree, cutoff_hz=None)
+    np.testing.assert_array_equal(with_header.q, without.q)
+    assert any("read as degrees" in note for note in without.notes)
+
+
+def test_the_sagittal_solve_of_a_walker_knee_model_runs(rajagopal):
+    """The walker knee's coupled rotations are frozen for the sagittal import (a general 3-D tree state
+    then serves the coupled-knee solve, which used to fail with an AttributeError)."""
+    from robowalk_pin.human.osim_import import import_osim
+
+    imported = import_osim(rajagopal["osim"])
+    frozen = {(f["joint"], f["axis"]) for f in imported.report["frozen_rotations"]}
+    assert frozen == {(f"walker_knee_{s}", a) for s in "rl" for a in ("rotation2", "rotation3")}
+    run = run_inverse_dynamics(rajagopal["osim"], rajagopal["ik"], grf=rajagopal["grf"], loads=rajagopal["loads"],
+                               sagittal=True)
+    diffs, _ = reference_differences(run, rajagopal["id"])
+    assert len(diffs) == 10 and np.isfinite(run.values).all()
+    assert max(r for _, r in diffs.values()) < 0.3  # the sagittal approximation of a 3-D walk: 2–21 % here

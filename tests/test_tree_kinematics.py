@@ -30,10 +30,13 @@ def _worst_errors(model: pin.Model, tree: TreeKinematics, n: int, seed: int, pla
     state = tree.state(q, v, a, planar=planar)
     motion = [state.frame_motion(f) for f in range(len(model.frames))]
     jac = [state.jacobian(f) for f in range(len(model.frames))]
+    sag = [state.sagittal_jacobian(f) for f in range(len(model.frames))]
+    sag_point = [state.sagittal_point_jacobian(tree.frame(f)[0], state.position(f)) for f in range(len(model.frames))]
     com = state.com()
     forces = state.subtree_forces(list(range(1, model.njoints)))
     tau = tree.rnea(q, v, a)
-    err = dict.fromkeys(("position", "rotation", "velocity", "acceleration", "jacobian", "com", "force", "rnea"), 0.0)
+    err = dict.fromkeys(("position", "rotation", "velocity", "acceleration", "jacobian", "sagittal", "com", "force",
+                         "rnea"), 0.0)
 
     def worse(key, x, y):
         err[key] = max(err[key], float(np.abs(np.asarray(x) - np.asarray(y)).max()))
@@ -50,7 +53,10 @@ def _worst_errors(model: pin.Model, tree: TreeKinematics, n: int, seed: int, pla
             acc = pin.getFrameClassicalAcceleration(model, data, f, _LWA)
             worse("velocity", np.r_[m["linear"][i], m["angular"][i]], vel.vector)
             worse("acceleration", np.r_[m["linear_acceleration"][i], m["angular_acceleration"][i]], acc.vector)
-            worse("jacobian", jac[f][i], pin.getFrameJacobian(model, data, f, _LWA))
+            J = pin.getFrameJacobian(model, data, f, _LWA)
+            worse("jacobian", jac[f][i], J)
+            worse("sagittal", sag[f][i], J[[0, 2, 4]])
+            worse("sagittal", sag_point[f][i], J[[0, 2, 4]])
         pin.centerOfMass(model, data, q[i], v[i], a[i])
         worse("com", np.r_[com[0][i], com[1][i], com[2][i]], np.r_[data.com[0], data.vcom[0], data.acom[0]])
         worse("rnea", tau[i], pin.rnea(model, data, q[i], v[i], a[i]))
@@ -68,7 +74,7 @@ def test_trajectory_kinematics_equals_pinocchio(name):
     assert (tree.planar is not None) == (name != "manipulator (3-D)")
     err = _worst_errors(model, tree, n=12, seed=hash(name) % 1000)
     for key, tol in (("position", 1e-12), ("rotation", 1e-12), ("velocity", 1e-11), ("acceleration", 1e-10),
-                     ("jacobian", 1e-12), ("com", 1e-10), ("force", 1e-9), ("rnea", 1e-9)):
+                     ("jacobian", 1e-12), ("sagittal", 1e-12), ("com", 1e-10), ("force", 1e-9), ("rnea", 1e-9)):
         assert err[key] < tol, (name, key, err[key])
 
 

@@ -153,6 +153,9 @@ def get_parser() -> argparse.ArgumentParser:
     idp.add_argument("--sagittal", action="store_true",
                      help="with an .osim and plates: solve our 10-coordinate sagittal human (the out-of-plane "
                      "coordinates held, the plates' loads projected on the plane) instead of the full 3-D model")
+    idp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
+                     help="sagittal model of an .osim: hold a non-sagittal coordinate at VALUE [rad or m] "
+                     "(repeatable; default 0)")
     idp.add_argument("--match-opensim", action="store_true",
                      help="full 3-D: differentiate the rotation axes of a CustomJoint whose coordinate drives "
                      "several rotations (e.g. a walker knee) as OpenSim's Simbody does, instead of exactly "

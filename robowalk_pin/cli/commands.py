@@ -143,7 +143,7 @@ def _cmd_id(args) -> int:
     out = check_report_dir(args.out)
     run = run_inverse_dynamics(args.model, args.motion, grf=args.grf, loads=args.loads, sagittal=args.sagittal,
                                lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
-                               match_opensim=args.match_opensim)
+                               match_opensim=args.match_opensim, hold=_holds(args.hold))
     for note in run.notes:
         print(f"robowalk id: note: {note}", file=sys.stderr)
     ref, ref_notes = reference_differences(run, args.reference) if args.reference else ({}, [])
@@ -161,7 +161,7 @@ def _cmd_id(args) -> int:
         write_force_plates(files[1], result.time, {s: result.wrenches[:, k] for s, k in side.items()},
                            {s: result.sole_positions[:, k] for s, k in side.items()}, result.ground_height)
         foot = "calcn" if str(args.model).lower().endswith(".osim") else "foot"
-        write_external_loads(files[2], files[1].name, bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
+        write_external_loads(files[2], files[1], bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
     write_storage(files[0], run.labels, run.time, run.values, name="Inverse Dynamics Generalized Forces")
     print(f"robowalk id — {run.model}, {run.motion}: {run.time.size} frames, {run.mode}")
     head = f"{'coordinate':<26}{'peak |τ|':>12}{'RMS':>12}" + (f"{'RMS diff vs ref':>18}{'% of ref peak':>15}"
@@ -182,18 +182,24 @@ def _cmd_id(args) -> int:
     return 0
 
 
-def _cmd_osim(args) -> int:
+def _holds(items: list[str]) -> dict[str, float] | None:
+    """``--hold COORD=VALUE`` options as a dict (None when there are none)."""
     from ..errors import ParameterError
-    from ..human.osim_import import import_osim
 
     hold = {}
-    for item in args.hold:
+    for item in items:
         name, _, value = item.partition("=")
         try:
             hold[name.strip()] = float(value)
         except ValueError:
             raise ParameterError("--hold", f"expected COORD=VALUE with a number, got {item!r}") from None
-    imported = import_osim(args.model, hold=hold or None)
+    return hold or None
+
+
+def _cmd_osim(args) -> int:
+    from ..human.osim_import import import_osim
+
+    imported = import_osim(args.model, hold=_holds(args.hold))
     urdf, toml = imported.write(args.out)
     rep = imported.report
     print(f"robowalk osim — {args.model}: {imported.mass:.2f} kg")

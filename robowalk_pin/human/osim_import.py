@@ -57,6 +57,7 @@ from .osim_lumping import (
     _knee_points,
     _map,
     _segment_plan,
+    freeze_coupled_rotations,
 )
 from .params import HumanParams
 
@@ -303,6 +304,7 @@ def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_
 def _import_osim(model: OsimModel, hold: Mapping[str, float] | None, knee_reference_angle: float,
                  toe_length: float | None) -> ImportedModel:
     """:func:`import_osim` on the parsed model (its errors are located by the caller)."""
+    model, frozen_rotations = freeze_coupled_rotations(model, knee_reference_angle)
     where = model.path
     path = Path(where)
     hold = dict(hold or {})
@@ -434,6 +436,7 @@ def _import_osim(model: OsimModel, hold: Mapping[str, float] | None, knee_refere
         "welded_joints": welded,
         "held": held,
         "frozen_translations": frozen,
+        "frozen_rotations": frozen_rotations,
         "knee": knee_report,
         "axis_deviation_deg": axis_dev,
         "pelvis_com_from_base_origin": tuple(float(v) for v in segments["pelvis"].com),

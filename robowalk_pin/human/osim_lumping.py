@@ -12,7 +12,7 @@ import math
 import re
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +25,7 @@ from ..conventions import (
     SIDES,
 )
 from ..errors import ModelFileError, ParameterError
-from ..io.osim.functions import evaluate_function
+from ..io.osim.functions import Constant, evaluate_function
 from ..io.osim.model import OsimJoint, OsimModel, axis_angle, axis_rotation
 from ..io.urdf_xml import add_frame, add_inertia_tensor, add_materials, add_visual, fmt, vec
 from .params import Foot, HumanParams, Segment
@@ -170,6 +170,41 @@ def _check_root(model: OsimModel, joint: OsimJoint, values0, tvals0, m0: np.ndar
                                  "pelvis_ty) along the ground X, Y axes with a rotation pelvis_tilt about the ground "
                                  "Z axis; it cannot be mapped one to one onto our PX·PZ·RY base")
     return float(p0[2])
+
+
+def freeze_coupled_rotations(model: OsimModel, at: float = 0.0) -> tuple[OsimModel, list[dict[str, Any]]]:
+    """The model with the *extra* rotations of a coordinate that drives several rotation axes frozen.
+
+    A walker knee (Rajagopal 2015/2016) turns the shank about its flexion axis linearly and, by splines
+    of the same knee angle, about two other axes (a few degrees of adduction and up to ~15° of axial
+    rotation in deep flexion). A sagittal knee is one revolute joint, so for the sagittal import every
+    rotation axis of a CustomJoint whose coordinate also drives a linear rotation of that joint (the
+    flexion) becomes a Constant: its value with the coordinate at ``at`` [rad]. The translations stay
+    (the knee coupling of :mod:`robowalk_pin.human.knee_coupling` applies them). The full 3-D model
+    (:class:`~robowalk_pin.human.osim_tree.OsimTree`) keeps them all.
+
+    Returns:
+        ``(model, frozen)``: the model (the same object when nothing was frozen) and one entry per
+        frozen axis (``joint``, ``axis``, ``coordinate``, ``value``).
+    """
+    joints, frozen = dict(model.joints), []
+    for name, joint in model.joints.items():
+        if joint.type != "CustomJoint":
+            continue
+        linear = {ax.coordinates[0] for ax in joint.transform_axes
+                  if ax.is_rotation and ax.coordinates and type(ax.function).__name__ == "LinearFunction"}
+        axes, changed = [], False
+        for ax in joint.transform_axes:
+            if (ax.is_rotation and ax.coordinates and ax.coordinates[0] in linear
+                    and type(ax.function).__name__ != "LinearFunction"):
+                value = float(ax.function(at))
+                frozen.append({"joint": name, "axis": ax.name, "coordinate": ax.coordinates[0], "value": value})
+                ax = replace(ax, coordinates=(), function=Constant(value))
+                changed = True
+            axes.append(ax)
+        if changed:
+            joints[name] = replace(joint, transform_axes=tuple(axes))
+    return (replace(model, joints=joints) if frozen else model), frozen
 
 
 def _joint_axis(model: OsimModel, joint: OsimJoint, coord: str, values0, tvals0, x0) -> np.ndarray:

@@ -161,6 +161,10 @@ class TreeState:
         J[:, 3:, cols] = np.swapaxes(axes[:, cols] * rev[None, :, None], 1, 2)
         return J
 
+    def sagittal_point_jacobian(self, d: int, s: np.ndarray) -> np.ndarray:
+        """(N, 3, nv) rows (vx, vz, ωy) of :meth:`point_jacobian` (the planar state's method, for any tree)."""
+        return self.point_jacobian(d, s)[:, [0, 2, 4]]
+
     def jacobian(self, fid: int) -> np.ndarray:
         """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of frame ``fid`` (Pinocchio's ``getFrameJacobian``)."""
         d = self._frame(fid)[0]

@@ -80,7 +80,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
                          grf: str | os.PathLike[str] | None = None, loads: str | os.PathLike[str] | None = None,
                          sagittal: bool = False, lowpass: float | None = 6.0, filter: str = "opensim",
                          dsp: str = "smooth", start: float | None = None, end: float | None = None,
-                         match_opensim: bool = False) -> InverseDynamicsRun:
+                         match_opensim: bool = False, hold: dict[str, float] | None = None) -> InverseDynamicsRun:
     """Inverse dynamics of one trial (module docstring).
 
     Args:
@@ -98,6 +98,8 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
             whose coordinate drives several rotations (a walker knee;
             :func:`~robowalk_pin.dynamics.osim_inverse.simbody_rate_correction`) instead of the exact
             derivative.
+        hold: the sagittal model of an ``.osim``: non-sagittal coordinates held at these values [rad, m]
+            (default 0; :func:`~robowalk_pin.human.osim_import.import_osim`).
 
     Raises:
         ParameterError: ``grf`` without ``loads`` or the reverse; ``start`` after ``end``.
@@ -120,7 +122,10 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     lo, hi = _window(table.time, None if plates is None else plates.time, start, end, str(grf or motion), notes)
     if lo is not None or hi is not None:
         table = table.window(lo, hi)
-    full = str(model).lower().endswith(".osim") and plates is not None and not sagittal
+    is_osim = str(model).lower().endswith(".osim")
+    full = is_osim and plates is not None and not sagittal
+    if hold and not (is_osim and not full):
+        notes.append("--hold applies to the sagittal model of an .osim only: ignored")
     if full:
         from ..dynamics.osim_inverse import osim_inverse_dynamics
         from ..human.osim_tree import OsimTree
@@ -140,7 +145,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     from ..human.model import HumanModel
     from ..motion.gait import Gait
 
-    human = HumanModel.load(model)
+    human = HumanModel.from_osim(model, hold=hold) if is_osim and hold else HumanModel.load(model)
     gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)
     estimated = None
     if plates is not None:
