@@ -11,8 +11,8 @@ import traceback
 from pathlib import Path
 
 __all__ = [
-    "RobowalkError", "ParameterError", "ModelFileError", "DataFileError", "GaitDataError", "ContactError",
-    "UnreachablePoseError", "MissingDependencyError", "one_line", "OutputDirectoryError",
+    "RobowalkError", "ParameterError", "ModelFileError", "DataFileError", "DataWarning", "GaitDataError",
+    "ContactError", "UnreachablePoseError", "MissingDependencyError", "one_line", "OutputDirectoryError",
 ]
 
 #: Longest message :func:`one_line` returns [characters].
@@ -21,6 +21,10 @@ MAX_MESSAGE = 1000
 
 class RobowalkError(Exception):
     """Base class of every error the toolkit raises for bad input or an impossible request."""
+
+
+class DataWarning(UserWarning):
+    """Input that parses but looks implausible (e.g. radians labelled as degrees); the message names the file."""
 
 
 class ParameterError(RobowalkError, ValueError):

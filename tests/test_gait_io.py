@@ -11,7 +11,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.conventions import COORDINATES, OPENSIM_COORDINATES
-from robowalk_pin.errors import DataFileError, GaitDataError, RobowalkError
+from robowalk_pin.errors import DataFileError, DataWarning, GaitDataError, RobowalkError
 
 # The OpenSim -> ours mapping written out by hand from the table in conventions.py's docstring
 # (ours = sign * opensim; angles in degrees in the file, radians in a Gait). Kept independent of
@@ -350,3 +350,40 @@ def test_slice_too_short_raises():
     gait = _no_base_gait()
     with pytest.raises(GaitDataError):
         gait.slice(5, 7)
+
+
+def _mot_text(in_degrees_line: str, scale: float) -> str:
+    gait = rw.normal_gait(cycles=1)
+    names = [c.opensim for c in rw.OPENSIM_COORDINATES]
+    lines = ["walk", "version=1", f"nRows={gait.n_frames}", f"nColumns={len(names) + 1}"]
+    lines += [in_degrees_line] if in_degrees_line else []
+    lines += ["endheader", "\t".join(["time", *names])]
+    signs = {c.opensim: (c.sign, c.is_angle, c.ours) for c in rw.OPENSIM_COORDINATES}
+    for i, t in enumerate(gait.time):
+        row = [t]
+        for name in names:
+            sign, is_angle, ours = signs[name]
+            value = sign * gait.q[i, rw.COORDINATES.index(ours)]
+            row.append(value * scale if is_angle else value)
+        lines.append("\t".join(f"{x:.9f}" for x in row))
+    return "\n".join(lines) + "\n"
+
+
+def test_a_mot_without_indegrees_is_degrees_as_opensim_reads_it(tmp_path):
+    import warnings
+
+    reference = rw.normal_gait(cycles=1)
+    degrees, radians = tmp_path / "deg.mot", tmp_path / "rad.mot"
+    degrees.write_text(_mot_text("", 180.0 / np.pi))
+    radians.write_text(_mot_text("", 1.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        g = rw.Gait.from_file(degrees, cutoff_hz=None)  # degrees, no warning
+    np.testing.assert_allclose(g.q[:, 2:], reference.q[:, 2:], atol=1e-8)
+    with pytest.warns(DataWarning, match="read as radians"):
+        g = rw.Gait.from_file(radians, cutoff_hz=None)  # ambiguous: the values decide
+    np.testing.assert_allclose(g.q[:, 2:], reference.q[:, 2:], atol=1e-8)
+    labelled = tmp_path / "labelled.mot"
+    labelled.write_text(_mot_text("inDegrees=yes", 1.0))
+    with pytest.warns(DataWarning, match="radians labelled as degrees"):
+        rw.Gait.from_file(labelled, cutoff_hz=None)

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from ..conventions import COORDINATES, OPENSIM_COORDINATES
-from ..errors import DataFileError, GaitDataError
+from ..errors import DataFileError, DataWarning, GaitDataError
 from ..io.csv_table import read_csv_table, write_csv
-from ..io.storage import read_storage
+from ..io.storage import STORAGE_SUFFIXES, read_storage
 from ..io.table import Table
 from .filtering import FILTERS, check_uniform_time, lowpass, lowpass_opensim, spline_derivatives
 from .phases import GaitEvents
@@ -161,14 +161,19 @@ class Gait:
                    filter: str = "butterworth") -> Gait:
         """Build from a :class:`~robowalk_pin.io.table.Table` with OpenSim or our coordinate names.
 
-        Angles are in degrees if ``degrees`` (default: the file's ``inDegrees`` flag, else radians).
+        Angles are in degrees if ``degrees`` (default: the file's ``inDegrees`` flag; a ``.mot``/``.sto``
+        without one is in degrees, as OpenSim reads it, unless every angle is within ±2π, when it is read
+        as radians with a :class:`~robowalk_pin.errors.DataWarning`; a CSV without one in radians). Checked
+        both ways: angles over 2π in radians are refused; angles all within ±2π in a file that says degrees
+        (under 6.3°: no walking human) get a DataWarning.
 
         Raises:
             DataFileError: a required coordinate is missing (the message lists what is missing and
                 what the file has), or angles look like degrees while the file says radians.
         """
         src = table.path or "<table>"
-        in_degrees = degrees if degrees is not None else bool(table.in_degrees)
+        storage = str(src).lower().endswith(STORAGE_SUFFIXES)
+        in_degrees = degrees if degrees is not None else (storage if table.in_degrees is None else table.in_degrees)
         opensim_names = {c.opensim for c in OPENSIM_COORDINATES}
         use_opensim = any(c in opensim_names for c in table.columns)
         if use_opensim:
@@ -186,6 +191,17 @@ class Gait:
         ignored = tuple(c for c in table.columns if c not in used)
         n = table.n_frames
         q = np.full((n, len(COORDINATES)), np.nan)
+        angle_cols = [table.column(m[0]) for m in mapping if m[3] and table.has(m[0])]
+        if in_degrees and angle_cols and n > 1 and max(float(np.max(np.abs(c))) for c in angle_cols) <= 2 * math.pi:
+            import warnings
+
+            if degrees is None and table.in_degrees is None:  # ambiguous: the values decide
+                in_degrees = False
+                warnings.warn(f"{src}: no inDegrees line and every joint angle within ±2π: read as radians",
+                              DataWarning, stacklevel=2)
+            else:
+                warnings.warn(f"{src}: every joint angle stays within ±2π, i.e. under 6.3° as degrees: radians "
+                              "labelled as degrees? (fix the header: inDegrees=no)", DataWarning, stacklevel=2)
         scale = math.pi / 180.0 if in_degrees else 1.0
         for name, ours, sign, is_angle in mapping:
             if not table.has(name):
@@ -201,7 +217,7 @@ class Gait:
                 if big.size:
                     raise DataFileError(
                         src, f"values up to {np.nanmax(np.abs(col)):.4g} exceed 2π: they look like degrees, but "
-                        "the header says inDegrees=no (fix the header or pass degrees=True)",
+                        "the header says inDegrees=no (fix the header: inDegrees=yes)",
                         column=name, line=None)
             q[:, COORDINATES.index(ours)] = sign * col * (scale if is_angle else 1.0)
         return cls.from_arrays(table.time, q, cutoff_hz=cutoff_hz, has_base_translation=has_base,
