@@ -66,8 +66,9 @@ def bench_measured_id(repeats: int) -> dict:
     if not (DATA / "subject01.osim").is_file():
         return {"skipped": f"no reference data at {DATA}"}
     from robowalk_pin.dynamics.measured import measured_inverse_dynamics
-    from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
+    from robowalk_pin.io.external_loads import read_external_loads
     from robowalk_pin.io.force_plates import read_force_plates
+    from robowalk_pin.io.plate_wrenches import body_wrenches
 
     human = rw.HumanModel.from_osim(DATA / "subject01.osim")
     loads_file, plates_file = read_external_loads(DATA / "subject01_walk_grf.xml"), read_force_plates(
@@ -138,8 +139,9 @@ def bench_measured_id_rajagopal(repeats: int) -> dict:
         return {"skipped": f"no reference data at {folder}"}
     from robowalk_pin.dynamics.osim_inverse import osim_inverse_dynamics
     from robowalk_pin.human.osim_tree import OsimTree
-    from robowalk_pin.io.external_loads import ground_wrenches, read_external_loads
+    from robowalk_pin.io.external_loads import read_external_loads
     from robowalk_pin.io.force_plates import read_force_plates
+    from robowalk_pin.io.plate_wrenches import ground_wrenches
     from robowalk_pin.motion.osim_motion import OsimMotion
 
     tree = OsimTree.from_file(folder / "subject_scaled_walk.osim")

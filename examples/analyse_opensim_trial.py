@@ -12,8 +12,9 @@ import numpy as np
 import robowalk_pin as rw
 from robowalk_pin.conventions import OPENSIM_FOOT_BODIES
 from robowalk_pin.dynamics.measured import measured_inverse_dynamics
-from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
+from robowalk_pin.io.external_loads import read_external_loads
 from robowalk_pin.io.force_plates import read_force_plates
+from robowalk_pin.io.plate_wrenches import body_wrenches
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "opensim_gait10dof18musc_subject01"
 

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 from robowalk_pin.errors import DataFileError, GaitDataError, ModelFileError, ParameterError
-from robowalk_pin.io.external_loads import ExternalLoads, body_wrenches, read_external_loads, write_external_loads
+from robowalk_pin.io.external_loads import ExternalLoads, read_external_loads, write_external_loads
 from robowalk_pin.io.force_plates import MIN_VERTICAL_FORCE, plate_columns, read_force_plates, write_force_plates
+from robowalk_pin.io.plate_wrenches import body_wrenches
 from robowalk_pin.io.storage import write_storage
 
 BODY_MAP = {"calcn_r": "foot_r", "calcn_l": "foot_l"}

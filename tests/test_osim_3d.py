@@ -22,8 +22,9 @@ from robowalk_pin.cli import main
 from robowalk_pin.dynamics.osim_inverse import osim_inverse_dynamics
 from robowalk_pin.errors import ModelFileError, RobowalkError
 from robowalk_pin.human.osim_tree import OsimTree
-from robowalk_pin.io.external_loads import ground_wrenches, read_external_loads
+from robowalk_pin.io.external_loads import read_external_loads
 from robowalk_pin.io.force_plates import read_force_plates
+from robowalk_pin.io.plate_wrenches import ground_wrenches
 from robowalk_pin.io.storage import read_storage
 from robowalk_pin.motion.osim_motion import OsimMotion
 from robowalk_pin.pipeline.inverse_run import reference_differences, run_inverse_dynamics

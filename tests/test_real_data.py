@@ -8,8 +8,9 @@ import pytest
 import robowalk_pin as rw
 from robowalk_pin.cli import main
 from robowalk_pin.conventions import OPENSIM_FOOT_BODIES as FEET
-from robowalk_pin.io.external_loads import body_wrenches, read_external_loads
+from robowalk_pin.io.external_loads import read_external_loads
 from robowalk_pin.io.force_plates import read_force_plates
+from robowalk_pin.io.plate_wrenches import body_wrenches
 from robowalk_pin.io.storage import read_storage
 from robowalk_pin.verification.dsp_study import dsp_method_study, format_study
 

@@ -22,7 +22,7 @@ from .measured import (
     opensim_generalized_forces,
     write_inverse_dynamics_sto,
 )
-from .osim_inverse import osim_inverse_dynamics
+from .osim_inverse import osim_inverse_dynamics, simbody_rate_correction
 from .realtime import Controller
 from .realtime_kernels import device_state, human_points, motor_torques, prepare
 from .streaming import CHUNK_FRAMES, PAD_S, compare_long
@@ -55,6 +55,7 @@ __all__ = [
     "osim_inverse_dynamics",
     "prepare",
     "shoe_loads_on_human",
+    "simbody_rate_correction",
     "solve_min_norm",
     "solve_min_norm_batch",
     "solve_single_batch",

@@ -2,7 +2,7 @@
 
 For the expanded chain of :class:`~robowalk_pin.human.osim_tree.OsimTree` (one 1-DoF joint per transform
 axis, ``x_k = f_k(q)``) and the measured wrenches ``W_b`` on bodies b (force f, moment about the ground
-origin, ground axes — :func:`~robowalk_pin.io.external_loads.ground_wrenches`)::
+origin, ground axes — :func:`~robowalk_pin.io.plate_wrenches.ground_wrenches`)::
 
     τ_x = RNEA(x, ẋ, ẍ) − Σ_b J_bᵀ W_b          (all frames at once)
     τ_c = Σ_{k: c(k) = c} f_k'(q_c) τ_x,k        (virtual power, :meth:`OsimTree.project`)

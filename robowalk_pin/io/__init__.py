@@ -6,15 +6,9 @@ No Pinocchio and no dynamics here (the bottom layer above :mod:`robowalk_pin.err
 
 from .atomic import atomic_path, atomic_write_bytes, atomic_write_lines, atomic_write_text
 from .csv_table import CSV_SUFFIXES, read_csv_table, write_csv
-from .external_loads import (
-    DEFAULT_BODIES,
-    ExternalForce,
-    ExternalLoads,
-    body_wrenches,
-    read_external_loads,
-    write_external_loads,
-)
+from .external_loads import DEFAULT_BODIES, ExternalForce, ExternalLoads, read_external_loads, write_external_loads
 from .force_plates import MIN_VERTICAL_FORCE, ForcePlateData, plate_columns, read_force_plates, write_force_plates
+from .plate_wrenches import body_wrenches, ground_wrenches
 from .report_dir import MARKER, check_report_dir, is_report_dir, mark_report_dir, prepare_report_dir
 from .storage import STORAGE_SUFFIXES, read_storage, read_table, write_storage
 from .table import Table
@@ -61,6 +55,7 @@ __all__ = [
     "check_report_dir",
     "check_urdf",
     "fmt",
+    "ground_wrenches",
     "is_report_dir",
     "key_line",
     "located",

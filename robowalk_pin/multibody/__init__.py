@@ -9,6 +9,7 @@ from .kernels import (
     points_motion,
     recursion_at,
     solve_lu,
+    wrench_forces,
 )
 from .loading import load_pinocchio_model, reorder_joints, sagittal_root_joint, validate_urdf
 from .mass import mass_weighted, subtree_sums
@@ -34,4 +35,5 @@ __all__ = [
     "solve_lu",
     "subtree_sums",
     "validate_urdf",
+    "wrench_forces",
 ]

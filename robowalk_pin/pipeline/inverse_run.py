@@ -4,7 +4,7 @@ Two solves, chosen by the model and the options:
 
 * **Full 3-D** (an OpenSim ``.osim`` model with force plates, the default): every coordinate of the
   model (:class:`~robowalk_pin.human.osim_tree.OsimTree`), the plates' force, centre of pressure and
-  free torque applied in 3-D (:func:`~robowalk_pin.io.external_loads.ground_wrenches`),
+  free torque applied in 3-D (:func:`~robowalk_pin.io.plate_wrenches.ground_wrenches`),
   :func:`~robowalk_pin.dynamics.osim_inverse.osim_inverse_dynamics`: OpenSim's columns, OpenSim's values.
 * **Sagittal** (``sagittal=True``, our own ``.toml``/``.urdf`` models, or no plates): our 10-coordinate
   human, with the measured loads projected on the sagittal plane
@@ -129,7 +129,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     if full:
         from ..dynamics.osim_inverse import osim_inverse_dynamics
         from ..human.osim_tree import OsimTree
-        from ..io.external_loads import ground_wrenches
+        from ..io.plate_wrenches import ground_wrenches
         from ..motion.osim_motion import OsimMotion
 
         tree = OsimTree.from_file(model)
@@ -150,7 +150,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     estimated = None
     if plates is not None:
         from ..dynamics.measured import measured_inverse_dynamics
-        from ..io.external_loads import body_wrenches
+        from ..io.plate_wrenches import body_wrenches
 
         wrenches = body_wrenches(external, plates, gait.time, OPENSIM_FOOT_BODIES)
         tau = measured_inverse_dynamics(human, gait, wrenches).tau
