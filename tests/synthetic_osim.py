@@ -2,7 +2,7 @@
 
 The two real models of ../shared/data use CustomJoint, PinJoint, UniversalJoint and WeldJoint with
 Constant, LinearFunction, SimmSpline and MultiplierFunction. This one adds a GimbalJoint, a SliderJoint,
-a PlanarJoint, a PolynomialFunction, a mirrored (slope −1) LinearFunction, constant rotations and
+a PlanarJoint, a PolynomialFunction, a mirrored (slope −1) LinearFunction on the free joint, constant rotations and
 translations inside a CustomJoint, oblique joint frames, products of inertia, a locked coordinate and a
 coordinate with a non-zero default value that the motion leaves out — so that ``robowalk id`` on it can
 be checked against OpenSim's own InverseDynamicsTool on the same files.
@@ -100,7 +100,8 @@ def model_xml(single_rotation: bool = False) -> str:
             ("translation2", "base_ty", (0, 1, 0)), ("translation3", "base_tz", (0, 0, 1))]
     base = ("<CustomJoint name=\"base\">" + _frames("base", "ground", origin, origin, "pelvis", origin, origin)
             + cs(*(c for _, c, _ in free)) + "<SpatialTransform>"
-            + "".join(_axis(axis, c, a, _linear()) for axis, c, a in free) + "</SpatialTransform></CustomJoint>")
+            + "".join(_axis(axis, c, a, _linear(-1.0 if c == "base_rx" else 1.0)) for axis, c, a in free)
+            + "</SpatialTransform></CustomJoint>")
     knee = ("<CustomJoint name=\"knee\">" + _frames("knee", "thigh", (0, -0.4, 0), origin, "shank", origin, origin)
             + cs("knee") + "<SpatialTransform>"
             + (_axis("rotation1", "knee", (0, 0, 1), _spline(x, -x + 0.1 * np.sin(x))) if single_rotation

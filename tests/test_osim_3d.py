@@ -174,11 +174,18 @@ def test_every_joint_and_function_against_opensims_solver(tmp_path):
 
 def test_a_coordinate_driving_several_rotations_as_simbody_differentiates_it(tmp_path):
     """A knee whose one coordinate drives three rotations (a walker knee): OpenSim's CustomJoint (Simbody's
-    function-based mobilizer) differentiates the rotation axes W with the joint's whole angular velocity,
-    Ẇ = [0, ω × W₂, ω × W₃], where the derivative gives ω₁ × W₂ and ω₂ × W₃. Our default is exact and
-    differs; ``match_opensim`` adds Simbody's extra acceleration and equals OpenSim's solver to round-off."""
+    function-based mobilizer) differentiates the rotation axes W as Ẇ = [0, V₁ × W₂, V₂ × W₃] (V₁: the
+    angular velocity of the joint's first coordinate alone, V₂: of all but its third; for one coordinate
+    both are ω), where the derivative gives ω₁ × W₂ and ω₂ × W₃. Our default is exact and differs;
+    ``match_opensim`` adds Simbody's extra acceleration and equals OpenSim's solver to round-off — also with
+    the free joint's coordinates listed in another order than its axes use them (Simbody numbers them by
+    first use)."""
     path = tmp_path / "model.osim"
-    path.write_text(synthetic_osim.coupled_knee_xml().replace("<locked>true", "<locked>false"))
+    xml = synthetic_osim.coupled_knee_xml().replace("<locked>true", "<locked>false")
+    rz, rx = (xml.index(f'<Coordinate name="base_{c}">') for c in ("rz", "rx"))
+    end_rx = xml.index("</Coordinate>", rx) + len("</Coordinate>")
+    xml = xml[:rz] + xml[rx:end_rx] + xml[rz:rx] + xml[end_rx:]  # list base_rx before base_rz
+    path.write_text(xml)
     tree = OsimTree.from_file(path)
     motion = _random_motion(tree, n=5)
     ref, _, _ = _opensim_solver(path, tree, motion.q, motion.v, motion.a)
@@ -332,3 +339,28 @@ def test_the_sagittal_solve_of_a_walker_knee_model_runs(rajagopal):
     diffs, _ = reference_differences(run, rajagopal["id"])
     assert len(diffs) == 10 and np.isfinite(run.values).all()
     assert max(r for _, r in diffs.values()) < 0.3  # the sagittal approximation of a 3-D walk: 2–21 % here
+
+
+def test_locked_and_absent_coordinates_and_radians_without_indegrees(tmp_path):
+    paths = synthetic_osim.write_trial(tmp_path)
+    tree = OsimTree.from_file(paths["osim"])
+    table = read_storage(paths["mot"])
+    moved = table.data.copy()
+    moved[:, table.columns.index("tail_tx")] = 0.3 + 0.1 * table.time  # the motion moves a locked coordinate
+    from robowalk_pin.io.storage import write_storage
+
+    write_storage(tmp_path / "moved.mot", table.columns, table.time, moved, name="m", in_degrees=True)
+    motion = OsimMotion.from_file(tmp_path / "moved.mot", tree, cutoff_hz=None)
+    assert np.all(motion.q[:, tree.coordinates.index("tail_tx")] == 0.0)  # held at its default, not the file's
+    assert np.all(motion.q[:, tree.coordinates.index("ankle_y")] == pytest.approx(0.1))  # absent: default_value
+    # the same motion in radians with no inDegrees line: every rotational value within ±2π, so radians
+    rot = [k for k, c in enumerate(table.columns) if tree.rotational[c]]
+    radians = table.data.copy()
+    radians[:, rot] = np.radians(radians[:, rot])
+    write_storage(tmp_path / "rad.mot", table.columns, table.time, radians, name="m", in_degrees=False)
+    text = (tmp_path / "rad.mot").read_text().replace("inDegrees=no\n", "")
+    (tmp_path / "rad_no_header.mot").write_text(text)
+    as_radians = OsimMotion.from_file(tmp_path / "rad_no_header.mot", tree, cutoff_hz=None)
+    reference = OsimMotion.from_file(paths["mot"], tree, cutoff_hz=None)
+    np.testing.assert_allclose(as_radians.q, reference.q, atol=1e-9)
+    assert any("read as radians" in note for note in as_radians.notes)

@@ -175,7 +175,7 @@ def _cmd_id(args) -> int:
             line += f"{d:>18.3f}{100 * rel:>14.2f}%"
         print(line)
     if ref:
-        rel = sorted(r for _, r in ref.values())
+        rel = sorted(r for _, r in ref.values() if r == r)  # not the nan of an all-zero reference column
         print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
               f"reference's peak (RMS, {len(rel)} columns)")
     print("wrote: " + ", ".join(str(f) for f in files))

@@ -97,7 +97,9 @@ def simbody_rate_correction(tree: OsimTree, q: np.ndarray, v: np.ndarray) -> np.
         rotations = [ax for ax in joint.transform_axes if ax.is_rotation] if joint.type == "CustomJoint" else []
         if len(rotations) != 3 or sum(1 for ax in rotations if ax.coordinates) < 2:
             continue
-        coords = joint.coordinates
+        # Simbody numbers a CustomJoint's mobilities as the coordinates first appear in its six axes
+        # (OpenSim >= 4.4 reorders the coordinate list to match), not as the file lists them
+        coords = list(dict.fromkeys(ax.coordinates[0] for ax in joint.transform_axes if ax.coordinates))
         angle, rate, first, not_third = [], [], [], []
         for ax in rotations:
             if ax.coordinates:

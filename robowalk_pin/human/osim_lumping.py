@@ -179,7 +179,8 @@ def freeze_coupled_rotations(model: OsimModel, at: float = 0.0) -> tuple[OsimMod
     of the same knee angle, about two other axes (a few degrees of adduction and up to ~15° of axial
     rotation in deep flexion). A sagittal knee is one revolute joint, so for the sagittal import every
     rotation axis of a CustomJoint whose coordinate also drives a linear rotation of that joint (the
-    flexion) becomes a Constant: its value with the coordinate at ``at`` [rad]. The translations stay
+    flexion) becomes a Constant: its value at our knee angle ``at`` [rad] (OpenSim's value is
+    :data:`~robowalk_pin.conventions.OPENSIM_SIGN` × ours). The translations stay
     (the knee coupling of :mod:`robowalk_pin.human.knee_coupling` applies them). The full 3-D model
     (:class:`~robowalk_pin.human.osim_tree.OsimTree`) keeps them all.
 
@@ -197,7 +198,7 @@ def freeze_coupled_rotations(model: OsimModel, at: float = 0.0) -> tuple[OsimMod
         for ax in joint.transform_axes:
             if (ax.is_rotation and ax.coordinates and ax.coordinates[0] in linear
                     and type(ax.function).__name__ != "LinearFunction"):
-                value = float(ax.function(at))
+                value = float(ax.function(OPENSIM_SIGN.get(ax.coordinates[0], 1) * at))
                 frozen.append({"joint": name, "axis": ax.name, "coordinate": ax.coordinates[0], "value": value})
                 ax = replace(ax, coordinates=(), function=Constant(value))
                 changed = True

@@ -98,9 +98,27 @@ def _is_constant(function) -> bool:
     return type(function).__name__ == "Constant"
 
 
-def _is_linear(function) -> bool:
-    """Whether ``function`` is a LinearFunction (f(q) = ±q on a mirrored side, or any slope)."""
-    return isinstance(function, LinearFunction)
+def _motion_types(osim: OsimModel) -> dict[str, bool]:
+    """Per coordinate, whether OpenSim's motion type is Rotational (OpenSim ≥ 4.4's rule).
+
+    In a CustomJoint a coordinate is Rotational or Translational only where an axis takes it through a
+    LinearFunction of slope ±1 (a mirrored side's −1 included); the last such axis of the six, in
+    OpenSim's order (rotation1…3, translation1…3), decides. Otherwise it is Coupled (a patella's
+    ``knee_angle_r_beta``): its generalised force is ``<name>_force`` and a motion file in degrees holds
+    it unconverted. Pin, Universal and Gimbal coordinates are rotational, a Slider's translational, a
+    Planar joint's first rotational and the other two translational.
+    """
+    out = dict.fromkeys(osim.coordinates, False)
+    for joint in osim.joints.values():
+        if joint.type == "CustomJoint":
+            for ax in joint.transform_axes:
+                f = ax.function
+                if ax.coordinates and isinstance(f, LinearFunction) and abs(f.slope) == 1.0:
+                    out[ax.coordinates[0]] = ax.is_rotation
+        else:
+            for _, rotation, _, coord, _ in _axes_of(joint, osim.path):
+                out[coord] = rotation
+    return out
 
 
 class OsimTree:
@@ -115,9 +133,9 @@ class OsimTree:
         coordinates: the OpenSim coordinates, in file order (the columns of every result).
         body_joint: OpenSim body → the Pinocchio joint its frame moves with.
         body_placement: OpenSim body → the 4×4 pose of its frame in that joint's frame.
-        rotational: per coordinate, OpenSim's motion type: True when a rotation axis takes it linearly
-            (its generalised force is ``<name>_moment``, a motion file in degrees holds it in degrees);
-            False for translational and coupled coordinates (``<name>_force``, never converted).
+        rotational: per coordinate, whether OpenSim's motion type is Rotational (:func:`_motion_types`):
+            its generalised force is ``<name>_moment`` and a motion file in degrees holds it in degrees;
+            translational and coupled coordinates get ``<name>_force`` and are never converted.
     """
 
     def __init__(self, osim: OsimModel):
@@ -145,8 +163,12 @@ class OsimTree:
             parent_joint = self.body_joint[joint.parent_body]
             placement = body_in_joint[joint.parent_body] @ joint.parent.transform()  # F in the parent joint frame
             axes = _axes_of(joint, osim.path) if joint.type != "CustomJoint" or joint.transform_axes else []
+            # a zero axis does nothing, but the rotations of a joint whose coordinates drive two or more
+            # rotations all stay: Simbody's rate correction (dynamics.osim_inverse) may act along any of them
+            keep_rotations = sum(1 for _, rot, _, c, _ in axes if rot and c is not None) >= 2
             for name, rotation, axis, coord, function in axes:
-                if coord is None and _is_constant(function) and float(function(0.0)) == 0.0:
+                if (coord is None and _is_constant(function) and float(function(0.0)) == 0.0
+                        and not (rotation and keep_rotations)):
                     continue  # no motion at all
                 if coord is not None and coord not in osim.coordinates:
                     raise ModelFileError(osim.path, f'<{joint.type} name="{joint.name}">/{name}',
@@ -175,11 +197,7 @@ class OsimTree:
         self.coordinates: tuple[str, ...] = tuple(osim.coordinates)
         index = {c: i for i, c in enumerate(self.coordinates)}
         self._coord_of_axis = np.array([-1 if ax.coordinate is None else index[ax.coordinate] for ax in self.axes])
-        # OpenSim's motion type: a coordinate is rotational when a rotation axis takes it linearly (f = a q + b);
-        # otherwise translational or coupled (a knee's patella coordinate): its force is "_force", and
-        # a motion file in degrees holds it unconverted
-        self.rotational = {c: any(ax.rotation and ax.coordinate == c and _is_linear(ax.function) for ax in self.axes)
-                           for c in self.coordinates}
+        self.rotational = _motion_types(osim)
 
     @classmethod
     def from_file(cls, path) -> OsimTree:

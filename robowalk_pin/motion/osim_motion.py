@@ -5,20 +5,20 @@ for all the coordinates of an :class:`~robowalk_pin.human.osim_tree.OsimTree`, r
 InverseDynamicsTool reads a coordinates file:
 
 * a ``.mot``/``.sto`` with ``inDegrees=yes`` — or with no ``inDegrees`` line at all, which OpenSim reads
-  as degrees — holds the *rotational* coordinates in degrees; translational and coupled ones (e.g. a
-  patella's ``knee_angle_r_beta``) are never converted;
+  as degrees, unless every rotational value is within ±2π (then radians, with a note) — holds the
+  *rotational* coordinates in degrees; translational and coupled ones (e.g. a patella's
+  ``knee_angle_r_beta``) are never converted;
 * a coordinate of the model absent from the file is held at its ``default_value``; a *locked*
   coordinate is held at its default value whatever the file says (OpenSim locks it there); both are
   named in :attr:`OsimMotion.notes`;
 * columns that are not coordinates of the model are ignored (and named);
-* the coordinates are low-passed as OpenSim does (:func:`~robowalk_pin.motion.filtering.lowpass_opensim`,
-  default 6 Hz) and differentiated by an interpolating quintic spline
-  (:func:`~robowalk_pin.motion.filtering.spline_derivatives`).
+* the coordinates of the whole file are low-passed as OpenSim does
+  (:func:`~robowalk_pin.motion.filtering.lowpass_opensim`, default 6 Hz) and differentiated by an
+  interpolating quintic spline (:func:`~robowalk_pin.motion.filtering.spline_derivatives`); a time window
+  is cut afterwards, as OpenSim's tool solves only inside its time range.
 
 Degrees and radians are checked both ways: rotational values over 2π in a file that says radians are
-refused (as :meth:`Gait.from_table <robowalk_pin.motion.gait.Gait.from_table>` does); a whole trial whose
-rotational values span less than 0.2 in a file read as degrees gets a warning note (radians labelled as
-degrees, or a trial without motion).
+refused; a file that says degrees whose rotational values all stay within ±2π gets a warning note.
 """
 
 from __future__ import annotations
@@ -97,19 +97,26 @@ class OsimMotion:
             raise DataFileError(src, f"no coordinate of the model {osim.name!r} in the file; it has: "
                                 f"{', '.join(table.columns)}; the model's coordinates: {', '.join(names)}")
         notes = []
-        in_degrees = table.in_degrees
-        if in_degrees is None:
-            in_degrees = True
-            notes.append("no inDegrees in the header: rotational coordinates read as degrees (as OpenSim does)")
         ignored = [c for c in table.columns if c not in names]
         if ignored:
             notes.append(f"ignored columns (not coordinates of the model): {', '.join(ignored)}")
-        table = table.window(start, end) if (start is not None or end is not None) else table
         time = np.asarray(table.time, dtype=float)
         n = time.shape[0]
+        rotational = [c for c in names if tree.rotational[c] and table.has(c) and not osim.coordinates[c].locked]
+        peak = max((float(np.nanmax(np.abs(table.column(c)))) for c in rotational), default=0.0)
+        in_degrees = table.in_degrees
+        if in_degrees is None:  # OpenSim reads degrees; values all within ±2π are radians (Gait.from_table too)
+            in_degrees = not (rotational and peak <= 2 * math.pi)
+            notes.append("no inDegrees in the header: rotational coordinates read as "
+                         + ("degrees (as OpenSim does)" if in_degrees else "radians (every value within ±2π)"))
+        elif in_degrees and rotational and peak <= 2 * math.pi:
+            notes.append(f"warning: every rotational value is within ±2π ({peak:.3g} at most) in a file that says "
+                         "degrees: radians labelled as degrees? (set inDegrees=no if so)")
+        elif not in_degrees and peak > 2 * math.pi:
+            raise DataFileError(src, f"rotational values up to {peak:.4g} exceed 2π: they look like degrees, but "
+                                "the header says inDegrees=no")
         q = np.empty((n, len(names)))
         held, locked = [], []
-        rotational_values = []
         for j, c in enumerate(names):
             coord = osim.coordinates[c]
             if coord.locked:
@@ -124,25 +131,23 @@ class OsimMotion:
             bad = np.flatnonzero(~np.isfinite(col))
             if bad.size:
                 raise DataFileError(src, f"NaN/inf values at frames {', '.join(map(str, bad[:5]))}", column=c)
-            if tree.rotational[c]:
-                rotational_values.append(col)
-                col = np.radians(col) if in_degrees else col
-            q[:, j] = col
-        if rotational_values:
-            values = np.abs(np.concatenate(rotational_values))
-            spans = max(float(np.ptp(v)) for v in rotational_values)
-            if not in_degrees and values.max() > 2 * math.pi:
-                raise DataFileError(src, f"rotational values up to {values.max():.4g} exceed 2π: they look like "
-                                    "degrees, but the header says inDegrees=no")
-            if in_degrees and spans < 0.2:
-                notes.append(f"warning: the rotational coordinates move by at most {spans:.3g} deg over the trial: "
-                             "radians labelled as degrees? (set inDegrees=no if so)")
+            q[:, j] = np.radians(col) if (tree.rotational[c] and in_degrees) else col
         if held:
             notes.append(f"not in the motion, held at their default value: {', '.join(held)}")
         if locked:
             notes.append(f"locked in the model, held at their default value: {', '.join(locked)}")
-        if cutoff_hz is not None:
+        if cutoff_hz is not None:  # the whole file, as OpenSim's tool: the window is cut afterwards
             check_uniform_time(time, source=src)
             q = (lowpass_opensim if filter == "opensim" else lowpass)(time, q, cutoff_hz, source=src)
         q, v, a = spline_derivatives(time, q, order=2, source=src)
+        if start is not None or end is not None:
+            keep = np.ones(n, dtype=bool)
+            if start is not None:
+                keep &= time >= start - 1e-6
+            if end is not None:
+                keep &= time <= end + 1e-6
+            if keep.sum() < 2:
+                raise DataFileError(src, f"fewer than 2 frames in the time window [{start}, {end}] s (the file "
+                                    f"covers {time[0]:g}–{time[-1]:g} s)")
+            time, q, v, a = time[keep], q[keep], v[keep], a[keep]
         return cls(time, q, v, a, names, src, tuple(notes))

@@ -28,6 +28,9 @@ from ..errors import DataFileError, ParameterError
 
 __all__ = ["InverseDynamicsRun", "reference_differences", "run_inverse_dynamics"]
 
+#: Time tolerance of the window [s]: the plates' (:mod:`robowalk_pin.io.plate_wrenches`).
+_TOL = 1e-6
+
 
 @dataclass(frozen=True)
 class InverseDynamicsRun:
@@ -64,7 +67,7 @@ def _window(motion_time: np.ndarray, plate_time: np.ndarray | None, start: float
     hi = motion_time[-1] if end is None else min(float(end), motion_time[-1])
     if plate_time is not None:
         p0, p1 = float(plate_time[0]), float(plate_time[-1])
-        if p0 > lo + 1e-9 or p1 < hi - 1e-9:
+        if p0 > lo + _TOL or p1 < hi - _TOL:
             new_lo, new_hi = max(lo, p0), min(hi, p1)
             if new_hi - new_lo <= 0:
                 raise DataFileError(source, f"the plates cover {p0:g}–{p1:g} s and the motion {lo:g}–{hi:g} s: no "
@@ -120,8 +123,6 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
 
         external, plates = read_external_loads(loads), read_force_plates(grf)
     lo, hi = _window(table.time, None if plates is None else plates.time, start, end, str(grf or motion), notes)
-    if lo is not None or hi is not None:
-        table = table.window(lo, hi)
     is_osim = str(model).lower().endswith(".osim")
     full = is_osim and plates is not None and not sagittal
     if hold and not (is_osim and not full):
@@ -133,7 +134,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         from ..motion.osim_motion import OsimMotion
 
         tree = OsimTree.from_file(model)
-        m = OsimMotion.from_table(table, tree, cutoff_hz=lowpass, filter=filter)
+        m = OsimMotion.from_table(table, tree, cutoff_hz=lowpass, filter=filter, start=lo, end=hi)
         notes += list(m.notes)
         tau = osim_inverse_dynamics(tree, m, ground_wrenches(external, plates, m.time), match_opensim=match_opensim)
         mode = (f"full 3-D model, {len(tree.coordinates)} coordinates, measured ground reactions "
@@ -146,7 +147,13 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     from ..motion.gait import Gait
 
     human = HumanModel.from_osim(model, hold=hold) if is_osim and hold else HumanModel.load(model)
-    gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)
+    gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)  # the whole file, then the window
+    if lo is not None or hi is not None:
+        inside = np.flatnonzero((gait.time >= (gait.time[0] if lo is None else lo) - _TOL)
+                                & (gait.time <= (gait.time[-1] if hi is None else hi) + _TOL))
+        if inside.size < 2:
+            raise DataFileError(str(motion), f"fewer than 2 frames in the time window [{lo}, {hi}] s")
+        gait = gait.slice(int(inside[0]), int(inside[-1]) + 1)
     estimated = None
     if plates is not None:
         from ..dynamics.measured import measured_inverse_dynamics
@@ -196,5 +203,9 @@ def reference_differences(run: InverseDynamicsRun, reference: str | os.PathLike[
         if table.has(label):
             ref = np.interp(t, table.time, table.column(label))
             d = float(np.sqrt(np.mean((run.values[inside, k] - ref) ** 2)))
-            out[label] = (d, d / max(float(np.abs(ref).max()), 1e-12))
+            peak = float(np.abs(ref).max())
+            out[label] = (d, d / peak if peak > 1e-9 else float("nan"))  # nan: a reference column of zeros
+    missing = [label for label in run.labels if not table.has(label)]
+    if missing:
+        notes.append(f"the reference has no column for: {', '.join(missing)}")
     return out, notes
