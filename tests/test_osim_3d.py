@@ -364,3 +364,15 @@ def test_locked_and_absent_coordinates_and_radians_without_indegrees(tmp_path):
     reference = OsimMotion.from_file(paths["mot"], tree, cutoff_hz=None)
     np.testing.assert_allclose(as_radians.q, reference.q, atol=1e-9)
     assert any("read as radians" in note for note in as_radians.notes)
+
+
+def test_the_device_study_runs_on_a_3d_family_model(rajagopal, tmp_path):
+    """compare --model on the Rajagopal model: the sagittal import with every axis on ±y (planar: the
+    device's closed chain needs it), the walker knee's coupled rotations frozen; every self-check passes."""
+    import json
+
+    assert main(["compare", str(rajagopal["ik"]), "--model", str(rajagopal["osim"]), "--no-figures",
+                 "--out", str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert all(summary["checks_passed"].values())
+    assert summary["human_mass_kg"] == pytest.approx(85.07, abs=0.01)

@@ -211,7 +211,7 @@ class ImportedModel:
 
 
 def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_reference_angle: float = 0.0,
-                toe_length: float | None = None) -> ImportedModel:
+                toe_length: float | None = None, planar: bool = False) -> ImportedModel:
     """Import an OpenSim gait model as the 10-DoF sagittal human (our names, axes and signs).
 
     **Base origin.** The root link ``pelvis`` has its origin at OpenSim's pelvis frame origin (the
@@ -232,8 +232,9 @@ def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_
     MTP welded at their held value), each with the combined mass, CoM and inertia (parallel-axis
     theorem, rotated into our axes ``I_ours = M R I Rᵀ Mᵀ``). Joint axes are ``±y`` with the signs
     of :data:`~robowalk_pin.conventions.AXIS_SIGN` (OpenSim hip_flexion positive = our hip
-    positive, etc.); an OpenSim axis that is not along its ground Z is written exactly and reported
-    in ``report["axis_deviation_deg"]``. Joint limits are the OpenSim coordinate ranges mapped.
+    positive, etc.); an OpenSim axis that is not along its ground Z is written exactly (or, with
+    ``planar``, projected on ±y: the tree is then planar, as the device study needs) and reported in
+    ``report["axis_deviation_deg"]``. Joint limits are the OpenSim coordinate ranges mapped.
 
     **Approximation: knee translation.** The knee CustomJoint translates the tibia along the femur
     x and y axes as a SimmSpline of ``knee_angle`` (×scale). A revolute URDF joint cannot, so the
@@ -273,6 +274,8 @@ def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_
         knee_reference_angle: our knee angle [rad] (flexion positive, = −``knee_angle_r``) at which
             the knee translation is evaluated.
         toe_length: toe length beyond the toes origin [m]; default see above.
+        planar: project every joint axis on ±y, so that the tree is planar (what the device study
+            needs; an oblique ankle axis, or axes tilted by a held hip adduction, become sagittal).
 
     Returns:
         The :class:`ImportedModel` (``.urdf``, ``.params``, ``.mass``, ``.report``,
@@ -287,7 +290,7 @@ def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_
     """
     model = read_osim(path, sagittal=True)
     try:
-        imported = _import_osim(model, hold, knee_reference_angle, toe_length)
+        imported = _import_osim(model, hold, knee_reference_angle, toe_length, planar)
         imported.pinocchio_model()  # the URDF it wrote must build (fails on absurd but finite values)
     except ModelFileError as exc:
         if exc.path != model.path:  # the generated URDF: name the .osim instead
@@ -302,7 +305,7 @@ def import_osim(path: str | Path, hold: Mapping[str, float] | None = None, knee_
 
 
 def _import_osim(model: OsimModel, hold: Mapping[str, float] | None, knee_reference_angle: float,
-                 toe_length: float | None) -> ImportedModel:
+                 toe_length: float | None, planar: bool = False) -> ImportedModel:
     """:func:`import_osim` on the parsed model (its errors are located by the caller)."""
     model, frozen_rotations = freeze_coupled_rotations(model, knee_reference_angle)
     where = model.path
@@ -355,7 +358,10 @@ def _import_osim(model: OsimModel, hold: Mapping[str, float] | None, knee_refere
         ideal = np.array([0.0, AXIS_SIGN[our_joint], 0.0])
         dev = math.degrees(math.acos(max(-1.0, min(1.0, float(u_ours @ ideal)))))
         axis_dev[our_joint] = dev
-        axes[our_joint] = ideal if np.linalg.norm(u_ours - ideal) < 1e-9 else u_ours
+        if planar:  # the joint's axis projected on ±y (its sign kept): a planar tree for the device study
+            axes[our_joint] = ideal * (1.0 if float(u_ours @ ideal) >= 0.0 else -1.0)
+        else:
+            axes[our_joint] = ideal if np.linalg.norm(u_ours - ideal) < 1e-9 else u_ours
 
     frozen = [{"joint": j.name, "axis": ax.name, "coordinate": ax.coordinates[0], "at": tvals0[ax.coordinates[0]]}
               for j in model.joints.values() for ax in j.transform_axes

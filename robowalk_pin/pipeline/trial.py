@@ -220,7 +220,8 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
 
     options = TrialOptions() if options is None else options
     t0 = time.perf_counter()
-    human = HumanModel.load(options.model)
+    planar = options.model is not None and str(options.model).lower().endswith(".osim")
+    human = HumanModel.from_osim(options.model, planar=True) if planar else HumanModel.load(options.model)
     exo = RoboWalk.load(options.device)
     motion = load_gait(options, gait, human)
     strategy = options.support_strategy()
