@@ -11,6 +11,7 @@ import importlib
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import robowalk_pin as rw
@@ -246,3 +247,25 @@ def test_user_input_errors_are_robowalk_errors():
                 if name in ("ValueError", "RuntimeError") and (relative, name) not in allowed:
                     bare.append(f"{relative}:{node.lineno} raises {name}")
     assert not bare, bare
+
+
+def test_a_time_window_cuts_the_gait_after_filtering(tmp_path):
+    """--start/--end (TrialOptions.start/end): the gait file is filtered and differentiated whole, then cut."""
+    import json
+
+    from robowalk_pin.cli import main
+    from robowalk_pin.pipeline.trial import load_gait
+
+    path = rw.normal_gait(cycles=2).to_csv(tmp_path / "walk.csv")
+    human = rw.HumanModel.paper()
+    whole = load_gait(TrialOptions(), path, human)
+    cut = load_gait(TrialOptions(start=0.5, end=1.5), path, human)
+    first = int(np.flatnonzero(whole.time >= 0.5 - 1e-6)[0])
+    assert cut.time[0] == pytest.approx(0.5) and cut.time[-1] == pytest.approx(1.5)
+    np.testing.assert_array_equal(cut.a, whole.a[first:first + cut.n_frames])  # not re-filtered on the cut
+    assert main(["compare", str(path), "--start", "0.5", "--end", "1.5", "--no-figures",
+                 "--out", str(tmp_path / "out")]) in (0, 1)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["frames"] == cut.n_frames
+    with pytest.raises(rw.ParameterError, match="start"):
+        TrialOptions(start=2.0, end=1.0)

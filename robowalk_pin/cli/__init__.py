@@ -54,6 +54,9 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
                    help="built-in gait: step length [m]")
     p.add_argument("--cycles", type=_positive_int, default=d.cycles,
                    help=f"built-in gait: number of strides (default {d.cycles})")
+    p.add_argument("--start", type=float, default=d.start, metavar="S",
+                   help="first time of the gait to use [s] (it is filtered whole, then cut)")
+    p.add_argument("--end", type=float, default=d.end, metavar="S", help="last time of the gait to use [s]")
     p.add_argument("--out", default="robowalk_out", metavar="DIR", help="report directory (default: ./robowalk_out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures of the report (faster)")
     p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")

@@ -104,7 +104,8 @@ def resolve_options(options: Mapping[str, Any] | None = None) -> dict[str, Any]:
 
     Args:
         options: any of :data:`OPTION_KEYS` (``model``, ``device``, ``support``, ``strategy``,
-            ``max_torque``, ``dsp_split``, ``dsp``, ``lowpass``), as the ``compare`` arguments.
+            ``max_torque``, ``dsp_split``, ``dsp``, ``lowpass``, ``start``, ``end``), as the ``compare``
+            arguments.
 
     Returns:
         A dict with every key of :data:`OPTION_KEYS`, JSON-compatible (values are checked by

@@ -19,7 +19,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from ..errors import ParameterError
+import numpy as np
+
+from ..errors import DataFileError, ParameterError
 
 __all__ = [
     "FORMULATION_TOLERANCE",
@@ -88,6 +90,9 @@ class TrialOptions:
         cadence: built-in gait: cadence [steps/min] (None: its default).
         step_length: built-in gait: step length [m] (None: its default).
         cycles: built-in gait: number of strides.
+        start: first time of the gait to use [s] (None: its first); the gait file is filtered and
+            differentiated whole first, as OpenSim's tools do, then cut.
+        end: last time of the gait to use [s] (None: its last).
 
     Raises:
         ParameterError: a value out of its range or of the wrong kind.
@@ -108,6 +113,8 @@ class TrialOptions:
     cadence: float | None = None
     step_length: float | None = None
     cycles: int = 4
+    start: float | None = None
+    end: float | None = None
 
     def __post_init__(self) -> None:
         from ..device.seat_force import DSP_SPLITS
@@ -137,6 +144,17 @@ class TrialOptions:
             put(name, _positive(name, getattr(self, name), optional=True))
         if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or self.cycles < 1:
             raise ParameterError("cycles", f"must be an integer >= 1, got {self.cycles!r}")
+        for name in ("start", "end"):
+            value = getattr(self, name)
+            if value is not None:
+                try:
+                    put(name, float(value))
+                except (TypeError, ValueError):
+                    raise ParameterError(name, f"must be a time in seconds, got {value!r}") from None
+                if isinstance(value, bool) or not math.isfinite(getattr(self, name)):
+                    raise ParameterError(name, f"must be a finite time in seconds, got {value!r}")
+        if self.start is not None and self.end is not None and self.start >= self.end:
+            raise ParameterError("start", f"must be before end, got start={self.start:g} s, end={self.end:g} s")
         self.support_strategy()  # the strategy's own checks (support fraction, split)
 
     @classmethod
@@ -181,6 +199,8 @@ class TrialOptions:
 def load_gait(options: TrialOptions, gait: str | os.PathLike[str] | None, human):
     """The gait file ``gait`` (filtered at ``options.lowpass``), or the built-in gait with ``options``' parameters.
 
+    Cut to ``options.start``–``options.end`` after filtering and differentiating the whole gait.
+
     Args:
         options: the trial options (``lowpass``; ``speed``, ``cadence``, ``step_length``, ``cycles``
             for the built-in gait).
@@ -191,9 +211,20 @@ def load_gait(options: TrialOptions, gait: str | os.PathLike[str] | None, human)
     from ..motion.normal_gait import normal_gait
 
     if gait is None:
-        return normal_gait(human, speed=options.speed, cadence=options.cadence, step_length=options.step_length,
-                           cycles=options.cycles)
-    return Gait.from_file(gait, cutoff_hz=options.lowpass)
+        motion = normal_gait(human, speed=options.speed, cadence=options.cadence, step_length=options.step_length,
+                             cycles=options.cycles)
+    else:
+        motion = Gait.from_file(gait, cutoff_hz=options.lowpass)
+    if options.start is None and options.end is None:
+        return motion
+    t = motion.time
+    lo = t[0] if options.start is None else options.start
+    hi = t[-1] if options.end is None else options.end
+    inside = np.flatnonzero((t >= lo - 1e-6) & (t <= hi + 1e-6))
+    if inside.size < 2:
+        raise DataFileError(motion.source, f"fewer than 2 frames between start={lo:g} s and end={hi:g} s (the gait "
+                            f"covers {t[0]:g}–{t[-1]:g} s)")
+    return motion.slice(int(inside[0]), int(inside[-1]) + 1)
 
 
 def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[str] | None = None,
