@@ -285,6 +285,23 @@ class Gait:
         s = np.s_[start:stop]
         return replace(self, time=self.time[s].copy(), q=self.q[s].copy(), v=self.v[s].copy(), a=self.a[s].copy())
 
+    def window(self, start: float | None = None, end: float | None = None) -> Gait:
+        """The frames with ``start ≤ time ≤ end`` [s] (a bound None: open; 1 µs tolerance), as :meth:`slice`.
+
+        Cutting after the gait was filtered and differentiated whole is what OpenSim's tools do.
+
+        Raises:
+            DataFileError: fewer than 2 frames in the window.
+        """
+        t = self.time
+        lo = t[0] if start is None else float(start)
+        hi = t[-1] if end is None else float(end)
+        inside = np.flatnonzero((t >= lo - 1e-6) & (t <= hi + 1e-6))
+        if inside.size < 2:
+            raise DataFileError(self.source, f"fewer than 2 frames between start={lo:g} s and end={hi:g} s (the gait "
+                                f"covers {t[0]:g}–{t[-1]:g} s)")
+        return self.slice(int(inside[0]), int(inside[-1]) + 1)
+
     def to_csv(self, path: str | Path) -> Path:
         """Write time and q (our names, radians) as CSV, atomically."""
         write_csv(path, COORDINATES, self.time, self.q)

@@ -149,11 +149,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     human = HumanModel.from_osim(model, hold=hold) if is_osim and hold else HumanModel.load(model)
     gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)  # the whole file, then the window
     if lo is not None or hi is not None:
-        inside = np.flatnonzero((gait.time >= (gait.time[0] if lo is None else lo) - _TOL)
-                                & (gait.time <= (gait.time[-1] if hi is None else hi) + _TOL))
-        if inside.size < 2:
-            raise DataFileError(str(motion), f"fewer than 2 frames in the time window [{lo}, {hi}] s")
-        gait = gait.slice(int(inside[0]), int(inside[-1]) + 1)
+        gait = gait.window(lo, hi)
     estimated = None
     if plates is not None:
         from ..dynamics.measured import measured_inverse_dynamics

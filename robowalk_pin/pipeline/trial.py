@@ -19,9 +19,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-import numpy as np
-
-from ..errors import DataFileError, ParameterError
+from ..errors import ParameterError
 
 __all__ = [
     "FORMULATION_TOLERANCE",
@@ -217,14 +215,7 @@ def load_gait(options: TrialOptions, gait: str | os.PathLike[str] | None, human)
         motion = Gait.from_file(gait, cutoff_hz=options.lowpass)
     if options.start is None and options.end is None:
         return motion
-    t = motion.time
-    lo = t[0] if options.start is None else options.start
-    hi = t[-1] if options.end is None else options.end
-    inside = np.flatnonzero((t >= lo - 1e-6) & (t <= hi + 1e-6))
-    if inside.size < 2:
-        raise DataFileError(motion.source, f"fewer than 2 frames between start={lo:g} s and end={hi:g} s (the gait "
-                            f"covers {t[0]:g}–{t[-1]:g} s)")
-    return motion.slice(int(inside[0]), int(inside[-1]) + 1)
+    return motion.window(options.start, options.end)
 
 
 def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[str] | None = None,
