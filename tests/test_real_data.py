@@ -91,7 +91,14 @@ def test_kinematics_only_grf_vs_force_plates(trial, tmp_path, capsys):
     print("\nkinematics-only ground reactions vs the force plates (subject01)\n" + format_study(scores))
     default = scores[0]
     assert default.label.startswith("smooth (linear)")
-    assert max(default.fz_rms_bw) <= 5.0  # default method: ≤ 5 % BW per foot
+    # issue 15: ≤ 3.5 % BW per foot on the frames the plates cover (149 of 151: the last two frames'
+    # kinematics disagree with the plates by > 10 % BW, the filter's end), ≤ 4 % on every frame.
+    # Measured 3.15 / 2.66 (covered), 3.89 / 2.65 (all).
+    assert max(default.fz_rms_bw) <= 3.5
+    assert max(default.fz_rms_bw_all) <= 4.0
+    assert default.covered_frames >= 145
+    # every plate event found within one frame (16.7 ms)
+    assert all(abs(err) <= 17.0 for *_, err in default.event_errors_ms), default.event_errors_ms
     assert default.fz_rms_bw[0] + default.fz_rms_bw[1] == min(s.fz_rms_bw[0] + s.fz_rms_bw[1] for s in scores)
     assert default.contact_agreement > 0.9
     # the same estimate through the CLI, written as an OpenSim force-plate file

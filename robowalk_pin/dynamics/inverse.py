@@ -194,7 +194,7 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         if known_forces.shape != (gait.n_frames, 10):
             raise GaitDataError(f"known_forces must have shape ({gait.n_frames}, 10), got {known_forces.shape}")
     if contact is None:
-        contact = detect_contacts(human, gait, ground=ground)
+        contact = detect_contacts(human, gait)  # per-foot floors from the trial
     contact = np.asarray(contact, dtype=bool)
     n = gait.n_frames
     if contact.shape != (n, 2):

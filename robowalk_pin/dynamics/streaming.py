@@ -158,7 +158,7 @@ def compare_long(human: HumanModel, exo: RoboWalk | None, gait: Gait, *, chunk_f
         ground = None
     contact = options.pop("contact", None)
     if contact is None:
-        contact = detect_contacts(human, gait, ground=ground)
+        contact = detect_contacts(human, gait)
     contact = np.asarray(contact, dtype=bool)
     if ground is None:
         names = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l")

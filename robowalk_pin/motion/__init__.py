@@ -6,8 +6,10 @@ from .gait import Gait
 from .normal_gait import DEFAULT_CADENCE, DEFAULT_STEP, STANCE_FRACTION, GaitPlan, normal_gait
 from .osim_motion import OsimMotion
 from .phases import (
+    ContactThresholds,
     GaitEvents,
     Phase,
+    contact_thresholds,
     contacts_from_events,
     contacts_from_forces,
     contacts_from_kinematics,
@@ -19,6 +21,7 @@ from .phases import (
 from .preparation import belt_speed, detect_contacts, prepare_gait
 
 __all__ = [
+    "ContactThresholds",
     "DEFAULT_CADENCE",
     "DEFAULT_STEP",
     "FILTERS",
@@ -31,6 +34,7 @@ __all__ = [
     "belt_speed",
     "check_uniform_time",
     "contact_points_relative",
+    "contact_thresholds",
     "contacts_from_events",
     "contacts_from_forces",
     "contacts_from_kinematics",

@@ -7,12 +7,33 @@ Three sources, one result — a ``(N, 2)`` boolean array ``contact[:, side]`` (s
   gait's own events);
 * :func:`contacts_from_forces` — force plates: a foot is in contact while its vertical force
   exceeds a threshold (default 20 N, a common force-plate onset threshold);
-* :func:`contacts_from_kinematics` — kinematics only: a foot is in contact while its lowest contact
-  point (heel or toe) is within ``height_threshold`` of the ground and moves slower than
-  ``speed_threshold``. Defaults 0.03 m and 0.6 m/s: the height test alone would take the swing
-  toe for a contact (minimum toe clearance in normal gait is only 1–2 cm), the speed test rejects
-  it (the swing foot moves at 3–5 m/s). Contact or no-contact runs shorter than
-  ``min_duration`` (default 0.05 s) are merged into their neighbours.
+* :func:`contacts_from_kinematics` — kinematics only: a foot is in contact while one of its contact
+  points (heel or toe) is low (within ``height_threshold`` of that foot's floor) and slow (below
+  ``speed_threshold``). Contact or no-contact runs shorter than ``min_duration`` (default 0.05 s)
+  are merged into their neighbours. The height test alone would take the swing toe for a contact
+  (minimum toe clearance in normal gait is only 1–2 cm); the speed test rejects it (the swing foot
+  moves at 3–5 m/s walking, up to ~10 m/s running).
+
+  The thresholds come from the trial itself, per foot, so marker offsets, a shoe sole, toe points
+  that dip below the floor in push-off and the sampling rate do not move them (fixed 3 cm above the
+  trial's 1st-percentile height failed on real trials: a toe dipping 3 cm below the floor lifted a
+  flat stance foot out of contact). With ``v_swing`` the 90th percentile over frames of the foot's
+  fastest point (its swing speed):
+
+  - speed threshold ``clip(0.16 * v_swing, 0.3, 1.5)`` m/s to enter contact — filtered heel strikes
+    on real trials arrive at ~1 m/s (6 Hz low-pass), the swing foot passes the floor at ≥ 3 m/s —
+    and 1.4 times that to stay in it (hysteresis): in push-off the foot rolls about its toe, whose
+    model point is not the rolling contact point and so moves while the foot still bears load
+    (a single threshold put every toe-off of the subject01 walk one frame early);
+  - the foot's *floor*: the 25th percentile of its lowest point's height over its still frames
+    (slowest point below ``0.1 * v_swing``);
+  - height threshold ``clip(spread + 1 cm, 2 cm, 6 cm)``, ``spread`` the 5–95 % range of that lowest
+    height over the still frames (a foot that rolls over a dipping toe point gets a wider band).
+
+  Chosen on the subject01 treadmill walk, the Rajagopal 2016 overground walk (each also resampled to
+  60 and 1000 Hz) and the built-in gait at 0.8/1.1/1.4 m/s (60, 100, 1000 Hz): contact agreement with
+  the plates ≥ 96.8 % per foot on the frames the plates cover, ≥ 95 % with the built-in gait's own
+  events (:mod:`robowalk_pin.verification.dsp_study` scores a trial against its plates).
 """
 
 from __future__ import annotations
@@ -26,7 +47,8 @@ from ..errors import GaitDataError, ParameterError
 
 __all__ = [
     "transition_share", "dsp_plan", "Phase", "GaitEvents", "phase_from_contacts", "contacts_from_events",
-    "contacts_from_forces", "contacts_from_kinematics", "support_intervals",
+    "contacts_from_forces", "contacts_from_kinematics", "support_intervals", "ContactThresholds",
+    "contact_thresholds",
 ]
 
 
@@ -191,30 +213,105 @@ def _clean_runs(state: np.ndarray, min_frames: int) -> np.ndarray:
     return s
 
 
+#: Speed threshold as a fraction of the foot's swing speed, and its bounds [m/s] (see the module docstring).
+SPEED_FRACTION, SPEED_BOUNDS = 0.16, (0.3, 1.5)
+#: A foot in contact stays in contact while slower than this multiple of the speed threshold.
+RELEASE_FACTOR = 1.4
+#: A foot is still while its slowest point moves below this fraction of its swing speed.
+STILL_FRACTION = 0.1
+#: Height threshold: the still foot's height spread plus this margin [m], within these bounds [m].
+HEIGHT_MARGIN, HEIGHT_BOUNDS = 0.01, (0.02, 0.06)
+
+
+@dataclass(frozen=True)
+class ContactThresholds:
+    """The thresholds :func:`contacts_from_kinematics` used for one foot.
+
+    Attributes:
+        floor: the foot's floor height [m].  height: a point is low within this of the floor [m].
+        speed: ... and slow below this speed [m/s].  swing_speed: the foot's swing speed [m/s].
+    """
+
+    floor: float
+    height: float
+    speed: float
+    swing_speed: float
+
+
+def contact_thresholds(heights: np.ndarray, speeds: np.ndarray, ground: float | None = None) -> ContactThresholds:
+    """One foot's thresholds from its own kinematics (the rules of the module docstring).
+
+    Args:
+        heights: (N, P) heights of the foot's contact points [m].
+        speeds: (N, P) their speeds relative to the ground surface [m/s].
+        ground: the floor height, when known (an estimated base puts it at 0) [m].
+    """
+    heights = np.asarray(heights, dtype=float)
+    speeds = np.asarray(speeds, dtype=float)
+    low, slow = heights.min(axis=1), speeds.min(axis=1)
+    swing = float(np.percentile(speeds.max(axis=1), 90))
+    speed = float(np.clip(SPEED_FRACTION * swing, *SPEED_BOUNDS))
+    still = slow < STILL_FRACTION * swing
+    if still.sum() < 3:  # no still frames: the slowest fifth of the trial
+        still = slow <= np.percentile(slow, 20)
+    floor = float(np.percentile(low[still], 25)) if ground is None else float(ground)
+    spread = float(np.percentile(low[still], 95) - np.percentile(low[still], 5))
+    return ContactThresholds(floor, float(np.clip(spread + HEIGHT_MARGIN, *HEIGHT_BOUNDS)), speed, swing)
+
+
+def _hysteresis(enter: np.ndarray, stay: np.ndarray) -> np.ndarray:
+    """State that turns on where ``enter`` and stays on while ``stay`` (``enter`` implies ``stay``)."""
+    state = np.empty(enter.size, dtype=bool)
+    on = False
+    for i in range(enter.size):
+        on = bool(enter[i]) or (on and bool(stay[i]))
+        state[i] = on
+    return state
+
+
 def contacts_from_kinematics(time: np.ndarray, heights: np.ndarray, speeds: np.ndarray,
-                             height_threshold: float = 0.03, speed_threshold: float = 0.6,
+                             height_threshold: float | None = None, speed_threshold: float | None = None,
                              min_duration: float = 0.05, ground: float | None = None) -> np.ndarray:
-    """Contact state from contact-point kinematics.
+    """Contact state from contact-point kinematics (thresholds per foot from the trial: module docstring).
+
+    A foot enters contact on frame i when, for one of its points p,
+    ``heights[i, foot, p] - floor[foot] < height_threshold[foot]`` and
+    ``speeds[i, foot, p] < speed_threshold[foot]``, and stays in contact while one point is that low
+    and slower than :data:`RELEASE_FACTOR` times the speed threshold.
 
     Args:
         time: (N,) [s].
         heights: (N, 2, P) heights of each foot's P contact points (heel, toe) [m].
-        speeds: (N, 2, P) speeds of the same points [m/s].
-        height_threshold: a point is low enough within this distance of the ground [m].
-        speed_threshold: ... and slow enough below this speed [m/s].
+        speeds: (N, 2, P) speeds of the same points, relative to the ground surface [m/s].
+        height_threshold: a fixed height threshold for both feet [m] (default: per foot, from the trial).
+        speed_threshold: a fixed speed threshold for both feet [m/s] (default: per foot, from the trial).
         min_duration: shortest contact or swing run kept [s].
-        ground: ground height [m]; default the 1st percentile of the lowest point's height over
-            the trial (robust to a constant offset in measured pelvis heights).
+        ground: the floor height of both feet [m] (default: per foot, from its still frames).
+
+    Raises:
+        GaitDataError: arrays of the wrong shape or with non-finite values.
     """
     heights = np.asarray(heights, dtype=float)
     speeds = np.asarray(speeds, dtype=float)
-    if ground is None:
-        ground = float(np.percentile(heights.min(axis=(1, 2)), 1.0))
-    point_down = (heights - ground < height_threshold) & (speeds < speed_threshold)
-    contact = point_down.any(axis=2)
+    if heights.ndim != 3 or heights.shape[1] != 2 or speeds.shape != heights.shape:
+        raise GaitDataError(f"heights and speeds must have the same shape (N, 2, P), got {heights.shape} "
+                            f"and {speeds.shape}")
+    if not (np.isfinite(heights).all() and np.isfinite(speeds).all()):
+        raise GaitDataError("contact-point heights and speeds must be finite")
+    if heights.shape[0] == 0:
+        return np.zeros((0, 2), dtype=bool)
     dt = float(np.median(np.diff(time))) if len(time) > 1 else 1.0
     n_min = max(1, int(round(min_duration / dt)))
-    return np.column_stack([_clean_runs(contact[:, k], n_min) for k in range(2)])
+    out = []
+    for k in range(2):
+        th = contact_thresholds(heights[:, k], speeds[:, k], ground)
+        dh = th.height if height_threshold is None else float(height_threshold)
+        dv = th.speed if speed_threshold is None else float(speed_threshold)
+        low = heights[:, k] - th.floor < dh
+        enter = (low & (speeds[:, k] < dv)).any(axis=1)
+        stay = (low & (speeds[:, k] < RELEASE_FACTOR * dv)).any(axis=1)
+        out.append(_clean_runs(_hysteresis(enter, stay), n_min))
+    return np.column_stack(out)
 
 
 def support_intervals(phase: np.ndarray, which: Phase) -> list[tuple[int, int]]:

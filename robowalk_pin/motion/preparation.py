@@ -66,8 +66,16 @@ def detect_contacts(human: HumanModel, gait: Gait, ground: float | None = None, 
     """(N, 2) contact state: from the gait's events if it has them, else from kinematics.
 
     Point speeds are taken relative to the ground surface, so a treadmill trial (the stance foot
-    moving with the belt, :func:`belt_speed`) is detected like an overground one.
-    ``thresholds`` go to :func:`~robowalk_pin.motion.phases.contacts_from_kinematics`.
+    moving with the belt, :func:`belt_speed`) is detected like an overground one. Each foot's floor
+    and thresholds come from the whole trial (:func:`~robowalk_pin.motion.phases.contacts_from_kinematics`),
+    so detect on the whole trial and pass the result to the chunks of a long one.
+
+    Args:
+        human: the model.
+        gait: the trial, with its pelvis translation.
+        ground: the floor height of both feet [m] (default: each foot's own, from the trial).
+        **thresholds: ``height_threshold``, ``speed_threshold``, ``min_duration`` of
+            :func:`~robowalk_pin.motion.phases.contacts_from_kinematics`.
     """
     if gait.events is not None:
         return contacts_from_events(gait.time, gait.events)

@@ -4,7 +4,15 @@ The MuJoCo and OpenSim modules each have a ``compare_with_pinocchio``; import it
 """
 
 from .chain import planar_chain
-from .dsp_study import METHODS, MethodScore, dsp_method_study, format_study
+from .dsp_study import (
+    COVERAGE_TOLERANCE,
+    METHODS,
+    MethodScore,
+    dsp_method_study,
+    event_timing,
+    format_study,
+    plate_coverage,
+)
 from .invariants import newton_residuals
 from .mjcf import MASSLESS_JOINT_MASS, mjcf_from_urdf
 from .mujoco import SITE_FRAMES, MujocoModel, relative_difference
@@ -31,6 +39,7 @@ from .verify import (
 )
 
 __all__ = [
+    "COVERAGE_TOLERANCE",
     "Comparison",
     "DEVICE_UNKNOWNS",
     "ENGINE_INSTALL",
@@ -51,6 +60,7 @@ __all__ = [
     "device_sinusoid_gait",
     "dsp_method_study",
     "energy_residual",
+    "event_timing",
     "format_study",
     "human_inverse_dynamics",
     "human_kinematics",
@@ -59,6 +69,7 @@ __all__ = [
     "opensim_inverse_dynamics",
     "out_of_plane_motion",
     "planar_chain",
+    "plate_coverage",
     "random_states",
     "relative_difference",
     "run_verification",
