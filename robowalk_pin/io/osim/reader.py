@@ -364,6 +364,7 @@ def check_sagittal(model: OsimModel, problems: list[str] | None = None, problem_
                 if b in model.bodies]
     unjointed = [b for b in required if b not in children]
     parts = []
+    reasons = _why_it_cannot_stand(model)
     if missing_bodies:
         parts.append("missing bodies: " + ", ".join(missing_bodies))
     if missing_coords:
@@ -380,5 +381,29 @@ def check_sagittal(model: OsimModel, problems: list[str] | None = None, problem_
     if problems:
         parts.append("; ".join(problems))
     if parts:
-        raise ModelFileError(model.path, None, "not importable as the sagittal human: " + "; ".join(parts),
+        why = f"cannot stand as a walking human ({', '.join(reasons)}); " if reasons else ""
+        raise ModelFileError(model.path, None, why + "not importable as the sagittal human: " + "; ".join(parts),
                              line=min(lines, default=model.lines.get("<Model>")))
+
+
+def _why_it_cannot_stand(model: OsimModel) -> list[str]:
+    """Plain reasons a model is not a walking human: a missing leg, no torso, a pelvis not free on the ground."""
+    reasons = []
+    legs = {s: [b for b in (f"femur_{s}", f"tibia_{s}") if b not in model.bodies]
+            + ([] if f"calcn_{s}" in model.bodies or f"talus_{s}" in model.bodies else [f"calcn_{s}"]) for s in SIDES}
+    absent = [s for s in SIDES if len(legs[s]) == 3]
+    if len(absent) == 2:
+        reasons.append("no legs")
+    elif absent:
+        reasons.append(f"one leg only (no {'left' if absent[0] == 'l' else 'right'} leg)")
+    for s in SIDES:
+        if 0 < len(legs[s]) < 3:
+            reasons.append(f"an incomplete {'left' if s == 'l' else 'right'} leg (no {', '.join(legs[s])})")
+    if "torso" not in model.bodies:
+        reasons.append("no torso")
+    pelvis_joint = next((j for j in model.joints.values() if j.child_body == "pelvis"), None)
+    if "pelvis" not in model.bodies:
+        reasons.append("no pelvis")
+    elif pelvis_joint is None or not {"pelvis_tx", "pelvis_ty"} <= set(model.coordinates):
+        reasons.append("a pelvis not free on the ground (no 6-DoF pelvis joint with pelvis_tx/pelvis_ty)")
+    return reasons

@@ -1,0 +1,53 @@
+"""Models that cannot stand as a walking human are refused in one line that says why (issue 15)."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from robowalk_pin.cli import main
+
+
+def _without(src, dst, bodies=(), coordinates=()):
+    """``src`` with the named bodies (and the joints whose child they are) and coordinates removed."""
+    tree = ET.parse(src)
+    root = tree.getroot()
+    for parent in root.iter():
+        for child in list(parent):
+            name = child.get("name")
+            if child.tag == "Body" and name in bodies:
+                parent.remove(child)
+            elif child.tag == "Coordinate" and name in coordinates:
+                parent.remove(child)
+            elif child.tag == "TransformAxis":  # an axis of a removed coordinate: a constant 0 instead
+                coords = child.find("coordinates")
+                if coords is not None and (coords.text or "").strip() in coordinates:
+                    coords.text = ""
+                    for function in list(child):
+                        if function.tag != "coordinates" and function.tag != "axis":
+                            child.remove(function)
+                    ET.SubElement(ET.SubElement(child, "Constant"), "value").text = "0"
+
+            elif child.tag.endswith("Joint") and name is not None:
+                frames = [e.text or "" for e in child.iter() if e.tag in ("socket_child_frame", "child_body")]
+                if any(b in f for f in frames for b in bodies):
+                    parent.remove(child)
+    tree.write(dst)
+    return dst
+
+
+@pytest.mark.parametrize("bodies, coordinates, why", [
+    (("femur_l", "tibia_l", "talus_l", "calcn_l", "toes_l"), (), "one leg only (no left leg)"),
+    (("torso",), (), "no torso"),
+    ((), ("pelvis_tx", "pelvis_ty"), "a pelvis not free on the ground"),
+])
+def test_a_model_that_cannot_stand_exits_2_with_the_reason(data_dir, tmp_path, capsys, bodies, coordinates, why):
+    osim = _without(data_dir / "subject01.osim", tmp_path / "broken.osim", bodies, coordinates)
+    code = main(["compare", "--model", str(osim), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert "cannot stand as a walking human" in lines[0] and why in lines[0], lines[0]
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
