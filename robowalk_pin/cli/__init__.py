@@ -57,6 +57,8 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--start", type=float, default=d.start, metavar="S",
                    help="first time of the gait to use [s] (it is filtered whole, then cut)")
     p.add_argument("--end", type=float, default=d.end, metavar="S", help="last time of the gait to use [s]")
+    p.add_argument("--massless-device-legs", action="store_true", default=d.massless_device_legs,
+                   help="solve with the device's legs massless (the paper's reading: felt-load reduction = p W)")
     p.add_argument("--out", default="robowalk_out", metavar="DIR", help="report directory (default: ./robowalk_out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures of the report (faster)")
     p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")
@@ -89,11 +91,15 @@ def get_parser() -> argparse.ArgumentParser:
         description="Run one gait trial (default: the built-in normal gait) without and with RoboWalk: human "
         "joint torques, ground reactions and felt load, the device's roller forces and motor torque/speed, and "
         "the self-checks (whole-system Newton, two formulations, loop closure). Writes summary.json, "
-        "joint_torques.csv, device.csv, ground_reactions.csv and the report figures (PNG; PDF with --pdf) into "
-        "--out. Exit 1 if a self-check fails.",
+        "joint_torques.csv, device.csv, ground_reactions.csv, felt_load.csv, joint_forces.csv and the report "
+        "figures (PNG; PDF with --pdf) into --out. Exit 1 if a self-check fails (or, with --strict, the motor check).",
     )
     _add_trial_arguments(cmp_)
     cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
+    cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
+                      help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
+                      "PASS/FAIL line, summary key motor_check")
+    cmp_.add_argument("--strict", action="store_true", help="with --motor-spec: exit 1 when the motor check fails")
     cmp_.set_defaults(func=_cmd_compare)
 
     mot = sub.add_parser(

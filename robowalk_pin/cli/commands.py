@@ -25,6 +25,15 @@ def _compare(args):
     return run_comparison(TrialOptions.from_mapping(args), args.gait, progress=_progress)
 
 
+def _motor_state(d: dict, name: str) -> str:
+    """One line of the motor figures of the ON or the OFF legs."""
+    if d["peak_torque_Nm"] is None:
+        return f"  {name}: never"
+    return (f"  {name}: peak {d['peak_torque_Nm']:.1f} N·m (at {d['speed_at_peak_torque_rpm']:.1f} rpm), peak speed "
+            f"{d['peak_speed_rpm']:.1f} rpm (at {d['torque_at_peak_speed_Nm']:.1f} N·m), peak power "
+            f"{d['peak_power_W']:.1f} W")
+
+
 def _table(s: dict) -> str:
     peaks = s["peak_joint_torque_Nm"]
     m = s["motor"]
@@ -38,17 +47,39 @@ def _table(s: dict) -> str:
     for name in peaks["without"]:
         a, b = peaks["without"][name], peaks["with"][name]
         lines.append(f"{name:<10}{a:>15.2f} N·m{b:>12.2f} N·m{100 * (b - a) / a:>+9.1f} %")
-    red = s["felt_load_reduction_ssp"]
+    red = s["felt_load_reduction_ssp_N"]
+    dec = s["felt_load_decomposition_N"]
     felt = s["peak_vertical_felt_load_N"]
+    w = s["body_weight_N"]
+    on, off = m["on"], m["off"]
     lines += ["",
-              f"felt load (force through the user's own foot), single support: mean reduction "
-              f"{'n/a' if red is None else f'{100 * red:.1f} %'} (target p = {100 * s['support_fraction']:.1f} %)",
-              f"peak vertical felt load: {felt['without']:.1f} N without, {felt['with']:.1f} N with "
-              f"(body weight {s['body_weight_N']:.1f} N; peak ground reaction with the device "
-              f"{s['peak_vertical_grf_with_device_N']:.1f} N)",
-              f"motor: peak {m['peak_torque_Nm']:.1f} N·m, peak speed {m['peak_speed_rpm']:.1f} rpm, RMS "
-              f"{m['rms_torque_Nm']:.1f} N·m, peak power {m['peak_power_W']:.1f} W"
-              + (f", saturated on {m['saturated_frames']} frames" if m["saturated_frames"] else ""),
+              "felt load = force through the user's own foot (ground reaction minus the device's load on the shoe)",
+              "  single support, stance foot, mean reduction: " + (
+                  "n/a" if red is None else
+                  f"{red:.1f} N = {100 * red / w:.1f} % of body weight (target p = {100 * s['support_fraction']:.1f} %"
+                  f" = {s['support_fraction'] * w:.1f} N): support {dec['support']:.1f} N, swing-side device leg "
+                  f"weight {dec['swing_leg_weight']:+.1f} N, its inertia {dec['swing_leg_inertia']:+.1f} N"),
+              "  floor reaction under the stance shoe (what the paper calls FRF), single-support mean: "
+              + ("n/a" if s["floor_reaction_change_ssp"] is None else f"{100 * s['floor_reaction_change_ssp']:+.1f} %"
+                 " with the device (it carries the device's weight)"),
+              f"  peak vertical felt load: {felt['without']:.1f} N without, {felt['with']:.1f} N with "
+              f"(body weight {w:.1f} N; peak ground reaction with the device "
+              f"{s['peak_vertical_grf_with_device_N']:.1f} N)"]
+    jf = s.get("joint_force_N")
+    if jf:
+        knee = [(jf["without"][k]["mean_ssp"], jf["with"][k]["mean_ssp"]) for k in ("knee_r", "knee_l")]
+        if all(a is not None and b is not None for a, b in knee):
+            a, b = sum(x for x, _ in knee) / 2, sum(y for _, y in knee) / 2
+            lines.append(f"  stance knee joint force |F|, single-support mean: {a:.1f} N without, {b:.1f} N with "
+                         f"({100 * (b - a) / a:+.1f} %)")
+    lines += ["motor (torque on link a):",
+              _motor_state(on, "loaded legs (ON, human leg in stance)"),
+              _motor_state(off, "unloaded legs (OFF, swing, T_m = 0)"),
+              f"  RMS {m['rms_torque_Nm']:.1f} N·m; largest step between frames {m['max_torque_step_Nm']:.1f} N·m"
+              + (f"; saturated on {m['saturated_frames']} frames" if m["saturated_frames"] else "")
+              + ("" if m["static_strut_peak_torque_Nm"] is None else
+                 f"; static strut estimate {m['static_strut_peak_torque_Nm']:.1f} N·m (the leg as a strut O→E "
+                 "carrying p W)"),
               "motor work per gait cycle (both legs): " + (
                   "n/a (fewer than two right-foot contacts)" if m["energy_per_cycle_J"] is None else
                   f"{m['energy_per_cycle_J']['positive']:.1f} J positive, {m['energy_per_cycle_J']['net']:.1f} J net "
@@ -69,16 +100,28 @@ def _table(s: dict) -> str:
 
 
 def _cmd_compare(args) -> int:
+    from ..device.motor import MotorSpec, check_motor
+
+    spec = None if args.motor_spec is None else MotorSpec.from_toml(args.motor_spec)  # a bad spec fails first
     check_report_dir(args.out)  # refuse a foreign --out before computing
     summary, result = _compare(args)
+    if spec is not None:
+        check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
+        summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
+                                  "lines": check.lines()}
     out = prepare_report_dir(args.out, "compare")
     files = write_report(out, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print(_table(summary))
+        if spec is not None:
+            verdict = "PASS" if summary["motor_check"]["passed"] else "FAIL"
+            print(f"motor check ({spec.name}, as robowalk motor): {verdict}")
         print(f"\nreport: {', '.join(str(f) for f in files)}  ({summary['wall_time_s']:.2f} s)")
-    return 0 if all(summary["checks_passed"].values()) else 1
+    if not all(summary["checks_passed"].values()):
+        return 1
+    return 1 if args.strict and spec is not None and not summary["motor_check"]["passed"] else 0
 
 
 def _cmd_motor(args) -> int:

@@ -113,7 +113,7 @@ class RoboWalkParams:
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ParameterError(f.name, f"must be a finite number, got {v!r}")
-        positive = ("lower_length", "lower_mass", "lower_gyration", "upper_length", "upper_mass", "upper_gyration",
+        positive = ("lower_length", "lower_gyration", "upper_length", "upper_gyration",
                     "roller_1_distance", "roller_2_distance", "arc_radius", "rail_half_span", "motor_radius",
                     "motor_distance", "crank_length", "coupler_length", "lever_length")
         for name in positive:
@@ -125,7 +125,7 @@ class RoboWalkParams:
                 raise ParameterError(f"{frame}_gyration", f"the {frame} frame is a tube of radius {TUBE_RADIUS} m: its "
                                      f"radius of gyration gyration·length must be >= {0.5 * TUBE_RADIUS} m for a "
                                      f"physical inertia, got {k * length:.3g} m")
-        for name in ("motor_mass", "crank_mass", "coupler_mass"):
+        for name in ("lower_mass", "upper_mass", "motor_mass", "crank_mass", "coupler_mass"):
             if getattr(self, name) < 0.0:
                 raise ParameterError(name, f"must be >= 0, got {getattr(self, name)!r}")
         for name in ("lower_com", "upper_com"):
@@ -192,6 +192,13 @@ class RoboWalkParams:
     def ankle_offset(self) -> np.ndarray:
         """(2,) robot ankle O in the human foot frame, relative to the human ankle [m]."""
         return _frozen(np.array([self.ankle_offset_x, self.ankle_offset_z]))
+
+    def massless_legs(self) -> RoboWalkParams:
+        """The same device with massless legs (every mass 0): the paper's setting, where the felt-load
+        reduction in single support is exactly p W (no swing-side leg to carry).
+        """  # noqa: D205
+        return self.replace(lower_mass=0.0, upper_mass=0.0, motor_mass=0.0, crank_mass=0.0, coupler_mass=0.0,
+                            name=f"{self.name} (massless legs)")
 
     @property
     def upper_assembly_mass(self) -> float:

@@ -58,13 +58,14 @@ class PaperStrategy:
 
     Args:
         support: p, the fraction of the user's body weight carried through the seat (eq. 27).
-        dsp_split: how two ON legs share p·W in double support: ``"equal"`` (p/2 each) or
-            ``"transition"`` (the trailing leg's share falls from p to 0 with the stance transition,
-            cosine shape as the smooth DSP ground-reaction distribution).
+        dsp_split: how two ON legs share p·W in double support: ``"transition"`` (default: the
+            trailing leg's share falls from p to 0 with the stance transition, cosine shape) or
+            ``"equal"`` (p/2 each: a leg that touches down is loaded with p W/2 at once, a motor-torque
+            step of ~49 N·m in one frame on the built-in gait).
     """
 
     support: float = 1.0 / 3.0
-    dsp_split: str = "equal"
+    dsp_split: str = "transition"
     name: str = field(default="paper", init=False)
 
     def __post_init__(self) -> None:
@@ -88,7 +89,7 @@ class MotorLimitedStrategy:
 
     support: float = 1.0 / 3.0
     max_torque: float = 25.0
-    dsp_split: str = "equal"
+    dsp_split: str = "transition"
     name: str = field(default="motor_limited", init=False)
 
     def __post_init__(self) -> None:

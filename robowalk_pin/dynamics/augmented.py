@@ -55,7 +55,7 @@ class AugmentedResult:
 def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion, target: np.ndarray,
                                dsp: str = "smooth", contact: np.ndarray | None = None,
                                max_torque: float | None = None, terms: HumanTerms | None = None,
-                               ground: float | None = None) -> AugmentedResult:
+                               ground: float | None = None, prescribed: np.ndarray | None = None) -> AugmentedResult:
     """Solve the worn tree frame by frame (module docstring).
 
     Args:
@@ -68,6 +68,8 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
         max_torque: motor limit [N·m] (``MotorLimitedStrategy``) or None.
         terms: the human's :class:`~robowalk_pin.dynamics.terms.HumanTerms` on ``gait`` if already computed.
         ground: the ground height [m] (default: as :func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`).
+        prescribed: ground wrenches on some frames (``prescribed`` of
+            :func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`).
     """
     human = worn.human
     n = gait.n_frames
@@ -100,6 +102,7 @@ def augmented_inverse_dynamics(worn: WornModel, gait: Gait, motion: DeviceMotion
     lam = x[..., 1:].reshape(n, 8)
     # b_h,worn − J_c,hᵀ λ = b_h,human − known  ⇒  known = J_c,hᵀ λ − (b_h,worn − b_h,human)
     known = np.einsum("nij,ni->nj", G[:, :, :10], lam) - (b[:, :10] - terms.b)
-    result = inverse_dynamics(human, gait, dsp, contact=contact, known_forces=known, terms=terms, ground=ground)
+    result = inverse_dynamics(human, gait, dsp, contact=contact, known_forces=known, terms=terms, ground=ground,
+                              prescribed=prescribed)
     return AugmentedResult(human=result, motor_torque=x[..., 0].copy(), roller_forces=x[..., 1:3].copy(),
                            transmission_force=x[..., 3:5].copy(), known_forces=known)

@@ -18,6 +18,19 @@ minus the load the device puts into the shoe). In SSP, Newton on the human gives
 (F_seat,swing: force of the swing-side leg's rollers on the human; F_shoe→foot,swing: force of the
 swing shoe on the swing foot; m_swing, a_swing: mass and CoM acceleration of the swing-side device
 leg, which the human carries).
+
+In double support the ground reactions with the device are not distributed afresh (a fresh split of
+the new total takes no account of where the device's load enters: a device leg resting on a lightly
+loaded foot's shoe made that foot pull its shoe up). Each shoe's load goes to the ground under the
+same shoe, and the seat's relief is shared in the human's own split without the device
+(:func:`double_support_with_device`):
+
+    G'_k = G_k + λ_s,k − s_k S,      s_k = G_k,z / (G_r,z + G_l,z)
+
+(G_k: the foot's ground wrench without the device; λ_s,k: the foot's load on its shoe, the shoe's load
+on the ground; S: the seat force on the human; all moved rigidly to the sole point of foot k). The felt
+load is then ``G_k − s_k S`` (never negative while S_z ≤ G_r,z + G_l,z), and since Σ_k (λ_s,k − s_k S)
+cancels the device's loads on the human wrench for wrench, the base rows and whole-system Newton hold.
 """
 
 from __future__ import annotations
@@ -38,10 +51,42 @@ from .augmented import AugmentedResult, augmented_inverse_dynamics
 from .inverse import InverseDynamicsResult, generalized_forces, inverse_dynamics
 
 __all__ = [
-    "ComparisonResult", "compare", "shoe_loads_on_human",
+    "ComparisonResult", "compare", "double_support_with_device", "shoe_loads_on_human",
 ]
 
 _XZ = [0, 2]
+
+
+def _moved(force: np.ndarray, moment: np.ndarray, point: np.ndarray, to: np.ndarray) -> np.ndarray:
+    """(N, 3) the wrench (F at ``point``, moment M) moved to ``to``: ``M_to = M + (p − to)_z F_x − (p − to)_x F_z``."""
+    r = point - to
+    return np.column_stack([force[:, 0], force[:, 1], moment + r[:, 1] * force[:, 0] - r[:, 0] * force[:, 1]])
+
+
+def double_support_with_device(without: np.ndarray, loads: dict[str, np.ndarray], soles: np.ndarray, centre: np.ndarray,
+                               double: np.ndarray) -> np.ndarray:
+    """(N, 2, 3) ground wrenches with the device on the double-support frames (NaN elsewhere; module docstring).
+
+    Args:
+        without: (N, 2, 3) ground wrenches without the device, at the sole points.
+        loads: the device's loads on the human (:func:`shoe_loads_on_human`): ``seat_arc_center`` (at E)
+            and ``sole_r``/``sole_l`` (the shoes' loads on the feet, −λ_s, at the sole points).
+        soles: (N, 2, 2) sole points (x, z).
+        centre: (N, 2) the arc centre E where the seat force acts.
+        double: (N,) bool, the double-support frames.
+    """
+    out = np.full(without.shape, np.nan)
+    idx = np.flatnonzero(double)
+    if not idx.size:
+        return out
+    fz = without[idx, :, 1]
+    total = fz.sum(axis=1, keepdims=True)
+    share = np.where(total > 0, fz / np.where(total > 0, total, 1.0), 0.5)
+    seat = loads["seat_arc_center"][idx]
+    for k, name in enumerate(("sole_r", "sole_l")):
+        seat_k = _moved(seat[:, :2], seat[:, 2], centre[idx], soles[idx, k])
+        out[idx, k] = without[idx, k] - loads[name][idx] - share[:, k:k + 1] * seat_k
+    return out
 
 
 def shoe_loads_on_human(human: HumanModel, q: np.ndarray, shoe_wrench: np.ndarray, seat_force: np.ndarray,
@@ -121,6 +166,87 @@ class ComparisonResult:
         after = self.felt_load[idx, side, 1]
         return (before - after) / before
 
+    def felt_load_decomposition(self) -> dict[str, np.ndarray]:
+        """Per SSP frame: the stance foot's felt-load reduction [N] and its three parts (module docstring).
+
+        ``reduction = support + swing_leg_weight + swing_leg_inertia`` with ``support`` the stance
+        leg's delivered vertical seat force (p W unless the motor saturates), ``swing_leg_weight = −m_leg g``
+        and ``swing_leg_inertia = −m_leg a_z`` of the swing-side device leg (Newton on that leg: its
+        inertial force ``Σ m (a − g)`` is the shoe load minus its seat force).
+
+        Returns:
+            ``frame``, ``stance`` (0 right, 1 left), ``reduction``, ``support``, ``swing_leg_weight``,
+            ``swing_leg_inertia`` (all (N_ssp,)).
+        """
+        idx, side = self.ssp_frames()
+        swing = 1 - side
+        g = -float(self.human.model.gravity.linear[2]) if self.human is not None else 9.81
+        m_leg = 0.5 * self.device_mass
+        inertial_z = self.seat.shoe_wrench[idx, swing, 1] - self.seat.seat_force[idx, swing, 1]
+        before = self.without.wrenches[idx, side, 1]
+        after = self.felt_load[idx, side, 1]
+        return {"frame": idx, "stance": side, "reduction": before - after,
+                "support": self.seat.seat_force[idx, side, 1], "swing_leg_weight": np.full(idx.size, -m_leg * g),
+                "swing_leg_inertia": -(inertial_z - m_leg * g)}
+
+    def joint_forces(self):
+        """Human joint reaction forces without and with the device (:mod:`robowalk_pin.dynamics.joint_forces`).
+
+        Returns:
+            {"without": JointForces, "with": JointForces}; None without the human model.
+        """
+        from .joint_forces import joint_reaction_forces
+
+        if self.human is None or self.without.gait is None:
+            return None
+        gait = self.without.gait
+        return {"without": joint_reaction_forces(self.human, gait, self.without.wrenches[:, :, :2]),
+                "with": joint_reaction_forces(self.human, gait, self.felt_load)}
+
+    def foot_pulls_shoe(self) -> np.ndarray:
+        """Frames where a foot in contact has a negative vertical felt load: it would pull its shoe up (unphysical)."""
+        return np.flatnonzero((self.without.contact & (self.felt_load[:, :, 1] < 0.0)).any(axis=1))
+
+    def motor_by_state(self) -> dict[str, dict[str, float | None]]:
+        """Motor figures of the loaded (ON: seat target set) and the unloaded (OFF) legs separately.
+
+        Per state: peak |T_m| [N·m], peak |speed| [rpm], peak |power| [W] over the frames and legs in
+        that state, and the co-occurring points: the speed at the peak-torque frame and the torque at
+        the peak-speed frame (the same leg and frame).
+        """
+        on = ~np.isnan(self.seat.target)
+        tm, rpm, pw = self.seat.motor_torque, self.seat.motor_speed_rpm, self.seat.motor_power
+        out: dict[str, dict[str, float | None]] = {}
+        for name, mask in (("on", on), ("off", ~on)):
+            if not mask.any():
+                out[name] = {"peak_torque_Nm": None, "peak_speed_rpm": None, "peak_power_W": None,
+                             "speed_at_peak_torque_rpm": None, "torque_at_peak_speed_Nm": None}
+                continue
+            t, r, p = np.where(mask, np.abs(tm), -1.0), np.where(mask, np.abs(rpm), -1.0), np.abs(pw)[mask]
+            it, ir = np.unravel_index(np.argmax(t), t.shape), np.unravel_index(np.argmax(r), r.shape)
+            out[name] = {"peak_torque_Nm": float(t[it]), "peak_speed_rpm": float(r[ir]), "peak_power_W": float(p.max()),
+                         "speed_at_peak_torque_rpm": float(abs(rpm[it])), "torque_at_peak_speed_Nm": float(abs(tm[ir]))}
+        return out
+
+    def static_strut_torque(self) -> np.ndarray:
+        """(N, 2) static estimate of the motor torque of each ON leg [N·m] (NaN where OFF).
+
+        With a frictionless rail and a spherical robot ankle a massless leg is a two-force member
+        between its two pin-like ends, so its load runs along the line from the robot ankle O to the arc
+        centre E. Carrying the vertical seat force p W (the target) it is ``F = (p W / u_z) u``, u = (E − O)/|E − O|;
+        the knee must hold the moment of F about the robot knee K, ``τ_knee = (K − O) × F`` (about y), so the
+        motor gives ``T_m = τ_knee / n`` with n = dθ_motor/dθ_knee the transmission ratio.
+        """
+        out = np.full(self.seat.target.shape, np.nan)
+        for k, leg in enumerate(self.pose.legs):
+            u = self.pose.arc_center - leg.ankle
+            u /= np.linalg.norm(u, axis=1, keepdims=True)
+            force = (self.seat.target[:, k] / u[:, 1])[:, None] * u
+            r = leg.knee - leg.ankle
+            tau_knee = r[:, 1] * force[:, 0] - r[:, 0] * force[:, 1]
+            out[:, k] = tau_knee / self.motion.transmission_ratio[:, k]
+        return out
+
     def formulation_difference(self) -> float:
         """Max |difference| between the seat-force and the one-tree formulations (τ_h [N·m], T_m, F_ground)."""
         a, b = self.with_device, self.augmented.human
@@ -149,6 +275,22 @@ class ComparisonResult:
         rpm = self.seat.motor_speed_rpm
         red = self.felt_load_reduction()
         sup = self.without.phase != int(Phase.FLIGHT)
+        dec = self.felt_load_decomposition()
+        idx, side = dec["frame"], dec["stance"]
+
+        def mean(x: np.ndarray) -> float | None:
+            return float(np.mean(x)) if np.size(x) else None
+
+        floor_without, floor_with = self.without.wrenches[idx, side, 1], self.with_device.wrenches[idx, side, 1]
+        forces = self.joint_forces()
+        joint_force = None
+        if forces is not None:  # mean over the single support of the joint's own leg (its stance), peak over all
+            stance = {name: idx[side == (0 if name.endswith("_r") else 1)] for name in forces["without"].names}
+            joint_force = {case: {name: {"mean_ssp": mean(f.magnitude[stance[name], c]),
+                                         "peak": float(f.magnitude[:, c].max())}
+                                  for c, name in enumerate(f.names)} for case, f in forces.items()}
+        static = self.static_strut_torque()
+        dynamic_on = np.where(np.isnan(self.seat.target), np.nan, np.abs(tm))
         return {
             "frames": int(self.time.size),
             "duration_s": float(self.time[-1] - self.time[0]),
@@ -160,6 +302,13 @@ class ComparisonResult:
             "human_mass_kg": self.human_mass,
             "device_mass_kg": self.device_mass,
             "felt_load_reduction_ssp": float(red.mean()) if red.size else None,
+            "felt_load_reduction_ssp_N": mean(dec["reduction"]),
+            "felt_load_reduction_ssp_of_weight": None if not idx.size else mean(dec["reduction"]) / self.body_weight,
+            "felt_load_decomposition_N": {k: mean(dec[k]) for k in ("support", "swing_leg_weight",
+                                                                    "swing_leg_inertia")},
+            "floor_reaction_change_ssp": None if not idx.size else
+            float(floor_with.mean() / floor_without.mean() - 1.0),
+            "joint_force_N": joint_force,
             "peak_joint_torque_Nm": {"without": self.without.peak_torques(), "with": self.with_device.peak_torques()},
             "peak_vertical_felt_load_N": {"without": float(self.without.wrenches[:, :, 1].max()),
                                           "with": float(self.felt_load[:, :, 1].max())},
@@ -172,12 +321,18 @@ class ComparisonResult:
                 "peak_knee_torque_Nm": float(np.abs(self.seat.knee_torque).max()),
                 "energy_per_cycle_J": self.motor_energy_per_cycle(),
                 "saturated_frames": int(self.seat.saturated.any(axis=1).sum()),
+                **self.motor_by_state(),
+                "max_torque_step_Nm": float(np.abs(np.diff(tm, axis=0)).max()) if tm.shape[0] > 1 else 0.0,
+                "static_strut_peak_torque_Nm": float(np.nanmax(np.abs(static))) if np.isfinite(static).any()
+                else None,
+                "dynamic_on_peak_torque_Nm": float(np.nanmax(dynamic_on)) if np.isfinite(dynamic_on).any() else None,
             },
             "max_newton_residual_N": float(np.abs(self.system_newton_residual[sup]).max()) if sup.any() else 0.0,
             "max_formulation_difference": self.formulation_difference(),
             "max_loop_residual_m": self.motion.max_loop_residual,
             "flags": {**{k: int(len(v)) for k, v in self.with_device.flags.items()},
-                      "device_ill_conditioned": int(len(self.seat.ill_conditioned))},
+                      "device_ill_conditioned": int(len(self.seat.ill_conditioned)),
+                      "foot_pulls_shoe": int(len(self.foot_pulls_shoe()))},
         }
 
 
@@ -237,10 +392,13 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         loads = shoe_loads_on_human(human, g.q, seat.shoe_wrench, seat.seat_force, ankles)
         known = generalized_forces(human, g.q, loads)
         ground = without.ground_height  # the same ground for the three solves
+        prescribed = double_support_with_device(without.wrenches, loads, without.sole_positions, pose.arc_center,
+                                                without.phase == int(Phase.DSP))
         with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms,
-                                       ground=ground)
+                                       ground=ground, prescribed=prescribed)
         augmented = augmented_inverse_dynamics(worn, g, motion, target, dsp, contact=without.contact,
-                                               max_torque=max_torque, terms=without.terms, ground=ground)
+                                               max_torque=max_torque, terms=without.terms, ground=ground,
+                                               prescribed=prescribed)
         felt = with_device.wrenches[:, :, :2] - seat.shoe_wrench[:, :, :2]
         residual = _system_newton(worn, g, motion, with_device.wrenches)
     return ComparisonResult(

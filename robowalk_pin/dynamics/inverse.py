@@ -148,7 +148,7 @@ def generalized_forces(human: HumanModel, q: np.ndarray, loads: dict[str, np.nda
 def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, contact: np.ndarray | None = None,
                      friction: float = 0.6, transition: str = "linear",
                      known_forces: np.ndarray | None = None, terms: HumanTerms | None = None,
-                     ground: float | None = None) -> InverseDynamicsResult:
+                     ground: float | None = None, prescribed: np.ndarray | None = None) -> InverseDynamicsResult:
     """Joint torques and ground reactions from kinematics only (paper eqs. 12–17).
 
     Args:
@@ -168,6 +168,10 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         terms: the motion's :class:`~robowalk_pin.dynamics.terms.HumanTerms` when already computed
             (e.g. ``result.terms`` of a first solve of the same gait); RNEA is linear in the known
             loads, so a second solve with other loads needs no Pinocchio call.
+        prescribed: (N, 2, 3) ground wrenches (Fx, Fz, My at the sole points) to use instead of the
+            distribution on the frames where they are finite (NaN rows: solved as usual); e.g. the
+            with-device double support of :func:`~robowalk_pin.dynamics.comparison.compare`. They must
+            balance the base rows themselves (``tau[:, :3]`` shows what they leave).
         ground: the ground height [m] when the gait carries its pelvis translation; default
             :func:`ground_height` of this gait's contact points (a chunk of a long trial passes the
             whole trial's value).
@@ -219,6 +223,12 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         _smooth(b, terms, F, np.flatnonzero(double & (trailing >= 0)), trailing, progress, transition, ground)
     else:
         flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), TorqueQP(friction=friction), ground)
+    if prescribed is not None:
+        prescribed = np.asarray(prescribed, dtype=float)
+        if prescribed.shape != (n, 2, 3):
+            raise GaitDataError(f"prescribed wrenches must have shape ({n}, 2, 3), got {prescribed.shape}")
+        given = np.isfinite(prescribed).all(axis=(1, 2))
+        F[given] = prescribed[given]
     tau = b - np.einsum("nkij,nki->nj", J, F)
     # centre of pressure per foot in contact (NaN when Fz < 1 N) and the checks on it
     fz = F[..., 1]

@@ -80,7 +80,9 @@ class TrialOptions:
         support: fraction p of body weight the seat carries through a stance leg, in [0, 1).
         strategy: ``"paper"`` or ``"motor_limited"`` (:data:`STRATEGIES`).
         max_torque: motor limit of the ``motor_limited`` strategy [N·m].
-        dsp_split: how two ON legs share p·W in double support: ``"equal"`` or ``"transition"``.
+        dsp_split: how two ON legs share p·W in double support: ``"transition"`` (default: the trailing
+            leg's share falls from p to 0 over the double support, so a leg that touches down is not
+            loaded before its foot is; the motor torque has no switch-on step) or ``"equal"`` (p/2 each).
         dsp: double-support distribution of the ground reaction (``smooth``, ``min_norm``, ``qp``;
             :data:`~robowalk_pin.dynamics.inverse.DSP_METHODS`).
         lowpass: low-pass cut-off for gait files [Hz].
@@ -91,6 +93,8 @@ class TrialOptions:
         start: first time of the gait to use [s] (None: its first); the gait file is filtered and
             differentiated whole first, as OpenSim's tools do, then cut.
         end: last time of the gait to use [s] (None: its last).
+        massless_device_legs: solve with the device's legs massless (the paper's reading: the felt-load
+            reduction in single support is then exactly p W).
 
     Raises:
         ParameterError: a value out of its range or of the wrong kind.
@@ -104,7 +108,7 @@ class TrialOptions:
     support: float = 1.0 / 3.0
     strategy: str = "paper"
     max_torque: float = 25.0
-    dsp_split: str = "equal"
+    dsp_split: str = "transition"
     dsp: str = "smooth"
     lowpass: float = 6.0
     speed: float | None = None
@@ -113,6 +117,7 @@ class TrialOptions:
     cycles: int = 4
     start: float | None = None
     end: float | None = None
+    massless_device_legs: bool = False
 
     def __post_init__(self) -> None:
         from ..device.seat_force import DSP_SPLITS
@@ -151,6 +156,8 @@ class TrialOptions:
                     raise ParameterError(name, f"must be a time in seconds, got {value!r}") from None
                 if isinstance(value, bool) or not math.isfinite(getattr(self, name)):
                     raise ParameterError(name, f"must be a finite time in seconds, got {value!r}")
+        if not isinstance(self.massless_device_legs, bool):
+            raise ParameterError("massless_device_legs", f"must be true or false, got {self.massless_device_legs!r}")
         if self.start is not None and self.end is not None and self.start >= self.end:
             raise ParameterError("start", f"must be before end, got start={self.start:g} s, end={self.end:g} s")
         self.support_strategy()  # the strategy's own checks (support fraction, split)
@@ -245,6 +252,8 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
     planar = options.model is not None and str(options.model).lower().endswith(".osim")
     human = HumanModel.from_osim(options.model, planar=True) if planar else HumanModel.load(options.model)
     exo = RoboWalk.load(options.device)
+    if options.massless_device_legs:
+        exo = RoboWalk(exo.params.massless_legs(), source=f"{exo.source} (massless legs)")
     motion = load_gait(options, gait, human)
     strategy = options.support_strategy()
     if motion.n_frames > STREAM_FRAMES:  # a long trial: chunk by chunk, in bounded memory

@@ -12,7 +12,11 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     """The report, each file written atomically, ``summary.json`` last (its presence marks a complete report).
 
     Files: joint_torques.csv (without/with), device.csv (rollers, motor), ground_reactions.csv (foot
-    wrenches, CoP, felt load), the figures of :mod:`robowalk_pin.report.figures` if ``figures``, summary.json.
+    wrenches, CoP, felt load), felt_load.csv (the single-support felt-load reduction of the stance foot
+    and its parts, NaN off single support: ``reduction = support + swing_leg_weight + swing_leg_inertia``),
+    joint_forces.csv (hip/knee/ankle reaction forces, world x/z, along the segment and |F|, without/with;
+    :mod:`robowalk_pin.dynamics.joint_forces`), the figures of :mod:`robowalk_pin.report.figures` if
+    ``figures``, summary.json.
     """
     import numpy as np
 
@@ -43,9 +47,27 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
                                               seat.motor_torque[:, k], seat.motor_speed_rpm[:, k],
                                               seat.motor_power[:, k], seat.knee_torque[:, k]]) for k in range(2)])
     write_csv(files[1], dcols, wo.time, ddata)
+    n = wo.time.size
+    dec = result.felt_load_decomposition()
+    parts = ("reduction", "support", "swing_leg_weight", "swing_leg_inertia")
+    fdata = np.full((n, 1 + len(parts)), np.nan)
+    fdata[dec["frame"], 0] = dec["stance"]
+    for c, key in enumerate(parts, start=1):
+        fdata[dec["frame"], c] = dec[key]
+    files.insert(3, out / "felt_load.csv")
+    write_csv(files[3], ["stance_side", *(f"{k}_N" for k in parts)], wo.time, fdata)
+    forces = result.joint_forces()
+    if forces is not None:
+        jcols, jdata = [], []
+        for case, f in forces.items():
+            for c, name in enumerate(f.names):
+                jcols += [f"{name}_{q}_{case}" for q in ("fx", "fz", "axial", "magnitude")]
+                jdata += [f.world[:, c, 0], f.world[:, c, 1], f.axial[:, c], f.magnitude[:, c]]
+        files.insert(4, out / "joint_forces.csv")
+        write_csv(files[4], jcols, wo.time, np.column_stack(jdata))
     if figures:
         from .figures import write_report_figures
 
-        files[3:3] = write_report_figures(result, human, out, pdf=pdf)
+        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf)
     atomic_write_text(files[-1], json.dumps(summary, indent=2, allow_nan=False) + "\n")  # written last: complete
     return files
