@@ -11,7 +11,16 @@ import numpy as np
 from ...conventions import OPENSIM_COORDINATES, SIDES
 from ...errors import ModelFileError
 from ..xml_file import XmlDocument, read_xml
-from .functions import Constant, LinearFunction, MultiplierFunction, PolynomialFunction, SimmSpline
+from .functions import (
+    Constant,
+    GCVSpline,
+    LinearFunction,
+    MultiplierFunction,
+    NaturalCubicSpline,
+    PiecewiseLinearFunction,
+    PolynomialFunction,
+    SimmSpline,
+)
 from .model import OsimBody, OsimCoordinate, OsimFrame, OsimJoint, OsimModel, TransformAxis, _body_fixed_xyz
 
 __all__ = [
@@ -23,7 +32,8 @@ REQUIRED_BODIES: tuple[str, ...] = ("pelvis", "torso", "femur_r", "femur_l", "ti
 #: OpenSim coordinates the sagittal import needs (the table of :data:`~robowalk_pin.conventions.OPENSIM_COORDINATES`).
 REQUIRED_COORDINATES: tuple[str, ...] = tuple(c.opensim for c in OPENSIM_COORDINATES)
 _IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-_FUNCTION_TAGS = ("Constant", "LinearFunction", "PolynomialFunction", "SimmSpline", "MultiplierFunction")
+_FUNCTION_TAGS = ("Constant", "LinearFunction", "PolynomialFunction", "SimmSpline", "NaturalCubicSpline",
+                  "natCubicSpline", "GCVSpline", "PiecewiseLinearFunction", "MultiplierFunction")
 
 
 # ====================================================================== XML parsing
@@ -108,8 +118,16 @@ class _Parser:
                 return LinearFunction(coef[0], coef[1])
             if el.tag == "PolynomialFunction":
                 return PolynomialFunction(self.floats(el.find("coefficients"), f"{here}<coefficients>"))
-            if el.tag == "SimmSpline":
-                return SimmSpline(self.floats(el.find("x"), f"{here}<x>"), self.floats(el.find("y"), f"{here}<y>"))
+            if el.tag in ("SimmSpline", "NaturalCubicSpline", "natCubicSpline", "PiecewiseLinearFunction"):
+                kind = {"SimmSpline": SimmSpline, "PiecewiseLinearFunction": PiecewiseLinearFunction}.get(
+                    el.tag, NaturalCubicSpline)  # OpenSim 4 reads (nat)NaturalCubicSpline as a SimmSpline
+                return kind(self.floats(el.find("x"), f"{here}<x>"), self.floats(el.find("y"), f"{here}<y>"))
+            if el.tag == "GCVSpline":
+                order = self.number(el, "half_order", here)
+                if order != int(order):
+                    raise self.fail(f"{here}<half_order>", f"expected an integer, got {order}", el)
+                return GCVSpline(int(order), self.floats(el.find("x"), f"{here}<x>"),
+                                 self.floats(el.find("y"), f"{here}<y>"), self.number(el, "error_variance", here, 0.0))
             inner = self.function(el, here)
             if inner is None:
                 raise self.fail(here, "MultiplierFunction without an inner function")
