@@ -257,10 +257,11 @@ def test_robowalk_id_on_the_synthetic_trial_against_opensims_tool(tmp_path, caps
 
 
 def test_unsupported_joints_and_foreign_motions_are_refused_in_one_line(tmp_path, rajagopal, capsys):
-    xml = synthetic_osim.model_xml().replace("<PinJoint ", "<BallJoint ").replace("</PinJoint>", "</BallJoint>")
+    xml = synthetic_osim.model_xml().replace("<PinJoint ", "<EllipsoidJoint ").replace("</PinJoint>",
+                                                                                      "</EllipsoidJoint>")
     path = tmp_path / "ball.osim"
     path.write_text(xml)
-    with pytest.raises(RobowalkError, match="BallJoint"):
+    with pytest.raises(RobowalkError, match="EllipsoidJoint"):
         OsimTree.from_file(path)
     paths = synthetic_osim.write_trial(tmp_path / "trial")
     code = main(["id", str(paths["osim"]), str(rajagopal["ik"]), "--grf", str(paths["grf"]), "--loads",

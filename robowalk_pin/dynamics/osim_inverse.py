@@ -7,6 +7,9 @@ origin, ground axes — :func:`~robowalk_pin.io.plate_wrenches.ground_wrenches`)
     τ_x = RNEA(x, ẋ, ẍ) − Σ_b J_bᵀ W_b          (all frames at once)
     τ_c = Σ_{k: c(k) = c} f_k'(q_c) τ_x,k        (virtual power, :meth:`OsimTree.project`)
 
+(a Ball or Free joint's rotation: τ_u = W⁻ᵀ τ_x, its speeds being ω in F as OpenSim's, see
+:mod:`~robowalk_pin.human.osim_tree`).
+
 RNEA runs in one ``pin.rneaInParallel`` call and the Jacobians come from the trajectory kinematics of
 :class:`~robowalk_pin.multibody.tree.TreeKinematics`.
 
@@ -61,7 +64,7 @@ def osim_inverse_dynamics(tree: OsimTree, motion: OsimMotion, wrenches: dict[str
     if match_opensim:
         xdd = xdd + simbody_rate_correction(tree, motion.q, motion.v)
     tau_x = tree.kinematics.rnea_with_wrenches(x, xd, xdd, loads)
-    return tree.project(tau_x, slope)
+    return tree.project(tau_x, slope, x)
 
 
 def simbody_rate_correction(tree: OsimTree, q: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -22,7 +22,24 @@ as a ``CoordinateCouplerConstraint`` are not enforced: a coupled coordinate is d
 in the motion and gets its own generalised force, e.g. ``knee_angle_r_beta_force``).
 
 Axes whose function is constant (or that have no coordinate) keep their constant value; axes of value
-zero with no coordinate are left out. Units: SI (kg, m, kg·m², rad).
+zero with no coordinate are left out.
+
+``BallJoint`` and ``FreeJoint``. OpenSim builds them as Simbody's Ball and Free mobilizers in Euler-angle
+mode: the coordinates (rx, ry, rz) are the body-fixed X-Y-Z angles, ``R_FM = Rx(rx)·Ry(ry)·Rz(rz)`` (a
+FreeJoint's (tx, ty, tz) the origin of M in F), but the generalised *speeds* of the rotation are the
+angular velocity ω_FM expressed in F, not the angle rates, and OpenSim's ``Coordinate`` speed and its
+InverseDynamicsSolver work in these speeds: ``<rx>_moment`` … are the moments about F's x, y, z axes.
+OpenSim's InverseDynamicsTool sets the speeds to the time derivatives of the coordinate curves
+(``u_i = dq_i/dt``, ``u̇_i = d²q_i/dt²``) although ω_FM ≠ (ṙx, ṙy, ṙz): the tool's moments are those of
+the angular velocity (ṙx, ṙy, ṙz) in F, not of the motion the angles describe. We reproduce exactly that:
+the three rotations are revolute axes x, y, z of the chain (x = q), the coordinate rates of the motion
+are read as u = ω_F, and with ``W(q) = [e_x, Rx e_y, Rx Ry e_z]`` (ω_F = W ẋ)::
+
+    ẋ = W⁻¹ u,    ẍ = W⁻¹ (u̇ − Ẇẋ),    Ẇẋ = (ẋ₁ e_x) × W₂ ẋ₂ + (ẋ₁ e_x + ẋ₂ W₂) × W₃ ẋ₃,    τ_u = W⁻ᵀ τ_x
+
+(virtual power τ_x·ẋ = τ_u·u). This equals OpenSim to round-off away from gimbal lock (cos ry = 0, where
+W and OpenSim's Euler-angle mode are singular); a FreeJoint's translation speeds are ṫ in F, as ours.
+Units: SI (kg, m, kg·m², rad).
 """
 
 from __future__ import annotations
@@ -41,6 +58,7 @@ __all__ = ["OsimAxis", "OsimTree"]
 
 _X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 _IDENTITY = LinearFunction(1.0, 0.0)
+_ANGULAR_VELOCITY_JOINTS = ("BallJoint", "FreeJoint")  # speeds of the rotation: ω_FM in F (module docstring)
 
 
 @dataclass(frozen=True)
@@ -80,11 +98,15 @@ def _axes_of(joint: OsimJoint, path: str) -> list[tuple[str, bool, tuple[float, 
         "PlanarJoint": [("tx", False, _X, 1), ("ty", False, _Y, 2), ("rz", True, _Z, 0)],
         "UniversalJoint": [("rx", True, _X, 0), ("ry", True, _Y, 1)],
         "GimbalJoint": [("rx", True, _X, 0), ("ry", True, _Y, 1), ("rz", True, _Z, 2)],
+        "BallJoint": [("rx", True, _X, 0), ("ry", True, _Y, 1), ("rz", True, _Z, 2)],
+        "FreeJoint": [("tx", False, _X, 3), ("ty", False, _Y, 4), ("tz", False, _Z, 5),
+                      ("rx", True, _X, 0), ("ry", True, _Y, 1), ("rz", True, _Z, 2)],
     }
     if joint.type not in simple:
         raise ModelFileError(path, f'<{joint.type} name="{joint.name}">',
                              "joint type not supported by the 3-D model (supported: CustomJoint, PinJoint, "
-                             "WeldJoint, SliderJoint, PlanarJoint, UniversalJoint, GimbalJoint)")
+                             "WeldJoint, SliderJoint, PlanarJoint, UniversalJoint, GimbalJoint, BallJoint, "
+                             "FreeJoint)")
     out = []
     for name, rotation, axis, k in simple[joint.type]:
         if k >= len(c):
@@ -198,6 +220,12 @@ class OsimTree:
         index = {c: i for i, c in enumerate(self.coordinates)}
         self._coord_of_axis = np.array([-1 if ax.coordinate is None else index[ax.coordinate] for ax in self.axes])
         self.rotational = _motion_types(osim)
+        #: per Ball/Free joint, (axis columns rx, ry, rz; their coordinate columns): speeds are ω_F (docstring)
+        self.angular_velocity_blocks: list[tuple[np.ndarray, np.ndarray]] = []
+        for joint in osim.joints.values():
+            if joint.type in _ANGULAR_VELOCITY_JOINTS:
+                cols = np.array([k for k, ax in enumerate(self.axes) if ax.joint == joint.name and ax.rotation])
+                self.angular_velocity_blocks.append((cols, self._coord_of_axis[cols]))
 
     @classmethod
     def from_file(cls, path) -> OsimTree:
@@ -247,14 +275,47 @@ class OsimTree:
             if a is not None:
                 qdd = np.atleast_2d(np.asarray(a, dtype=float))[:, cols]
                 xdd = curve * qd ** 2 + slope * qdd
+            for axes, _ in self.angular_velocity_blocks:  # u = ω_F: ẋ = W⁻¹u, ẍ = W⁻¹(u̇ − Ẇẋ)
+                w = _euler_xyz_w(x[:, axes])
+                xd[:, axes] = np.linalg.solve(w, qd[:, axes, None])[..., 0]
+                if a is not None:
+                    e = xd[:, axes]
+                    w1 = np.zeros_like(w[:, :, 0])
+                    w1[:, 0] = e[:, 0]  # ω after the first rotation, ẋ₁ e_x
+                    w2 = w1 + w[:, :, 1] * e[:, 1:2]
+                    wdot = (np.cross(w1, w[:, :, 1]) * e[:, 1:2] + np.cross(w2, w[:, :, 2]) * e[:, 2:3])
+                    xdd[:, axes] = np.linalg.solve(w, (qdd[:, axes] - wdot)[..., None])[..., 0]
         return x, xd, xdd, slope
 
-    def project(self, tau_x: np.ndarray, slope: np.ndarray) -> np.ndarray:
-        """Generalised forces of the coordinates from those of the axes: τ_c = Σ_k f_k'(q_c) τ_k."""
+    def project(self, tau_x: np.ndarray, slope: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
+        """Generalised forces of the coordinates from those of the axes: τ_c = Σ_k f_k'(q_c) τ_k.
+
+        The rotations of a Ball or Free joint give OpenSim's moments about F's axes, τ_u = W(x)⁻ᵀ τ_x
+        (module docstring); they need the axis values ``x`` of :meth:`expand`.
+
+        Raises:
+            ParameterError: the model has a Ball or Free joint and ``x`` is None.
+        """
         tau_x = np.atleast_2d(tau_x)
         out = np.zeros((tau_x.shape[0], len(self.coordinates)))
+        blocked = {int(k) for axes, _ in self.angular_velocity_blocks for k in axes}
         for k in range(len(self.axes)):
             c = self._coord_of_axis[k]
-            if c >= 0:
+            if c >= 0 and k not in blocked:
                 out[:, c] += slope[:, k] * tau_x[:, k]
+        if self.angular_velocity_blocks and x is None:
+            raise ParameterError("x", "a model with a BallJoint or FreeJoint needs the axis values x of expand()")
+        for axes, coords in self.angular_velocity_blocks:
+            w = _euler_xyz_w(np.atleast_2d(x)[:, axes])
+            out[:, coords] += np.linalg.solve(np.swapaxes(w, 1, 2), tau_x[:, axes, None])[..., 0]
         return out
+
+
+def _euler_xyz_w(angles: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) ``W = [e_x, Rx(a) e_y, Rx(a) Ry(b) e_z]`` of body-fixed X-Y-Z angles (a, b, c): ω_F = W ẋ."""
+    a, b = angles[:, 0], angles[:, 1]
+    w = np.zeros((angles.shape[0], 3, 3))
+    w[:, 0, 0] = 1.0
+    w[:, 1, 1], w[:, 2, 1] = np.cos(a), np.sin(a)
+    w[:, 0, 2], w[:, 1, 2], w[:, 2, 2] = np.sin(b), -np.sin(a) * np.cos(b), np.cos(a) * np.cos(b)
+    return w

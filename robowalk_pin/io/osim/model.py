@@ -5,7 +5,8 @@
 ``<frames>``/``PhysicalOffsetFrame`` with ``socket_parent``, and the OpenSim 3.x
 ``location_in_parent``/``orientation_in_parent`` form), coordinates (default value, range, locked,
 clamped), the ``SpatialTransform`` of each ``CustomJoint`` with its functions (``Constant``,
-``LinearFunction``, ``PolynomialFunction``, ``SimmSpline``, ``MultiplierFunction``), gravity.
+``LinearFunction``, ``PolynomialFunction``, ``SimmSpline``, ``NaturalCubicSpline``, ``GCVSpline``,
+``PiecewiseLinearFunction``, ``MultiplierFunction``), gravity.
 :meth:`OsimModel.body_transforms` evaluates the kinematics the way Simbody/OpenSim does.
 
 Kinematics (OpenSim 4 semantics). A joint connects the frame F on the parent and M on the child::
@@ -14,7 +15,10 @@ Kinematics (OpenSim 4 semantics). A joint connects the frame F on the parent and
 
 with ``X_FM`` = Rz(q) (``PinJoint``), a translation along x (``SliderJoint``), the identity
 (``WeldJoint``), Trans(tx, ty, 0)·Rz(rz) (``PlanarJoint``), Rx·Ry (``UniversalJoint``), Rx·Ry·Rz
-(``GimbalJoint``), and for a ``CustomJoint`` with transform axes a₁…a₆ and functions f₁…f₆::
+(``GimbalJoint``), Rx·Ry·Rz of the coordinates (rx, ry, rz) (``BallJoint``: Simbody's Ball mobilizer in
+the Euler-angle mode OpenSim uses), Trans(tx, ty, tz)·Rx·Ry·Rz with the coordinates (rx, ry, rz, tx, ty,
+tz) in that order (``FreeJoint``, translations along F), and for a ``CustomJoint`` with transform axes
+a₁…a₆ and functions f₁…f₆::
 
     X_FM = Trans(f₄ a₄ + f₅ a₅ + f₆ a₆) · Rot(a₁, f₁) · Rot(a₂, f₂) · Rot(a₃, f₃)
 
@@ -222,12 +226,17 @@ class OsimModel:
                 CustomJoint (to freeze a coupled translation at a reference value); default ``values``.
 
         Raises:
-            ModelFileError: a joint type whose kinematics is not implemented.
+            ModelFileError: a joint type whose kinematics is not implemented, or fewer coordinates than it needs.
         """
         j = self.joints[joint] if isinstance(joint, str) else joint
         vals = self._complete(values)
         tvals = vals if translation_values is None else {**vals, **translation_values}
         q = [vals[c] for c in j.coordinates]
+        needed = {"PinJoint": 1, "SliderJoint": 1, "PlanarJoint": 3, "UniversalJoint": 2, "GimbalJoint": 3,
+                  "BallJoint": 3, "FreeJoint": 6}.get(j.type, 0)
+        if len(q) < needed:
+            raise ModelFileError(self.path, f"<{j.type} name=\"{j.name}\">",
+                                 f"needs {needed} coordinates, has {len(q)}")
         out = np.eye(4)
         if j.type == "WeldJoint":
             return out
@@ -240,8 +249,11 @@ class OsimModel:
             out[:3, 3] = (q[1], q[2], 0.0)
         elif j.type == "UniversalJoint":
             out[:3, :3] = axis_rotation((1.0, 0.0, 0.0), q[0]) @ axis_rotation((0.0, 1.0, 0.0), q[1])
-        elif j.type == "GimbalJoint":
+        elif j.type in ("GimbalJoint", "BallJoint"):
             out[:3, :3] = _body_fixed_xyz(q[0], q[1], q[2])
+        elif j.type == "FreeJoint":
+            out[:3, :3] = _body_fixed_xyz(q[0], q[1], q[2])
+            out[:3, 3] = (q[3], q[4], q[5])
         elif j.type == "CustomJoint":
             rot = np.eye(3)
             for ax in j.transform_axes:
@@ -254,7 +266,7 @@ class OsimModel:
             raise ModelFileError(self.path, f"<{j.type} name=\"{j.name}\">",
                                  "joint type not supported by the importer's kinematics "
                                  "(supported: CustomJoint, PinJoint, WeldJoint, SliderJoint, PlanarJoint, "
-                                 "UniversalJoint, GimbalJoint)")
+                                 "UniversalJoint, GimbalJoint, BallJoint, FreeJoint)")
         return out
 
     def body_transforms(self, values: Mapping[str, float] | None = None,
