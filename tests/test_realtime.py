@@ -21,8 +21,10 @@ def models():
     return rw.HumanModel.paper(), rw.RoboWalk.paper()
 
 
-@pytest.mark.parametrize("strategy", [rw.PaperStrategy(), rw.PaperStrategy(support=0.2),
-                                      rw.MotorLimitedStrategy(max_torque=25.0)], ids=["paper", "p0.2", "limited"])
+@pytest.mark.parametrize("strategy", [rw.PaperStrategy(dsp_split="equal"),
+                                      rw.PaperStrategy(support=0.2, dsp_split="equal"),
+                                      rw.MotorLimitedStrategy(max_torque=25.0, dsp_split="equal")],
+                         ids=["paper", "p0.2", "limited"])
 def test_step_equals_the_comparison_on_every_frame(models, strategy):
     """step() (worn tree, block solves per frame) equals compare()'s seat-force module (device-alone tree,
     batched 6 × 6 systems) on every frame of the built-in gait, saturated frames included."""

@@ -45,7 +45,8 @@ def gait():
 
 @pytest.fixture(scope="module")
 def res(human, gait):
-    return rw.compare(human, rw.RoboWalk.paper(), gait, support=SUPPORT)
+    """The equal split in double support (p W / 2 per ON leg), which the strategy test checks frame by frame."""
+    return rw.compare(human, rw.RoboWalk.paper(), gait, strategy=rw.PaperStrategy(support=SUPPORT, dsp_split="equal"))
 
 
 @pytest.fixture(scope="module")
@@ -222,6 +223,11 @@ def test_strategy_on_and_off_legs(res, kin, human):
     dsp = np.flatnonzero(res.without.phase == int(Phase.DSP))
     assert dsp.size > 0
     np.testing.assert_allclose(fz[dsp], 0.5 * pw, rtol=0, atol=1e-9)
+    # the default split hands p W from the trailing to the leading leg: the two ON legs still sum to p W
+    default = rw.compare(human, rw.RoboWalk.paper(), res.without.gait, support=SUPPORT, contact=res.without.contact)
+    fz_default = _vertical_roller_force(default.seat, kin["u"])
+    np.testing.assert_allclose(fz_default[dsp].sum(axis=1), pw, rtol=0, atol=1e-9)
+    assert np.ptp(fz_default[dsp, 0]) > 0.9 * pw
     print(f"\nstrategy: ON {err_on:.2e} N, OFF {err_off:.2e} N·m")
 
 
@@ -431,7 +437,8 @@ def test_transition_split(res_transition, res, kin, human):
 def limited(human, gait, res):
     peak_on = np.nanmax(np.where(np.isnan(res.seat.target), np.nan, np.abs(res.seat.motor_torque)))
     T = 0.7 * float(peak_on)
-    return T, rw.compare(human, None, gait, strategy=rw.MotorLimitedStrategy(support=SUPPORT, max_torque=T))
+    return T, rw.compare(human, None, gait, strategy=rw.MotorLimitedStrategy(support=SUPPORT, max_torque=T,
+                                                                          dsp_split="equal"))  # as res
 
 
 def test_motor_limited_strategy(limited, res, kin):

@@ -42,9 +42,10 @@ class Controller:
     Args:
         human: the user.
         exo: the device (default: the paper's).
-        strategy: :class:`~robowalk_pin.device.seat_force.PaperStrategy` (default) or
-            :class:`~robowalk_pin.device.seat_force.MotorLimitedStrategy`; in double support the two ON legs
-            share p·W equally.
+        strategy: :class:`~robowalk_pin.device.seat_force.PaperStrategy` (default, with
+            ``dsp_split="equal"``) or :class:`~robowalk_pin.device.seat_force.MotorLimitedStrategy`; in
+            double support the two ON legs share p·W equally (a controller does not know when the
+            double support will end, which the ``transition`` split needs).
     """
 
     def __init__(self, human: HumanModel, exo: RoboWalk | None = None,
@@ -52,7 +53,7 @@ class Controller:
         """Build the models, read the planar layout, preallocate every buffer and compile the kernels."""
         self.human = human
         self.exo = exo or RoboWalk.paper()
-        self.strategy = strategy or PaperStrategy()
+        self.strategy = strategy or PaperStrategy(dsp_split="equal")
         if self.strategy.dsp_split != "equal":
             raise ParameterError("dsp_split", "the real-time step shares p·W equally in double support "
                                               f"(dsp_split='equal'), got {self.strategy.dsp_split!r}")

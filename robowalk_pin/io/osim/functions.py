@@ -5,6 +5,10 @@
 
 Each class reproduces OpenSim 4's own evaluation (``Function::calcValue``/``calcDerivative``) including its
 rule outside the knot range; ``tests/test_osim_functions_joints.py`` checks each against ``opensim``.
+
+The module is over 500 lines on purpose: it is the one home of "an OpenSim function" (the reader, the
+3-D tree and the sagittal import all dispatch through :func:`evaluate_orders`), and the three splines
+share the knot search and the end rules; split, the dispatch would import every piece anyway.
 """
 
 from __future__ import annotations
