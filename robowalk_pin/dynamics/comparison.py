@@ -109,10 +109,7 @@ def shoe_loads_on_human(human: HumanModel, q: np.ndarray, shoe_wrench: np.ndarra
     loads["seat_arc_center"][:, :2] = seat_force.sum(axis=1)
     for k, name in enumerate(("sole_r", "sole_l")):
         F = -shoe_wrench[:, k]
-        r = ankle[:, k] - soles[:, k]
-        w = F.copy()
-        w[:, 2] = F[:, 2] + r[:, 1] * F[:, 0] - r[:, 0] * F[:, 1]
-        loads[name] = w
+        loads[name] = _moved(F[:, :2], F[:, 2], ankle[:, k], soles[:, k])
     return loads
 
 
