@@ -32,8 +32,18 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     d = TrialOptions()
     p.add_argument("gait", nargs="?", default=None,
                    help="gait file (.mot/.sto/.csv); default: the built-in normal-walking gait")
-    p.add_argument("--model", default=d.model, help="human model: 'paper' (default), a parameter .toml or a .urdf")
+    p.add_argument("--model", default=d.model,
+                   help="human model: 'paper' (default), a parameter .toml, a .urdf or an OpenSim .osim")
     p.add_argument("--device", default=d.device, help="RoboWalk parameters: 'paper' (default) or a .toml file")
+    p.add_argument("--grf", default=d.grf, metavar="GRF.mot",
+                   help="the gait file's force plates (OpenSim .mot, with --loads): the human without the device is "
+                   "solved with the measured ground reactions (as 'robowalk id --sagittal'), those with the device "
+                   "are derived from them; default: estimated from the kinematics")
+    p.add_argument("--loads", default=d.loads, metavar="LOADS.xml",
+                   help="OpenSim ExternalLoads .xml naming the body each plate loads (with --grf)")
+    p.add_argument("--filter", choices=("opensim", "butterworth"), default=d.filter,
+                   help="coordinate filter of a gait file (default: opensim with --grf, as 'robowalk id'; "
+                   "butterworth without)")
     p.add_argument("--support", type=_support, default=d.support, metavar="P",
                    help="fraction of body weight the seat carries through a stance leg, in [0, 1) "
                    f"(default {Fraction(d.support).limit_denominator(1000)})")

@@ -31,6 +31,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("trials", nargs="+", metavar="TRIAL",
                         help="gait files (.mot/.sto/.csv) or folders of them")
     parser.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
+    parser.add_argument("--grf", default=None, metavar="GRF.mot",
+                        help="force plates of the trials (OpenSim .mot, with --loads); '{trial}' in the name is "
+                             "replaced by each trial file's name without its suffix, e.g. --grf '{trial}_grf.mot'")
+    parser.add_argument("--loads", default=None, metavar="LOADS.xml",
+                        help="OpenSim ExternalLoads .xml of the plates (with --grf; '{trial}' as for --grf)")
     parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
                         help="trials run in parallel processes (default: the number of CPUs; ignored with "
                              "--scheduler)")
@@ -48,6 +53,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.set_defaults(func=command)
 
 
+def _options(args: argparse.Namespace) -> dict[str, str | None]:
+    """The comparison options ``batch`` passes on: model and plates (relative plate paths made absolute)."""
+    out = {"model": args.model}
+    for key in ("grf", "loads"):
+        value = getattr(args, key, None)
+        out[key] = None if value is None else str(Path(value).absolute())
+    return out
+
+
 def command(args: argparse.Namespace) -> int:
     """Handler of ``robowalk batch``: run, print a short report; 1 if any trial failed.
 
@@ -61,7 +75,7 @@ def command(args: argparse.Namespace) -> int:
     scheduler = getattr(args, "scheduler", None)
     if scheduler is None:
         jobs = args.jobs or min(_default_jobs(), len(trials))
-        result = run_batch(trials, args.out, {"model": args.model}, jobs=jobs, force=args.force, progress=True)
+        result = run_batch(trials, args.out, _options(args), jobs=jobs, force=args.force, progress=True)
         how = f"{jobs} job{'s' if jobs > 1 else ''}"
     else:
         if args.jobs is not None:
@@ -74,7 +88,7 @@ def command(args: argparse.Namespace) -> int:
             if not workers:
                 print(f"robowalk batch: no Dask workers at {scheduler} yet; the trials wait for them "
                       f"(start one with: dask worker {scheduler})", file=sys.stderr)
-            result = run_batch(trials, args.out, {"model": model}, jobs=len(trials), force=args.force,
+            result = run_batch(trials, args.out, {**_options(args), "model": model}, jobs=len(trials), force=args.force,
                                progress=True, executor=executor)
         how = (f"Dask scheduler {scheduler}, {len(workers)} worker{'s' if len(workers) != 1 else ''} / "
                f"{sum(workers.values())} thread{'s' if sum(workers.values()) != 1 else ''}")

@@ -42,6 +42,10 @@ def _table(s: dict) -> str:
              f"strategy: {s['strategy']}, support p = {s['support_fraction']:.3f} of body weight "
              f"({s['support_fraction'] * s['body_weight_N']:.1f} N), DSP split {s['dsp_split']}, "
              f"ground DSP {s['dsp_method']}",
+             f"ground reactions: {s.get('ground_reactions', 'estimated from the kinematics')}"
+             + ("" if "pelvis_residual" not in s else
+                f"; the trial's own pelvis residual (without the device): max {s['pelvis_residual']['max_force_N']:.1f}"
+                f" N, {s['pelvis_residual']['max_moment_Nm']:.1f} N·m"),
              "",
              f"{'joint':<10}{'peak |τ| without':>18}{'with RoboWalk':>16}{'change':>10}"]
     for name in peaks["without"]:
@@ -86,7 +90,10 @@ def _table(s: dict) -> str:
                   f"over {m['energy_per_cycle_J']['cycles']} cycles"),
               "",
               "self-checks:",
-              "  whole-system Newton ΣF_ground = (m_h + m_d)(a_G − g): max residual "
+              ("  whole-system Newton ΣF_ground = (m_h + m_d)(a_G − g): max residual " if "pelvis_residual" not in s
+               else "  the device's Newton ΣF'_ground − ΣF_measured = m_d (a_d − g) (whole system less the trial's own "
+               "residual): max ")
+              +
               f"{s['max_newton_residual_N']:.2e} N "
               f"[{'PASS' if s['checks_passed']['newton'] else 'FAIL'}]",
               f"  seat-force module vs one augmented tree: max difference {s['max_formulation_difference']:.2e} "

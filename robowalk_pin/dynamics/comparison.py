@@ -35,6 +35,7 @@ cancels the device's loads on the human wrench for wrench, the base rows and who
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,23 +45,19 @@ from ..device.kinematics import ExoPose
 from ..device.model import RoboWalk, WornModel, exo_ik
 from ..device.motion import DeviceMotion, device_motion, device_state
 from ..device.seat_force import MotorLimitedStrategy, PaperStrategy, SeatForceResult, solve_seat_forces, support_targets
+from ..errors import GaitDataError
 from ..human.model import HumanModel
 from ..motion.gait import Gait
 from ..motion.phases import Phase, dsp_plan
 from .augmented import AugmentedResult, augmented_inverse_dynamics
 from .inverse import InverseDynamicsResult, generalized_forces, inverse_dynamics
+from .measured_device import PLATE_CONTACT_N, measured_sole_wrenches, measured_with_device, move_wrench
 
 __all__ = [
     "ComparisonResult", "compare", "double_support_with_device", "shoe_loads_on_human",
 ]
 
 _XZ = [0, 2]
-
-
-def _moved(force: np.ndarray, moment: np.ndarray, point: np.ndarray, to: np.ndarray) -> np.ndarray:
-    """(N, 3) the wrench (F at ``point``, moment M) moved to ``to``: ``M_to = M + (p − to)_z F_x − (p − to)_x F_z``."""
-    r = point - to
-    return np.column_stack([force[:, 0], force[:, 1], moment + r[:, 1] * force[:, 0] - r[:, 0] * force[:, 1]])
 
 
 def double_support_with_device(without: np.ndarray, loads: dict[str, np.ndarray], soles: np.ndarray, centre: np.ndarray,
@@ -84,7 +81,7 @@ def double_support_with_device(without: np.ndarray, loads: dict[str, np.ndarray]
     share = np.where(total > 0, fz / np.where(total > 0, total, 1.0), 0.5)
     seat = loads["seat_arc_center"][idx]
     for k, name in enumerate(("sole_r", "sole_l")):
-        seat_k = _moved(seat[:, :2], seat[:, 2], centre[idx], soles[idx, k])
+        seat_k = move_wrench(seat[:, :2], seat[:, 2], centre[idx], soles[idx, k])
         out[idx, k] = without[idx, k] - loads[name][idx] - share[:, k:k + 1] * seat_k
     return out
 
@@ -109,7 +106,7 @@ def shoe_loads_on_human(human: HumanModel, q: np.ndarray, shoe_wrench: np.ndarra
     loads["seat_arc_center"][:, :2] = seat_force.sum(axis=1)
     for k, name in enumerate(("sole_r", "sole_l")):
         F = -shoe_wrench[:, k]
-        loads[name] = _moved(F[:, :2], F[:, 2], ankle[:, k], soles[:, k])
+        loads[name] = move_wrench(F[:, :2], F[:, 2], ankle[:, k], soles[:, k])
     return loads
 
 
@@ -125,7 +122,14 @@ class ComparisonResult:
         augmented: the one-tree check (:class:`~robowalk_pin.dynamics.augmented.AugmentedResult`).
         felt_load: (N, 2, 2) felt load (Fx, Fz) per foot with the device [N]; without the device it
             equals the ground reaction ``without.grf``.
-        system_newton_residual: (N, 2) ΣF_ground − (m_h + m_d)(a_G − g) on the worn tree [N].
+        system_newton_residual: (N, 2) whole-system Newton on the worn tree [N]: ΣF_ground − (m_h + m_d)(a_G − g)
+            with estimated ground reactions; with measured ones the trial's own imbalance without the device
+            (ΣG − m_h(a_h − g), the pelvis residual force) is subtracted, leaving the device's share
+            ΣG' − ΣG − m_d(a_d − g).
+        ground_reactions: ``"estimated"`` (from the kinematics) or ``"measured"`` (force plates).
+        revolute_knee_with_device: with measured loads on a model whose knees translate (an OpenSim
+            import), the with-device solve on the revolute-knee tree that the one-tree formulation checks
+            (``with_device`` then holds the exact, coupled-knee torques); None otherwise.
         strategy: the strategy used.
         body_weight: W [N]; device_mass [kg]; human_mass [kg].
         human: the model the comparison ran on.
@@ -144,6 +148,8 @@ class ComparisonResult:
     device_mass: float
     human_mass: float
     human: HumanModel | None = None
+    ground_reactions: str = "estimated"
+    revolute_knee_with_device: InverseDynamicsResult | None = None
 
     @property
     def time(self) -> np.ndarray:
@@ -246,7 +252,8 @@ class ComparisonResult:
 
     def formulation_difference(self) -> float:
         """Max |difference| between the seat-force and the one-tree formulations (τ_h [N·m], T_m, F_ground)."""
-        a, b = self.with_device, self.augmented.human
+        a = self.with_device if self.revolute_knee_with_device is None else self.revolute_knee_with_device
+        b = self.augmented.human
         return float(max(np.abs(a.tau[:, 3:] - b.tau[:, 3:]).max(), np.abs(a.wrenches - b.wrenches).max(),
                          np.abs(self.seat.motor_torque - self.augmented.motor_torque).max(),
                          np.abs(self.seat.roller_forces - self.augmented.roller_forces).max()))
@@ -324,6 +331,9 @@ class ComparisonResult:
                 else None,
                 "dynamic_on_peak_torque_Nm": float(np.nanmax(dynamic_on)) if np.isfinite(dynamic_on).any() else None,
             },
+            **({} if self.ground_reactions != "measured" else {"pelvis_residual": {
+                "max_force_N": float(np.abs(self.without.tau[:, :2]).max()),
+                "max_moment_Nm": float(np.abs(self.without.tau[:, 2]).max())}}),
             "max_newton_residual_N": float(np.abs(self.system_newton_residual[sup]).max()) if sup.any() else 0.0,
             "max_formulation_difference": self.formulation_difference(),
             "max_loop_residual_m": self.motion.max_loop_residual,
@@ -348,9 +358,35 @@ def _system_newton(worn: WornModel, gait: Gait, motion: DeviceMotion, wrenches: 
     return wrenches[:, :, :2].sum(axis=1) - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
 
 
+def _human_newton(human: HumanModel, gait: Gait, wrenches: np.ndarray) -> np.ndarray:
+    """ΣG − m_h(a_h − g) per frame (x, z): the human's own imbalance (the measured trial's pelvis residual force)."""
+    ac = human.tree.state(gait.q, gait.v, gait.a).com()[2]
+    return wrenches[:, :, :2].sum(axis=1) - human.total_mass * np.stack([ac[:, 0], ac[:, 2] + human.gravity], axis=1)
+
+
+def _coupled_knee_torques(human: HumanModel, gait: Gait, plates: np.ndarray, with_device: np.ndarray,
+                          loads: dict[str, np.ndarray], soles: np.ndarray, centre: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """(τ without, τ with) of a model whose knees translate, on its exact coupled-knee tree (``id --sagittal``'s).
+
+    Without: the measured wrenches (moved rigidly to the sole points: the same force system). With: each
+    foot's felt load ``G'_k − λ_k`` at its sole point and the seat force at E
+    (:func:`~robowalk_pin.dynamics.measured.measured_inverse_dynamics`).
+    """
+    from .measured import measured_inverse_dynamics
+
+    without = measured_inverse_dynamics(human, gait, {f"foot_{s}": (soles[:, k], plates[:, k])
+                                                      for k, s in enumerate("rl")}).tau
+    seat = loads["seat_arc_center"]
+    felt_loads = {f"foot_{s}": (soles[:, k], with_device[:, k] + loads[f"sole_{s}"]) for k, s in enumerate("rl")}
+    felt_loads["seat_arc_center"] = (centre, seat)
+    return without, measured_inverse_dynamics(human, gait, felt_loads).tau
+
+
 def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float = 1.0 / 3.0, *,
             strategy: PaperStrategy | MotorLimitedStrategy | None = None, dsp: str = "smooth",
-            contact: np.ndarray | None = None, ground: float | None = None) -> ComparisonResult:
+            contact: np.ndarray | None = None, ground: float | None = None,
+            measured: dict[str, tuple[np.ndarray, np.ndarray]] | None = None) -> ComparisonResult:
     """The user without and with RoboWalk on one gait (module docstring).
 
     Args:
@@ -361,11 +397,18 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         strategy: :class:`~robowalk_pin.device.seat_force.PaperStrategy` (default, with ``support``) or
             :class:`~robowalk_pin.device.seat_force.MotorLimitedStrategy`.
         dsp: ground-reaction distribution in double support (``"smooth"``, ``"min_norm"``, ``"qp"``).
-        contact: (N, 2) human stance; default from the gait's events or kinematics.
+        contact: (N, 2) human stance; default from the gait's events or kinematics, or with ``measured``
+            the feet whose measured F_z exceeds :data:`~robowalk_pin.dynamics.measured_device.PLATE_CONTACT_N`.
         ground: ground height [m]; default from the gait (a chunk of a long trial passes the trial's).
+        measured: the measured ground reactions, our foot body → (points (N, 2), wrenches (N, 3)) as
+            :func:`~robowalk_pin.io.plate_wrenches.body_wrenches` gives them. Without the device the human
+            is then solved with them (``robowalk id --sagittal``'s numbers; on an OpenSim import with its
+            coupled knee); with the device the ground reactions are derived from them
+            (:mod:`robowalk_pin.dynamics.measured_device`). The gait must carry its pelvis translation.
 
     Raises:
         ParameterError: support outside [0, 1).
+        GaitDataError: ``measured`` without the pelvis translation, on another body, or with NaN.
         UnreachablePoseError: the device cannot follow some frames.
     """
     strategy = strategy or PaperStrategy(support=support)
@@ -374,9 +417,18 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         exo = RoboWalk(exo.params, source=exo.source)  # the device lives in the human's gravity
         exo.model.gravity = human.model.gravity
         exo.data = exo.model.createData()
+    if measured is not None and not gait.has_base_translation:
+        raise GaitDataError("the device study with measured ground reactions needs the pelvis translation "
+                            "(pelvis_tx/pelvis_ty) in the motion file", source=gait.source)
     worn = WornModel(human, exo)
     with human.tree.sharing(), exo.tree.sharing(), worn.tree.sharing():  # one kinematics pass per tree and motion
-        without = inverse_dynamics(human, gait, dsp, contact=contact, ground=ground)
+        plates = None
+        if measured is not None:
+            soles = human.frame_positions(gait.q, ("sole_r", "sole_l"))[:, :, _XZ]
+            plates = measured_sole_wrenches(soles, measured, gait.source)
+            if contact is None:
+                contact = plates[:, :, 1] > PLATE_CONTACT_N
+        without = inverse_dynamics(human, gait, dsp, contact=contact, ground=ground, prescribed=plates)
         g = without.gait
         pose = exo_ik(exo, human, g.q)
         motion = device_motion(worn, g.q, g.v, g.a, pose)
@@ -389,8 +441,11 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         loads = shoe_loads_on_human(human, g.q, seat.shoe_wrench, seat.seat_force, ankles)
         known = generalized_forces(human, g.q, loads)
         ground = without.ground_height  # the same ground for the three solves
-        prescribed = double_support_with_device(without.wrenches, loads, without.sole_positions, pose.arc_center,
-                                                without.phase == int(Phase.DSP))
+        if plates is None:
+            prescribed = double_support_with_device(without.wrenches, loads, without.sole_positions, pose.arc_center,
+                                                    without.phase == int(Phase.DSP))
+        else:
+            prescribed = measured_with_device(plates, without.contact, loads, without.sole_positions, pose.arc_center)
         with_device = inverse_dynamics(human, g, dsp, contact=without.contact, known_forces=known, terms=without.terms,
                                        ground=ground, prescribed=prescribed)
         augmented = augmented_inverse_dynamics(worn, g, motion, target, dsp, contact=without.contact,
@@ -398,8 +453,18 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
                                                prescribed=prescribed)
         felt = with_device.wrenches[:, :, :2] - seat.shoe_wrench[:, :, :2]
         residual = _system_newton(worn, g, motion, with_device.wrenches)
+        revolute = None
+        if plates is not None:
+            residual = residual - _human_newton(human, g, without.wrenches)
+            if getattr(human, "imported", None) is not None:  # the exact knee of an OpenSim import, as id's
+                tau_without, tau_with = _coupled_knee_torques(human, g, plates, with_device.wrenches, loads,
+                                                              without.sole_positions, pose.arc_center)
+                revolute = with_device
+                without = dataclasses.replace(without, tau=tau_without)
+                with_device = dataclasses.replace(with_device, tau=tau_with)
     return ComparisonResult(
         without=without, with_device=with_device, pose=pose, motion=motion, seat=seat, augmented=augmented,
         felt_load=felt, system_newton_residual=residual, strategy=strategy, body_weight=human.weight,
         device_mass=exo.mass, human_mass=human.total_mass, human=human,
+        ground_reactions="estimated" if plates is None else "measured", revolute_knee_with_device=revolute,
     )

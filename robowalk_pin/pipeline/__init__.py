@@ -11,8 +11,9 @@ from .batch_trial import (
     resolve_options,
     run_trial,
     trial_names,
+    trial_options,
 )
-from .inverse_run import InverseDynamicsRun, reference_differences, run_inverse_dynamics
+from .inverse_run import InverseDynamicsRun, plates_window, reference_differences, run_inverse_dynamics
 from .trial import (
     FORMULATION_TOLERANCE,
     LOOP_TOLERANCE_M,
@@ -21,6 +22,7 @@ from .trial import (
     STREAM_FRAMES,
     TrialOptions,
     load_gait,
+    load_measured_loads,
     run_comparison,
 )
 
@@ -42,6 +44,8 @@ __all__ = [
     "flatten",
     "is_complete",
     "load_gait",
+    "load_measured_loads",
+    "plates_window",
     "reference_differences",
     "resolve_options",
     "run_batch",
@@ -49,4 +53,5 @@ __all__ = [
     "run_inverse_dynamics",
     "run_trial",
     "trial_names",
+    "trial_options",
 ]

@@ -26,7 +26,7 @@ from ..io.atomic import atomic_write_text
 from .trial import TrialOptions, run_comparison
 
 __all__ = ["MARKER", "OPTION_KEYS", "TRIAL_SUFFIXES", "find_trials", "flatten", "is_complete", "resolve_options",
-           "run_trial", "trial_names"]
+           "run_trial", "trial_names", "trial_options"]
 
 #: Suffixes of trial files picked up from folders (case-insensitive).
 TRIAL_SUFFIXES = (".mot", ".sto", ".csv")
@@ -124,6 +124,19 @@ def resolve_options(options: Mapping[str, Any] | None = None) -> dict[str, Any]:
         if resolved[key] is not None:
             resolved[key] = None if os.fspath(resolved[key]) == "paper" else os.fspath(resolved[key])
     return json.loads(json.dumps(resolved))
+
+
+def trial_options(options: Mapping[str, Any], trial: str | os.PathLike[str]) -> dict[str, Any]:
+    """``options`` for one trial: ``{trial}`` in the plate and loads file names replaced by the trial's stem.
+
+    ``--grf '{trial}_grf.mot'`` gives ``walk1_grf.mot`` for ``walk1.mot``; a name without ``{trial}`` is the
+    same file for every trial.
+    """
+    out = dict(options)
+    for key in ("grf", "loads"):
+        if isinstance(out.get(key), str):
+            out[key] = out[key].replace("{trial}", Path(trial).stem)
+    return out
 
 
 def _check_options(options: dict[str, Any]) -> TrialOptions:
@@ -240,7 +253,7 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
         if stale.is_file():
             stale.unlink(missing_ok=True)
     source = _fingerprint(trial) if trial.exists() else None
-    summary, result = run_comparison(TrialOptions(**opts), trial)
+    summary, result = run_comparison(TrialOptions(**trial_options(opts, trial)), trial)
     files = write_report(out_dir, summary, result)
     content = {"source": source, "options": opts, "files": [Path(f).relative_to(out_dir).as_posix() for f in files],
                "robowalk_pin": __version__, "finished": datetime.now(UTC).isoformat(timespec="seconds")}

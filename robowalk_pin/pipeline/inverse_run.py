@@ -26,7 +26,7 @@ import numpy as np
 from ..conventions import OPENSIM_FOOT_BODIES
 from ..errors import DataFileError, ParameterError
 
-__all__ = ["InverseDynamicsRun", "reference_differences", "run_inverse_dynamics"]
+__all__ = ["InverseDynamicsRun", "plates_window", "reference_differences", "run_inverse_dynamics"]
 
 #: Time tolerance of the window [s]: the plates' (:mod:`robowalk_pin.io.plate_wrenches`).
 _TOL = 1e-6
@@ -60,9 +60,16 @@ class InverseDynamicsRun:
     full_model: bool = False
 
 
-def _window(motion_time: np.ndarray, plate_time: np.ndarray | None, start: float | None, end: float | None,
+def plates_window(motion_time: np.ndarray, plate_time: np.ndarray | None, start: float | None, end: float | None,
             source: str, notes: list[str]) -> tuple[float | None, float | None]:
-    """The solve's time window: [start, end] ∩ the plates' range, with a note when the plates cut it."""
+    """The solve's time window: [start, end] ∩ the plates' range, with a note when the plates cut it.
+
+    Returns:
+        ``(lo, hi)``, each None where the motion's own end is kept.
+
+    Raises:
+        DataFileError: the plates and the motion do not overlap.
+    """
     lo = motion_time[0] if start is None else max(float(start), motion_time[0])
     hi = motion_time[-1] if end is None else min(float(end), motion_time[-1])
     if plate_time is not None:
@@ -122,7 +129,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         from ..io.force_plates import read_force_plates
 
         external, plates = read_external_loads(loads), read_force_plates(grf)
-    lo, hi = _window(table.time, None if plates is None else plates.time, start, end, str(grf or motion), notes)
+    lo, hi = plates_window(table.time, None if plates is None else plates.time, start, end, str(grf or motion), notes)
     is_osim = str(model).lower().endswith(".osim")
     full = is_osim and plates is not None and not sagittal
     if hold and not (is_osim and not full):

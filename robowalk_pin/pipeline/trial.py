@@ -17,6 +17,7 @@ import os
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, ClassVar
 
 from ..errors import ParameterError
@@ -29,6 +30,7 @@ __all__ = [
     "STREAM_FRAMES",
     "TrialOptions",
     "load_gait",
+    "load_measured_loads",
     "run_comparison",
 ]
 
@@ -95,6 +97,13 @@ class TrialOptions:
         end: last time of the gait to use [s] (None: its last).
         massless_device_legs: solve with the device's legs massless (the paper's reading: the felt-load
             reduction in single support is then exactly p W).
+        grf: force-plate file (OpenSim ``.mot``) of the gait file, with ``loads``: the human without the
+            device is solved with the measured ground reactions (``robowalk id --sagittal``'s numbers) and
+            the ground reactions with the device are derived from them
+            (:mod:`robowalk_pin.dynamics.measured_device`); None: estimated from the kinematics.
+        loads: OpenSim ExternalLoads ``.xml`` naming the body each plate force loads (with ``grf``).
+        filter: coordinate filter of a gait file: ``"opensim"`` (as OpenSim's tools and ``robowalk id``) or
+            ``"butterworth"``; None (default): ``"opensim"`` with plates, ``"butterworth"`` without.
 
     Raises:
         ParameterError: a value out of its range or of the wrong kind.
@@ -118,6 +127,9 @@ class TrialOptions:
     start: float | None = None
     end: float | None = None
     massless_device_legs: bool = False
+    grf: str | None = None
+    loads: str | None = None
+    filter: str | None = None
 
     def __post_init__(self) -> None:
         from ..device.seat_force import DSP_SPLITS
@@ -158,6 +170,18 @@ class TrialOptions:
                     raise ParameterError(name, f"must be a finite time in seconds, got {value!r}")
         if not isinstance(self.massless_device_legs, bool):
             raise ParameterError("massless_device_legs", f"must be true or false, got {self.massless_device_legs!r}")
+        for name in ("grf", "loads"):
+            value = getattr(self, name)
+            if value is not None:
+                try:
+                    put(name, str(os.fspath(value)))
+                except TypeError:
+                    raise ParameterError(name, f"must be a file path, got {value!r}") from None
+        if (self.grf is None) != (self.loads is None):
+            raise ParameterError("grf", "--grf and --loads go together (the loads file says which body each plate "
+                                 "loads)")
+        if self.filter not in (None, "opensim", "butterworth"):
+            raise ParameterError("filter", f"must be 'opensim' or 'butterworth', got {self.filter!r}")
         if self.start is not None and self.end is not None and self.start >= self.end:
             raise ParameterError("start", f"must be before end, got start={self.start:g} s, end={self.end:g} s")
         self.support_strategy()  # the strategy's own checks (support fraction, split)
@@ -190,6 +214,13 @@ class TrialOptions:
         """The options as a JSON-compatible dict (name → value)."""
         return dataclasses.asdict(self)
 
+    @property
+    def gait_filter(self) -> str:
+        """The coordinate filter of a gait file: ``filter``, or its default (``"opensim"`` with plates)."""
+        if self.filter is not None:
+            return self.filter
+        return "opensim" if self.grf is not None else "butterworth"
+
     def support_strategy(self):
         """The seat-force module's strategy object: :class:`~robowalk_pin.device.seat_force.PaperStrategy`
         or :class:`~robowalk_pin.device.seat_force.MotorLimitedStrategy`.
@@ -219,10 +250,42 @@ def load_gait(options: TrialOptions, gait: str | os.PathLike[str] | None, human)
         motion = normal_gait(human, speed=options.speed, cadence=options.cadence, step_length=options.step_length,
                              cycles=options.cycles)
     else:
-        motion = Gait.from_file(gait, cutoff_hz=options.lowpass)
+        motion = Gait.from_file(gait, cutoff_hz=options.lowpass, filter=options.gait_filter)
     if options.start is None and options.end is None:
         return motion
     return motion.window(options.start, options.end)
+
+
+def load_measured_loads(options: TrialOptions, gait: str | os.PathLike[str] | None, human):
+    """The gait file and its measured ground reactions, on the time window the plates cover.
+
+    As ``robowalk id``: the gait is filtered and differentiated whole, then cut to ``start``–``end``
+    and to the plates' time range when they cover less (with a note).
+
+    Returns:
+        ``(gait, loads, notes)``: the :class:`~robowalk_pin.motion.gait.Gait`, our foot body → (points,
+        wrenches) (:func:`~robowalk_pin.io.plate_wrenches.body_wrenches`), and the notes.
+
+    Raises:
+        ParameterError: plates without a gait file.
+        RobowalkError: a plate or loads file that cannot be used.
+    """
+    from ..conventions import OPENSIM_FOOT_BODIES
+    from ..io.external_loads import read_external_loads
+    from ..io.force_plates import read_force_plates
+    from ..io.plate_wrenches import body_wrenches
+    from .inverse_run import plates_window
+
+    if gait is None:
+        raise ParameterError("grf", "force plates need the gait file they were recorded with (the built-in gait "
+                             "has no plates)")
+    external, plates = read_external_loads(options.loads), read_force_plates(options.grf)
+    motion = load_gait(options.replace(start=None, end=None), gait, human)
+    notes: list[str] = []
+    lo, hi = plates_window(motion.time, plates.time, options.start, options.end, options.grf, notes)
+    if lo is not None or hi is not None:
+        motion = motion.window(lo, hi)
+    return motion, body_wrenches(external, plates, motion.time, OPENSIM_FOOT_BODIES), notes
 
 
 def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[str] | None = None,
@@ -254,9 +317,15 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
     exo = RoboWalk.load(options.device)
     if options.massless_device_legs:
         exo = RoboWalk(exo.params.massless_legs(), source=f"{exo.source} (massless legs)")
-    motion = load_gait(options, gait, human)
+    measured, notes = None, []
+    if options.grf is not None:
+        motion, measured, notes = load_measured_loads(options, gait, human)
+    else:
+        motion = load_gait(options, gait, human)
     strategy = options.support_strategy()
-    if motion.n_frames > STREAM_FRAMES:  # a long trial: chunk by chunk, in bounded memory
+    if measured is not None:  # plates: one pass (the measured split needs no chunk overlap)
+        result = compare(human, exo, motion, strategy=strategy, dsp=options.dsp, measured=measured)
+    elif motion.n_frames > STREAM_FRAMES:  # a long trial: chunk by chunk, in bounded memory
         from ..dynamics.streaming import compare_long
 
         result = compare_long(human, exo, motion, strategy=strategy, dsp=options.dsp, progress=progress)
@@ -264,7 +333,12 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
         result = compare(human, exo, motion, strategy=strategy, dsp=options.dsp)
     summary = {"gait": motion.source, "model": human.source, "device": exo.source,
                "pelvis_translation": "from the gait" if motion.has_base_translation else "estimated (paper eqs. 3-6)",
+               "ground_reactions": (f"measured ({Path(options.grf).name}, {Path(options.loads).name}); with the "
+                                    "device derived from them" if measured is not None else
+                                    f"estimated from the kinematics (DSP: {options.dsp})"),
                **result.summary()}
+    if notes:
+        summary["notes"] = notes
     checks = {"newton": summary["max_newton_residual_N"] <= NEWTON_TOLERANCE_N,
               "formulations": summary["max_formulation_difference"] <= FORMULATION_TOLERANCE,
               "loop_closure": summary["max_loop_residual_m"] <= LOOP_TOLERANCE_M}
