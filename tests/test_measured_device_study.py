@@ -143,3 +143,27 @@ def test_cli_compare_and_batch_with_plates(files, tmp_path, capsys):
     assert s["ground_reactions"].startswith("measured (walkA_grf.mot")
     np.testing.assert_allclose(s["peak_joint_torque_Nm"]["without"]["ankle_r"],
                                summary["peak_joint_torque_Nm"]["without"]["ankle_r"], rtol=0, atol=1e-9)
+
+
+def test_plates_that_miss_the_body_are_flagged_and_warned(data_dir, files):
+    """The Rajagopal walk's left foot stands beside the plates at both ends: flagged and warned; subject01 is not."""
+    import warnings
+
+    from robowalk_pin.errors import DataWarning
+
+    raj = data_dir.parent / "opensim_rajagopal2016_walk"
+    if not raj.exists():
+        pytest.skip(f"reference data not found at {raj}")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        options = TrialOptions(model=str(raj / "subject_scaled_walk.osim"), grf=str(raj / "walk_grf.mot"),
+                               loads=str(raj / "walk_grf.xml"))
+        summary, _ = run_comparison(options, str(raj / "walk_IK.mot"))
+    assert summary["flags"]["plates_short_of_weight"] > 50
+    assert any(issubclass(w.category, DataWarning) and "miss more than 10 %" in str(w.message) for w in caught)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        summary, _ = run_comparison(TrialOptions(model=files["model"], grf=files["grf"], loads=files["loads"]),
+                                    files["gait"])
+    assert summary["flags"]["plates_short_of_weight"] <= 3  # the filter's last frames only
+    assert not [w for w in caught if issubclass(w.category, DataWarning)]

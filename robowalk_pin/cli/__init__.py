@@ -232,9 +232,10 @@ _COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``robowalk`` console script; returns the exit code.
 
-    Errors are one line on stderr (``robowalk COMMAND: error: ...``); ``--debug`` re-raises them with the
-    full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be read or written, bad
-    usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
+    Errors are one line on stderr (``robowalk COMMAND: error: ...``), and so are warnings
+    (``robowalk COMMAND: warning: ...``, e.g. a :class:`~robowalk_pin.errors.DataWarning`); ``--debug``
+    re-raises errors with the full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be
+    read or written, bad usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
     """
     from ..errors import RobowalkError, one_line
 
@@ -244,6 +245,13 @@ def main(argv: list[str] | None = None) -> int:
         from ..multibody.kernels import announce_compilation
 
         announce_compilation(True)
+    import warnings
+
+    def one_line_warning(message, category, filename, lineno, file=None, line=None):  # noqa: ARG001
+        print(f"robowalk {args.command}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+    previous = warnings.showwarning
+    warnings.showwarning = one_line_warning  # a warning is one line on stderr, as an error is
     try:
         return int(args.func(args))
     except RobowalkError as exc:
@@ -267,6 +275,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
               file=sys.stderr)
         return EXIT_INTERNAL
+    finally:
+        warnings.showwarning = previous
 
 
 if __name__ == "__main__":  # pragma: no cover

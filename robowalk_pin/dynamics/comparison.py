@@ -54,10 +54,13 @@ from .inverse import InverseDynamicsResult, generalized_forces, inverse_dynamics
 from .measured_device import PLATE_CONTACT_N, measured_sole_wrenches, measured_with_device, move_wrench
 
 __all__ = [
-    "ComparisonResult", "compare", "double_support_with_device", "shoe_loads_on_human",
+    "PLATES_SHORT", "ComparisonResult", "compare", "double_support_with_device", "shoe_loads_on_human",
 ]
 
 _XZ = [0, 2]
+#: Measured loads: a frame whose plates miss the body's vertical load by more than this share of W is flagged
+#: (``plates_short_of_weight``; the rule of :func:`~robowalk_pin.verification.dsp_study.plate_coverage`).
+PLATES_SHORT = 0.10
 
 
 def double_support_with_device(without: np.ndarray, loads: dict[str, np.ndarray], soles: np.ndarray, centre: np.ndarray,
@@ -210,6 +213,17 @@ class ComparisonResult:
         """Frames where a foot in contact has a negative vertical felt load: it would pull its shoe up (unphysical)."""
         return np.flatnonzero((self.without.contact & (self.felt_load[:, :, 1] < 0.0)).any(axis=1))
 
+    def plates_short_of_weight(self) -> np.ndarray:
+        """With measured loads: frames whose plates miss the body's vertical load by more than :data:`PLATES_SHORT`.
+
+        The base's vertical row of τ without the device is ``m_h(a_h,z + g) − Σ G_z``: what the plates
+        fail to carry (a foot beside the plates, a plate that clipped). There the derived ground reactions
+        with the device are wrong too. Empty with estimated loads.
+        """
+        if self.ground_reactions != "measured":
+            return np.zeros(0, dtype=int)
+        return np.flatnonzero(np.abs(self.without.tau[:, 1]) > PLATES_SHORT * self.body_weight)
+
     def motor_by_state(self) -> dict[str, dict[str, float | None]]:
         """Motor figures of the loaded (ON: seat target set) and the unloaded (OFF) legs separately.
 
@@ -339,7 +353,9 @@ class ComparisonResult:
             "max_loop_residual_m": self.motion.max_loop_residual,
             "flags": {**{k: int(len(v)) for k, v in self.with_device.flags.items()},
                       "device_ill_conditioned": int(len(self.seat.ill_conditioned)),
-                      "foot_pulls_shoe": int(len(self.foot_pulls_shoe()))},
+                      "foot_pulls_shoe": int(len(self.foot_pulls_shoe())),
+                      **({} if self.ground_reactions != "measured" else
+                         {"plates_short_of_weight": int(len(self.plates_short_of_weight()))})},
         }
 
 

@@ -15,12 +15,13 @@ import dataclasses
 import math
 import os
 import time
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
-from ..errors import ParameterError
+from ..errors import DataWarning, ParameterError
 
 __all__ = [
     "FORMULATION_TOLERANCE",
@@ -307,7 +308,7 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
         :class:`~robowalk_pin.dynamics.comparison.ComparisonResult`.
     """
     from ..device.model import RoboWalk
-    from ..dynamics.comparison import compare
+    from ..dynamics.comparison import PLATES_SHORT, compare
     from ..human.model import HumanModel
 
     options = TrialOptions() if options is None else options
@@ -337,6 +338,13 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
                                     "device derived from them" if measured is not None else
                                     f"estimated from the kinematics (DSP: {options.dsp})"),
                **result.summary()}
+    short = result.plates_short_of_weight()
+    if short.size > max(3, 0.02 * result.time.size):  # a few frames at a filtered trial's ends are its filter's
+        t = result.time[short]
+        warnings.warn(f"{options.grf}: on {short.size} of {result.time.size} frames ({t[0]:.3f}–{t[-1]:.3f} s) the "
+                      f"plates miss more than {100 * PLATES_SHORT:.0f} % of the body's vertical load (a foot beside "
+                      "the plates?); the ground reactions with the device are wrong there too", DataWarning,
+                      stacklevel=2)
     if notes:
         summary["notes"] = notes
     checks = {"newton": summary["max_newton_residual_N"] <= NEWTON_TOLERANCE_N,
