@@ -14,7 +14,7 @@ from robowalk_pin.device.motor import MotorSpec
 from robowalk_pin.report import figures as rf
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-NAMES = ("joint_torques", "felt_load", "motor_torque_speed", "kinematics")
+NAMES = ("joint_torques", "felt_load", "joint_forces", "motor_torque_speed", "kinematics")
 
 
 @pytest.fixture(scope="module")
@@ -163,6 +163,28 @@ def test_felt_load_axes_hold_the_results_forces(result):
         assert ax.get_ylabel().endswith("[N]")
     # the device unloads the stance foot: the felt load's peak is below the bare ground reaction's
     assert result.felt_load[frames, :, 1].max() < result.without.wrenches[frames, :, 1].max()
+
+
+def test_joint_force_axes_hold_the_results_joint_forces(result):
+    """Each panel's lines are the joint forces of Newton on the leg subtrees, without and with the device."""
+    from robowalk_pin.report.joint_force_figure import joint_force_axes
+
+    _, axes = joint_force_axes(result)
+    forces = result.joint_forces()
+    frames = _drawn_frames(result)
+    assert set(axes) == set(forces["without"].names)
+    for name, ax in axes.items():
+        c = forces["without"].column(name)
+        for case in ("without", "with"):
+            for gid, arr in ((f"axial_{case}", forces[case].axial[:, c]), (f"x_{case}", forces[case].world[:, c, 0])):
+                y = np.concatenate([ln.get_ydata() for ln in _lines(ax, gid)])
+                assert y.max() == pytest.approx(arr[frames].max(), rel=1e-12)
+                assert y.min() == pytest.approx(arr[frames].min(), rel=1e-12, abs=1e-9)
+    # the device unloads the stance knee: its single-support compression is lower with it
+    idx, side = result.ssp_frames()
+    c = forces["without"].column("knee_r")
+    stance = idx[side == 0]
+    assert forces["with"].axial[stance, c].mean() < 0.8 * forces["without"].axial[stance, c].mean()
 
 
 def test_plot_motor_delegates_with_the_example_spec(result, tmp_path, monkeypatch):

@@ -11,6 +11,7 @@ from .figures import (
     write_report_figures,
 )
 from .files import write_report
+from .joint_force_figure import joint_force_axes, plot_joint_forces
 from .motor_figure import plot_motor_check
 from .style import (
     BODY_COLOR,
@@ -45,8 +46,10 @@ __all__ = [
     "WITH_COLOR",
     "cycle_percent",
     "gait_cycles",
+    "joint_force_axes",
     "new_figure",
     "plot_felt_load",
+    "plot_joint_forces",
     "plot_joint_torques",
     "plot_kinematics_strip",
     "plot_motor",

@@ -1,6 +1,6 @@
 """Report figures of a with/without-RoboWalk comparison, in the style of the paper's Figs. 9–13.
 
-:func:`write_report_figures` writes four files (PNG, and PDF on request), each atomically:
+:func:`write_report_figures` writes five files (PNG, and PDF on request), each atomically:
 
 * ``joint_torques.png`` (Figs. 10/11): the seven joint torques (lumbar; hip, knee, ankle right and
   left) without the device (red, dashed) and with RoboWalk (blue, solid); the single support of the
@@ -8,6 +8,8 @@
 * ``felt_load.png`` (Fig. 12): per foot, the vertical ground reaction without the device, the
   vertical ground reaction with it (the ground now carries the device too) and the felt load with it
   (the force through the human's own foot), with lines at body weight W and at (1 − p)·W.
+* ``joint_forces.png`` (Fig. 10, forces): hip, knee and ankle reaction forces along the segment and world x,
+  without and with the device (:mod:`robowalk_pin.report.joint_force_figure`).
 * ``motor_torque_speed.png`` (Fig. 13): the required motor points over a motor's torque–speed
   envelope (:func:`robowalk_pin.report.motor_figure.plot_motor_check`).
 * ``kinematics.png`` (Fig. 9): stick figures of the human and of both device legs at key instants.
@@ -55,7 +57,7 @@ __all__ = [
 ]
 
 #: File stems written by :func:`write_report_figures`, in order.
-REPORT_FIGURES: tuple[str, ...] = ("joint_torques", "felt_load", "motor_torque_speed", "kinematics")
+REPORT_FIGURES: tuple[str, ...] = ("joint_torques", "felt_load", "joint_forces", "motor_torque_speed", "kinematics")
 
 _JOINT_TITLES = {"lumbar": "lumbar", "hip": "hip", "knee": "knee", "ankle": "ankle"}
 _SIDES = ("right", "left")
@@ -464,9 +466,9 @@ def plot_kinematics_strip(result: ComparisonResult, human: HumanModel, path: str
 # ---------------------------------------------------------------------------- all of them
 def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: str | Path, pdf: bool = False,
                          spec: MotorSpec | None = None) -> list[Path]:
-    """Write the four report figures into ``out_dir`` (created if missing), each file atomically.
+    """Write the five report figures into ``out_dir`` (created if missing), each file atomically.
 
-    Files: ``joint_torques``, ``felt_load``, ``motor_torque_speed``, ``kinematics`` — ``.png``, and
+    Files: ``joint_torques``, ``felt_load``, ``joint_forces``, ``motor_torque_speed``, ``kinematics`` — ``.png``, and
     ``.pdf`` too if ``pdf``.
 
     Args:
@@ -479,6 +481,8 @@ def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: s
     Returns:
         The written paths (per figure its PNG, then its PDF).
     """
+    from .joint_force_figure import joint_force_axes
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     suffixes = (".png", ".pdf") if pdf else (".png",)
@@ -487,6 +491,7 @@ def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: s
     builders = {
         "joint_torques": lambda: _joint_torque_axes(result)[0],
         "felt_load": lambda: _felt_load_axes(result)[0],
+        "joint_forces": lambda: joint_force_axes(result)[0],
         "kinematics": lambda: _kinematics_figure(result, human)[0],
     }
     for stem in REPORT_FIGURES:
