@@ -167,3 +167,26 @@ def test_plates_that_miss_the_body_are_flagged_and_warned(data_dir, files):
                                     files["gait"])
     assert summary["flags"]["plates_short_of_weight"] <= 3  # the filter's last frames only
     assert not [w for w in caught if issubclass(w.category, DataWarning)]
+
+
+def test_subject01_device_study_figures_as_in_the_readme(measured, capsys):
+    """The README's subject01 table (printed with -s); a change of the model or of the rule moves them."""
+    summary, _ = measured
+    peaks = summary["peak_joint_torque_Nm"]
+    jf = summary["joint_force_N"]
+    knee = [sum(jf[case][k]["mean_ssp"] for k in ("knee_r", "knee_l")) / 2 for case in ("without", "with")]
+    on = summary["motor"]["on"]
+    with capsys.disabled():
+        pairs = {k: (round(peaks["without"][k], 1), round(peaks["with"][k], 1)) for k in peaks["without"]}
+        print("\nsubject01 with plates: peaks without/with [N·m]", pairs)
+        print(f"felt-load reduction {summary['felt_load_reduction_ssp_N']:.1f} N = "
+              f"{100 * summary['felt_load_reduction_ssp_of_weight']:.1f} % W; floor "
+              f"{100 * summary['floor_reaction_change_ssp']:+.1f} %; knee force {knee[0]:.1f} -> {knee[1]:.1f} N; "
+              f"motor ON {on['peak_torque_Nm']:.1f} N·m at {on['speed_at_peak_torque_rpm']:.1f} rpm")
+    assert peaks["without"]["ankle_r"] == pytest.approx(130.26, abs=0.01)
+    assert peaks["with"]["ankle_r"] == pytest.approx(134.98, abs=0.01)
+    assert summary["felt_load_reduction_ssp_N"] == pytest.approx(202.8, abs=0.05)
+    assert summary["floor_reaction_change_ssp"] == pytest.approx(0.109, abs=0.0005)
+    assert knee == pytest.approx([620.9, 416.8], abs=0.05)
+    assert on["peak_torque_Nm"] == pytest.approx(91.2, abs=0.05)
+    assert summary["motor"]["off"]["peak_torque_Nm"] < 1e-9
