@@ -16,7 +16,11 @@ Reports median and p99 per-frame times [µs] and ratios for:
 * the non-recursive Newton–Euler formulation vs RNEA on planar chains of n = 4 … 64 links, with the
   fitted growth exponents;
 * ``robowalk batch`` throughput with 1 and 2 processes;
-* the real-time ``Controller.step`` latency over 100 000 calls.
+* the real-time ``Controller.step`` latency over 100 000 calls;
+* whole commands as processes (key ``whole_process``): ``robowalk --help``, ``robowalk id`` on subject01 with
+  its plates beside a whole Python process that imports opensim and runs its InverseDynamicsTool on the same
+  setup (the two alternated, the ratio taken run by run: the machine's speed drifts), ``robowalk compare`` on
+  the built-in gait without and with its figures; medians of ``--process-runs`` runs (default 5).
 
 It asserts nothing about speed: it measures and prints (and writes JSON with one key per figure).
 """
@@ -350,12 +354,87 @@ def bench_realtime(calls: int = 100_000) -> dict:
     return out
 
 
+_OPENSIM_PROCESS = """
+import sys, opensim as osim
+osim.Logger.setLevelString("error")
+model_path, motion, loads, out = sys.argv[1:5]
+model = osim.Model(model_path)
+model.initSystem()
+tool = osim.InverseDynamicsTool()
+tool.setModel(model)
+tool.setCoordinatesFileName(motion)
+tool.setLowpassCutoffFrequency(6.0)
+tool.setExternalLoadsFileName(loads)
+m = osim.Storage(motion)
+tool.setStartTime(m.getFirstTime())
+tool.setEndTime(m.getLastTime())
+excluded = osim.ArrayStr()
+excluded.append("Muscles")
+tool.setExcludedForces(excluded)
+tool.setResultsDir(out)
+tool.setOutputGenForceFileName("id.sto")
+tool.run()
+"""
+
+
+def _process_time(cmd: list[str]) -> float:
+    """Wall time [s] of one whole process (its output discarded); raises if it fails."""
+    import subprocess
+
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def bench_whole_process(runs: int = 5) -> dict:
+    """Whole commands as processes (module docstring): medians [s] and run-by-run ratios against OpenSim."""
+    robowalk = [sys.executable, "-m", "robowalk_pin"]
+    work = Path(tempfile.mkdtemp(prefix="bench_process_"))
+    out: dict = {"runs": runs}
+    _process_time([*robowalk, "compare", "--no-figures", "--out", str(work / "warm")])  # caches warm
+    out["help_s"] = float(np.median([_process_time([*robowalk, "--help"]) for _ in range(runs)]))
+    out["import_s"] = float(np.median([_process_time([sys.executable, "-c", "import robowalk_pin"])
+                                       for _ in range(runs)]))
+    out["python_startup_s"] = float(np.median([_process_time([sys.executable, "-c", "pass"]) for _ in range(runs)]))
+    no_fig = [_process_time([*robowalk, "compare", "--no-figures", "--out", str(work / f"c{k}")]) for k in range(runs)]
+    fig = [_process_time([*robowalk, "compare", "--out", str(work / f"f{k}")]) for k in range(runs)]
+    out["compare_builtin_no_figures_s"] = float(np.median(no_fig))
+    out["compare_builtin_with_figures_s"] = float(np.median(fig))
+    out["figures_cost_s"] = out["compare_builtin_with_figures_s"] - out["compare_builtin_no_figures_s"]
+    if not DATA.exists():
+        out["id_subject01"] = {"skipped": f"no reference data at {DATA}"}
+        return out
+    files = [str(DATA / "subject01.osim"), str(DATA / "subject01_walk_IK.mot")]
+    plates = ["--grf", str(DATA / "subject01_walk_grf.mot"), "--loads", str(DATA / "subject01_walk_grf.xml")]
+    ours_cmd = lambda k: [*robowalk, "id", *files, *plates, "--out", str(work / f"id{k}")]  # noqa: E731
+    try:
+        import opensim  # noqa: F401
+    except ImportError:
+        out["id_subject01"] = {"ours_s": float(np.median([_process_time(ours_cmd(k)) for k in range(runs)])),
+                               "opensim": {"skipped": 'not installed: pip install "robowalk-pin[engines]"'}}
+        return out
+    script = work / "opensim_id.py"
+    script.write_text(_OPENSIM_PROCESS)
+    theirs_cmd = [sys.executable, str(script), files[0], files[1], str(DATA / "subject01_walk_grf.xml"), str(work)]
+    ours, theirs = [], []
+    for k in range(runs):  # alternated: each ratio compares two neighbouring runs
+        ours.append(_process_time(ours_cmd(k)))
+        theirs.append(_process_time(theirs_cmd))
+    ratios = [a / b for a, b in zip(ours, theirs, strict=True)]
+    out["id_subject01"] = {"ours_s": float(np.median(ours)), "opensim_s": float(np.median(theirs)),
+                           "ratio_median": float(np.median(ratios)), "ratios": ratios}
+    return out
+
+
 def main(argv: list[str] | None = None) -> dict:
     """Run every benchmark, print a table, optionally write JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default=None, metavar="FILE", help="write the results as JSON")
     parser.add_argument("--repeats", type=int, default=15, help="runs per whole-trial measurement (default 15)")
     parser.add_argument("--quick", action="store_true", help="fewer calls and trials (a smoke run)")
+    parser.add_argument("--process-runs", type=int, default=5, help="runs per whole-process command (default 5)")
+    parser.add_argument("--only", action="append", default=None, metavar="KEY",
+                        help="run only this benchmark (repeatable), e.g. --only whole_process")
     args = parser.parse_args(argv)
     calls = 10_000 if args.quick else 100_000
     results = {"machine": {"python": sys.version.split()[0], "pinocchio": pin.__version__}}
@@ -368,11 +447,21 @@ def main(argv: list[str] | None = None) -> dict:
              ("comparison_over_rnea_interleaved", lambda: bench_interleaved_ratio()),
              ("chains_newton_euler_vs_rnea", lambda: bench_chains(repeats=50 if args.quick else 200)),
              ("batch_throughput", lambda: bench_batch(4 if args.quick else 20, 1 if args.quick else 3)),
-             ("realtime_step", lambda: bench_realtime(calls))]
+             ("realtime_step", lambda: bench_realtime(calls)),
+             ("whole_process", lambda: bench_whole_process(args.process_runs))]
+    if args.only:
+        unknown = sorted(set(args.only) - {k for k, _ in steps})
+        if unknown:
+            parser.error(f"unknown benchmark(s): {', '.join(unknown)}")
+        steps = [(k, fn) for k, fn in steps if k in args.only]
     for key, fn in steps:
         t0 = time.perf_counter()
         results[key] = fn()
         print(f"{key}: {json.dumps(results[key], default=float)}  ({time.perf_counter() - t0:.1f} s)", flush=True)
+    if "full_comparison_default_gait" not in results or "bare_rnea" not in results:
+        if args.json:
+            Path(args.json).write_text(json.dumps(results, indent=2, default=float) + "\n")
+        return results
     full, rnea = results["full_comparison_default_gait"], results["bare_rnea"]
     results["ratios"] = {
         "full_comparison_per_frame_over_rnea": full["median_us"] / rnea["median_us"],

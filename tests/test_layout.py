@@ -51,7 +51,7 @@ def _imports(path: Path):
 
 
 #: The package's module files (update when a module is added or removed: the static tests walk them all).
-MODULE_COUNT = 98
+MODULE_COUNT = 105
 
 
 def test_the_walk_sees_every_module():
@@ -63,7 +63,7 @@ def test_the_walk_sees_every_module():
 
 #: Each external dependency's one home (LAYOUT.md rule 3): a predicate on the importing module's dotted name.
 HOMES = {
-    "numba": lambda m: m.endswith("kernels"),
+    "numba": lambda m: m.endswith(("kernels", "kernels_numba")),
     "matplotlib": lambda m: m.startswith("robowalk_pin.report"),
     "meshcat": lambda m: m.startswith("robowalk_pin.viewer"),
     "tornado": lambda m: m.startswith("robowalk_pin.viewer"),

@@ -117,6 +117,7 @@ def test_first_compilation_is_announced_once(monkeypatch, capsys):
 
     monkeypatch.setattr(planar_kernels, "_ANNOUNCE", {"enabled": False, "done": False})
     monkeypatch.setattr(planar_kernels, "kernels_cached", lambda: False)
+    monkeypatch.setattr(planar_kernels, "NUMPY_MAX_FRAMES", 0)  # the compiled kernels, which announce
     human = rw.HumanModel.paper()
     human.tree.state(np.zeros((2, 10)))
     assert capsys.readouterr().err == ""  # not enabled: a library call prints nothing

@@ -25,9 +25,8 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     The defaults and choices are those of :class:`~robowalk_pin.pipeline.trial.TrialOptions` (the one
     definition of the comparison options).
     """
-    from ..device.seat_force import DSP_SPLITS
-    from ..dynamics.inverse import DSP_METHODS
-    from ..pipeline.trial import STRATEGIES, TrialOptions
+    from ..choices import DSP_METHODS, DSP_SPLITS, STRATEGIES
+    from ..pipeline.trial import TrialOptions
 
     d = TrialOptions()
     p.add_argument("gait", nargs="?", default=None,
@@ -84,7 +83,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 def get_parser() -> argparse.ArgumentParser:
     """The argument parser of ``robowalk`` (separate from :func:`main` for testing and docs)."""
-    from ..dynamics.inverse import DSP_METHODS
+    from ..choices import DSP_METHODS
     from ..pipeline.trial import TrialOptions
 
     parser = _OneLineParser(

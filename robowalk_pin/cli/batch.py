@@ -7,9 +7,6 @@ import os
 import sys
 from pathlib import Path
 
-from ..pipeline.batch import dask_executor, run_batch
-from ..pipeline.batch_trial import find_trials
-
 __all__ = [
     "add_arguments", "command",
 ]
@@ -69,6 +66,8 @@ def command(args: argparse.Namespace) -> int:
     submitted at once (``--jobs`` is ignored).
     """
     from ..io.report_dir import check_report_dir
+    from ..pipeline.batch import dask_executor, run_batch
+    from ..pipeline.batch_trial import find_trials
 
     trials = find_trials(args.trials)
     check_report_dir(args.out)

@@ -10,9 +10,7 @@ import json
 import sys
 import time
 
-from ..io.report_dir import check_report_dir, prepare_report_dir
 from ..pipeline.trial import TrialOptions, run_comparison
-from ..report.files import write_report
 
 
 def _progress(done: int, total: int) -> None:
@@ -108,6 +106,8 @@ def _table(s: dict) -> str:
 
 def _cmd_compare(args) -> int:
     from ..device.motor import MotorSpec, check_motor
+    from ..io.report_dir import check_report_dir, prepare_report_dir
+    from ..report.files import write_report
 
     spec = None if args.motor_spec is None else MotorSpec.from_toml(args.motor_spec)  # a bad spec fails first
     check_report_dir(args.out)  # refuse a foreign --out before computing
@@ -133,6 +133,7 @@ def _cmd_compare(args) -> int:
 
 def _cmd_motor(args) -> int:
     from ..device.motor import MotorSpec, check_motor
+    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..report.motor_figure import plot_motor_check
 
     spec = MotorSpec.example() if args.spec is None else MotorSpec.from_toml(args.spec)
@@ -187,6 +188,7 @@ def _cmd_play(args) -> int:
 def _cmd_id(args) -> int:
     import numpy as np
 
+    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..io.storage import write_storage
     from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
@@ -266,6 +268,7 @@ def _cmd_verify(args) -> int:
     from ..device.model import RoboWalk
     from ..human.model import HumanModel
     from ..io.atomic import atomic_write_text
+    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..verification.verify import run_verification
 
     t0 = time.perf_counter()

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..choices import DSP_SPLITS as _DSP_SPLITS
 from ..errors import ContactError, ParameterError
 from ..motion.phases import transition_share
 from ..multibody.kernels import inverse_condition
@@ -42,8 +43,8 @@ __all__ = [
 _XZ = [0, 2]
 #: The strategy row of the device-alone system: x = [T_m, λs_x, λs_z, λs_My, λbc_x, λbc_z] → λs_z.
 _SHOE_Z_ROW = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
-#: How two ON legs share p·W in double support.
-DSP_SPLITS = ("equal", "transition")
+#: How two ON legs share p·W in double support (defined in :mod:`robowalk_pin.choices`).
+DSP_SPLITS = _DSP_SPLITS
 
 
 def _check_support(p: float) -> float:

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..choices import DSP_METHODS as _DSP_METHODS
 from ..conventions import COORDINATES, JOINT_COORDINATES
 from ..errors import GaitDataError, RobowalkError
 from ..human.model import HumanModel
@@ -39,8 +40,8 @@ __all__ = [
     "InverseDynamicsResult", "inverse_dynamics", "DSP_METHODS", "generalized_forces",
 ]
 
-#: Double-support distributions accepted by :func:`inverse_dynamics`.
-DSP_METHODS = ("smooth", "min_norm", "qp")
+#: Double-support distributions accepted by :func:`inverse_dynamics` (defined in :mod:`robowalk_pin.choices`).
+DSP_METHODS = _DSP_METHODS
 
 
 @dataclass(frozen=True)

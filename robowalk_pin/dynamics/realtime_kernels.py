@@ -24,8 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..device.kernels import intersect, wrap
-from ..multibody.kernels import recursion_at
+from ..device.kernels_numba import intersect, wrap
+from ..multibody.kernels_numba import recursion_at
 
 __all__ = [
     "human_points", "device_state", "motor_torques", "prepare",

@@ -1,220 +1,91 @@
-"""Compiled (numba) loops of the planar trajectory kinematics and of the small per-frame linear solves.
+"""The numeric kernels of the trajectory kinematics and small batched solves: NumPy or numba, by trial length.
 
-:mod:`robowalk_pin.multibody.planar_state` describes the recursion; here it runs over all frames in one
-compiled call instead of one numpy operation per joint and quantity (each of which costs microseconds
-of interpreter overhead on a few hundred frames). The rows of the work array ``out`` (13, nv, N) are
+Each function here runs its NumPy twin (:mod:`robowalk_pin.multibody.kernels_numpy`) for a batch of at most
+:data:`NUMPY_MAX_FRAMES` frames, and the compiled one (:mod:`robowalk_pin.multibody.kernels_numba`) above
+that. Both compute the same equations (their docstrings; ``tests/test_kernel_backends.py`` compares them).
+Why two: numba's import (~0.3 s) and its cache load (~0.4 s) dominate a command on a lab trial of a few
+hundred frames, for which the NumPy loops take milliseconds; over 10⁵ frames the compiled loops are several
+times faster and allocate no temporaries. ``ROBOWALK_KERNELS=numpy`` or ``=numba`` forces one backend.
 
-    0 θ, 1 cos θ, 2 sin θ, 3 o_x, 4 o_z, 5 a_x, 6 a_z (world prismatic axis), 7 ω, 8 v_x, 9 v_z,
-    10 α, 11 acc_x, 12 acc_z
-
-per coordinate and frame (v, acc: velocity and classical acceleration of the joint origin).
+The layout of the work array ``out`` (13, nv, N) of :func:`planar_recursion` is :data:`ROWS`:
+0 θ, 1 cos θ, 2 sin θ, 3 o_x, 4 o_z, 5 a_x, 6 a_z (world prismatic axis), 7 ω, 8 v_x, 9 v_z,
+10 α, 11 acc_x, 12 acc_z per coordinate and frame.
 """
 
 from __future__ import annotations
 
-import math
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
-from numba import njit
+
+from . import kernels_numpy as _np_kernels
 
 __all__ = [
-    "ROWS", "planar_recursion", "recursion_at", "planar_jacobian", "points_motion", "solve_lu",
-    "inverse_condition", "batch_solve", "wrench_forces",
+    "NUMPY_MAX_FRAMES", "ROWS", "announce_compilation", "backend", "batch_solve", "compile_kernels", "first_use",
+    "inverse_condition", "kernels_cached", "planar_jacobian", "planar_recursion", "points_motion", "solve_lu",
+    "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
+#: Batches of at most this many frames run the NumPy kernels, larger ones the compiled kernels.
+NUMPY_MAX_FRAMES = 5000
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, p):
-    """Coordinate d (parent p) for row i of (q, v, a) into column ``col`` of ``out`` (13, nv, ·)."""
-    if p < 0:
-        thp, c, s = 0.0, 1.0, 0.0
-        oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
-    else:
-        thp, c, s = out[0, p, col], out[1, p, col], out[2, p, col]
-        oxp, ozp = out[3, p, col], out[4, p, col]
-        wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
-        alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
-    rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
-    ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
-    qd, vd, ad = q[i, d], v[i, d], a[i, d]
-    if revolute[d]:
-        th = thp + theta0[d] + sigma[d] * qd
-        w, al = wp + sigma[d] * vd, alp + sigma[d] * ad
-    else:
-        th = thp + theta0[d]
-        rx, rz = rx + ex * qd, rz + ez * qd
-        w, al = wp, alp
-    out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
-    out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
-    out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute[d] else (ex, ez)
-    vx, vz = vxp + wp * rz, vzp - wp * rx
-    accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
-    if not revolute[d]:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
-        vx, vz = vx + ex * vd, vz + ez * vd
-        accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
-    out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
-    out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
+def backend(n: int):
+    """The kernel module for a batch of ``n`` frames (module docstring): NumPy's, or numba's (announced)."""
+    forced = os.environ.get("ROBOWALK_KERNELS", "").strip().lower()
+    if forced == "numpy" or (forced != "numba" and n <= NUMPY_MAX_FRAMES):
+        return _np_kernels
+    first_use()
+    from . import kernels_numba
+
+    return kernels_numba
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col):
-    """The recursion for row i of (q, v, a) (N, ≥nv) into column ``col`` of ``out`` (13, nv, ·)."""
-    for d in range(parent.shape[0]):
-        recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, parent[d])
-
-
-@njit(cache=True, error_model="numpy")
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
-    """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (module docstring).
-
-    Coordinates outside, frames inside: each coordinate's rows are written contiguously (its parent's
-    rows are complete by then, parents coming first).
-    """
-    n = q.shape[0]
-    for d in range(parent.shape[0]):
-        p = parent[d]
-        for i in range(n):
-            recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, i, d, p)
+    """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (:data:`ROWS`; the recursion of planar_state)."""
+    return backend(q.shape[0]).planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out)
 
 
-@njit(cache=True, error_model="numpy")
 def planar_jacobian(cols, revolute, sigma, state, s, out):
-    """Rows (vx, vz, ωy) of the Jacobian of the world points s (N, 3) into ``out`` (N, 3, nv) (zeroed first).
+    """Rows (vx, vz, ωy) of the Jacobian of the world points s (N, 3) into ``out`` (N, 3, nv).
 
-    Column k (k in ``cols``, the coordinates supporting the point's body): revolute
-    ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``, prismatic ``(a_kx, a_kz, 0)``; ``state`` is the (13, nv, N)
-    array of :func:`planar_recursion`.
+    Column k (k in ``cols``): revolute ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``, prismatic ``(a_kx, a_kz, 0)``.
     """
-    out[:] = 0.0
-    for i in range(s.shape[0]):
-        sx, sz = s[i, 0], s[i, 2]
-        for k in cols:
-            if revolute[k]:
-                out[i, 0, k] = sigma[k] * (sz - state[4, k, i])
-                out[i, 1, k] = -sigma[k] * (sx - state[3, k, i])
-                out[i, 2, k] = sigma[k]
-            else:
-                out[i, 0, k], out[i, 1, k] = state[5, k, i], state[6, k, i]
+    return backend(s.shape[0]).planar_jacobian(cols, revolute, sigma, state, s, out)
 
 
-@njit(cache=True, error_model="numpy")
 def points_motion(state, dofs, local, pos, vel, acc):
-    """Position, velocity and classical acceleration (P, N, 3) of P points fixed on bodies.
+    """Position, velocity and classical acceleration (P, N, 3) of points fixed on bodies.
 
-    Point p sits at ``local[p]`` (x, y, z) in the frame of coordinate ``dofs[p]`` (−1: the world):
-    ``s = o + Ry(θ) l``, ``v = v_o + ω × r``, ``a = a_o + α × r − ω² r`` (r = Ry(θ) l; the y offset is
-    constant and is added to pos by the caller).
+    ``s = o + Ry(θ) l``, ``v = v_o + ω × r``, ``a = a_o + α × r − ω² r`` (r = Ry(θ) l).
     """
-    for p in range(dofs.shape[0]):
-        d = dofs[p]
-        lx, ly, lz = local[p, 0], local[p, 1], local[p, 2]
-        for i in range(state.shape[2]):
-            if d < 0:
-                pos[p, i, 0], pos[p, i, 1], pos[p, i, 2] = lx, ly, lz
-                for k in range(3):
-                    vel[p, i, k] = 0.0
-                    acc[p, i, k] = 0.0
-                continue
-            c, s = state[1, d, i], state[2, d, i]
-            rx, rz = c * lx + s * lz, c * lz - s * lx
-            w, al = state[7, d, i], state[10, d, i]
-            pos[p, i, 0], pos[p, i, 1], pos[p, i, 2] = state[3, d, i] + rx, ly, state[4, d, i] + rz
-            vel[p, i, 0], vel[p, i, 1], vel[p, i, 2] = state[8, d, i] + w * rz, 0.0, state[9, d, i] - w * rx
-            acc[p, i, 0] = state[11, d, i] + al * rz - w * w * rx
-            acc[p, i, 1] = 0.0
-            acc[p, i, 2] = state[12, d, i] - al * rx - w * w * rz
+    return backend(state.shape[2]).points_motion(state, dofs, local, pos, vel, acc)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _solve_one(A, B, X, a, b):
-    """X (m, k) with A X = B (Gaussian elimination with partial pivoting in the work arrays a, b).
-
-    Returns True (and X NaN) when a pivot is exactly zero.
-    """
-    m, k = B.shape
-    a[:, :] = A
-    b[:, :] = B
-    for c in range(m):
-        piv, best = c, abs(a[c, c])
-        for r in range(c + 1, m):
-            if abs(a[r, c]) > best:
-                piv, best = r, abs(a[r, c])
-        if best == 0.0:
-            X[:, :] = np.nan
-            return True
-        if piv != c:
-            for j in range(m):
-                a[c, j], a[piv, j] = a[piv, j], a[c, j]
-            for j in range(k):
-                b[c, j], b[piv, j] = b[piv, j], b[c, j]
-        for r in range(c + 1, m):
-            f = a[r, c] / a[c, c]
-            if f != 0.0:
-                for j in range(c, m):
-                    a[r, j] -= f * a[c, j]
-                for j in range(k):
-                    b[r, j] -= f * b[c, j]
-    for r in range(m - 1, -1, -1):  # back substitution
-        for j in range(k):
-            acc = b[r, j]
-            for c in range(r + 1, m):
-                acc -= a[r, c] * X[c, j]
-            X[r, j] = acc / a[r, r]
-    return False
-
-
-@njit(cache=True, error_model="numpy")
 def solve_lu(A, B, X):
-    """X (M, m, k) with A X = B for A (M, m, m), B (M, m, k), by Gaussian elimination with partial pivoting.
-
-    Returns (M,) True where a pivot is exactly zero (singular; that X is left NaN).
-    """
-    M, m, k = B.shape
-    singular = np.zeros(M, dtype=np.bool_)
-    a = np.empty((m, m))
-    b = np.empty((m, k))
-    for n in range(M):
-        singular[n] = _solve_one(A[n], B[n], X[n], a, b)
-    return singular
+    """X (M, m, k) with A X = B by LU with partial pivoting; returns (M,) True where A is singular (X NaN)."""
+    return backend(A.shape[0]).solve_lu(A, B, X)
 
 
-@njit(cache=True, error_model="numpy")
 def inverse_condition(A, inverse, cond):
-    """Inverses (M, m, m) and 1-norm condition numbers ``κ₁ = ‖A‖₁ ‖A⁻¹‖₁`` (M,) of the matrices A.
+    """Inverses (M, m, m) and 1-norm condition numbers ``κ₁ = ‖A‖₁ ‖A⁻¹‖₁`` (M,); singular: NaN and inf."""
+    return backend(A.shape[0]).inverse_condition(A, inverse, cond)
 
-    A singular or non-finite matrix gets a NaN inverse and κ₁ = inf.
+
+def wrench_forces(parent, revolute, R0, p0, axis, q, load_dof, load_wrench, out):
+    """``out[i] = Σ_b J_bᵀ W_b`` for 3-D wrenches on bodies of a tree of 1-DoF joints, all frames.
+
+    A wrench ``W = (f, m)`` about the world origin on the body of coordinate b has virtual power
+    ``a_k·(m − o_k × f)`` (revolute k) or ``a_k·f`` (prismatic k) on every coordinate k from b to the root.
     """
-    M, m = A.shape[0], A.shape[1]
-    eye = np.eye(m)
-    a = np.empty((m, m))
-    b = np.empty((m, m))
-    for n in range(M):
-        finite = True
-        for r in range(m):
-            for c in range(m):
-                if not np.isfinite(A[n, r, c]):
-                    finite = False
-        if not finite or _solve_one(A[n], eye, inverse[n], a, b):
-            inverse[n] = np.nan
-            cond[n] = np.inf
-            continue
-        norm_a = norm_i = 0.0
-        for c in range(m):
-            sa = si = 0.0
-            for r in range(m):
-                sa += abs(A[n, r, c])
-                si += abs(inverse[n, r, c])
-            norm_a, norm_i = max(norm_a, sa), max(norm_i, si)
-        kappa = norm_a * norm_i
-        cond[n] = kappa if np.isfinite(kappa) else np.inf
+    return backend(q.shape[0]).wrench_forces(parent, revolute, R0, p0, axis, q, load_dof, load_wrench, out)
 
 
 def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``numpy.linalg.solve`` for stacks of small systems, compiled: A (..., m, m), b (..., m) or (..., m, k).
+    """``numpy.linalg.solve`` for stacks of small systems: A (..., m, m), b (..., m) or (..., m, k).
 
     Raises:
         numpy.linalg.LinAlgError: a system is exactly singular (as numpy does).
@@ -234,100 +105,25 @@ def batch_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return X[..., 0] if vector else X
 
 
-@njit(cache=True, error_model="numpy")
-def wrench_forces(parent, revolute, R0, p0, axis, q, load_dof, load_wrench, out):
-    """``out[i] = Σ_b J_bᵀ W_b`` for 3-D wrenches on bodies of a tree of 1-DoF joints, all frames.
-
-    The joint frames by the recursion of :mod:`robowalk_pin.multibody.tree` (positions only): per
-    coordinate d with parent p, ``R_d = R_p R₀ Rot(u, q)`` (revolute) or ``R_p R₀`` (prismatic),
-    ``o_d = o_p + R_p p₀ (+ a_d q)``, world axis ``a_d = R_p R₀ u``. A wrench ``W = (f, m)`` about the world
-    origin on the body of coordinate b has virtual power ``a_k·(m − o_k × f)`` (revolute k) or ``a_k·f``
-    (prismatic k) on every coordinate k on the path from b to the root.
-
-    Args:
-        parent: (nv,) parent coordinate (−1: the world), parents before children.
-        revolute: (nv,) True for revolute coordinates.
-        R0: (nv, 3, 3) constant placement rotations.
-        p0: (nv, 3) constant placement translations.
-        axis: (nv, 3) local unit axes.
-        q: (N, nv) coordinates.
-        load_dof: (L,) the coordinate each load's body moves with (−1: the world: no effect).
-        load_wrench: (L, N, 6) the wrenches (f, m), world axes, moment about the origin.
-        out: (N, nv) written.
-    """
-    n, nv = q.shape
-    R = np.empty((nv, 3, 3))
-    o = np.empty((nv, 3))
-    ax = np.empty((nv, 3))
-    M = np.empty((3, 3))
-    for i in range(n):
-        for d in range(nv):
-            p = parent[d]
-            for r in range(3):  # M = R_p R0, o = o_p + R_p p0
-                orow = p0[d, r] if p < 0 else o[p, r]
-                for k in range(3):
-                    if p < 0:
-                        M[r, k] = R0[d, r, k]
-                    else:
-                        M[r, k] = R[p, r, 0] * R0[d, 0, k] + R[p, r, 1] * R0[d, 1, k] + R[p, r, 2] * R0[d, 2, k]
-                    if p >= 0:
-                        orow += R[p, r, k] * p0[d, k]
-                o[d, r] = orow
-            ux, uy, uz = axis[d, 0], axis[d, 1], axis[d, 2]
-            for r in range(3):
-                ax[d, r] = M[r, 0] * ux + M[r, 1] * uy + M[r, 2] * uz
-            if revolute[d]:
-                c, s = math.cos(q[i, d]), math.sin(q[i, d])
-                t = 1.0 - c  # Rodrigues: Rot(u, θ) = c I + s [u]x + (1 − c) u uᵀ
-                r00, r01, r02 = c + t * ux * ux, t * ux * uy - s * uz, t * ux * uz + s * uy
-                r10, r11, r12 = t * ux * uy + s * uz, c + t * uy * uy, t * uy * uz - s * ux
-                r20, r21, r22 = t * ux * uz - s * uy, t * uy * uz + s * ux, c + t * uz * uz
-                for r in range(3):
-                    m0, m1, m2 = M[r, 0], M[r, 1], M[r, 2]
-                    R[d, r, 0] = m0 * r00 + m1 * r10 + m2 * r20
-                    R[d, r, 1] = m0 * r01 + m1 * r11 + m2 * r21
-                    R[d, r, 2] = m0 * r02 + m1 * r12 + m2 * r22
-            else:
-                for r in range(3):
-                    R[d, r, 0], R[d, r, 1], R[d, r, 2] = M[r, 0], M[r, 1], M[r, 2]
-                    o[d, r] += ax[d, r] * q[i, d]
-        for d in range(nv):
-            out[i, d] = 0.0
-        for b in range(load_dof.shape[0]):
-            fx, fy, fz = load_wrench[b, i, 0], load_wrench[b, i, 1], load_wrench[b, i, 2]
-            mx, my, mz = load_wrench[b, i, 3], load_wrench[b, i, 4], load_wrench[b, i, 5]
-            k = load_dof[b]
-            while k >= 0:
-                if revolute[k]:
-                    cx = o[k, 1] * fz - o[k, 2] * fy
-                    cy = o[k, 2] * fx - o[k, 0] * fz
-                    cz = o[k, 0] * fy - o[k, 1] * fx
-                    out[i, k] += ax[k, 0] * (mx - cx) + ax[k, 1] * (my - cy) + ax[k, 2] * (mz - cz)
-                else:
-                    out[i, k] += ax[k, 0] * fx + ax[k, 1] * fy + ax[k, 2] * fz
-                k = parent[k]
-    return out
-
-
 def kernels_cached() -> bool:
-    """Whether numba's on-disk cache seems to hold this module's kernels (its index files exist).
+    """Whether numba's on-disk cache seems to hold the compiled kernels (their index files exist).
 
-    A heuristic for telling the user that the first run compiles (numba may also cache elsewhere).
+    A heuristic for telling the user that the first long run compiles (numba may also cache elsewhere).
     """
     here = Path(__file__).resolve()
-    return any((here.parent / "__pycache__").glob(f"{here.stem}.planar_recursion-*.nbi"))
+    return any((here.parent / "__pycache__").glob("kernels_numba.planar_recursion-*.nbi"))
 
 
 _ANNOUNCE = {"enabled": False, "done": False}
 
 
 def announce_compilation(enabled: bool = True) -> None:
-    """Print one line on stderr before the first kernel call of the process if it will compile (the CLI)."""
+    """Print one line on stderr before the first compiled-kernel call of the process if it will compile (the CLI)."""
     _ANNOUNCE["enabled"] = enabled
 
 
 def first_use() -> None:
-    """Called before the kernels run: the announcement of :func:`announce_compilation`, at most once."""
+    """Called before the compiled kernels run: the announcement of :func:`announce_compilation`, at most once."""
     if _ANNOUNCE["enabled"] and not _ANNOUNCE["done"]:
         _ANNOUNCE["done"] = True
         if not kernels_cached():
@@ -336,16 +132,18 @@ def first_use() -> None:
 
 
 def compile_kernels() -> None:
-    """Compile (or load from numba's cache) the kernels once, on dummy arguments."""
+    """Compile (or load from numba's cache) the compiled kernels once, on dummy arguments."""
+    from . import kernels_numba as k
+
     layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
     q = np.zeros((1, 2))
     state = np.zeros((13, 2, 1))
-    planar_recursion(*layout, q, q, q, state)
-    planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
+    k.planar_recursion(*layout, q, q, q, state)
+    k.planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
     points = np.zeros((1, 1, 3))
-    points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
-    batch_solve(np.eye(2)[None], np.ones((1, 2)))
-    inverse_condition(np.eye(2)[None], np.zeros((1, 2, 2)), np.zeros(1))
+    k.points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
+    k.solve_lu(np.eye(2)[None], np.ones((1, 2, 1)), np.zeros((1, 2, 1)))
+    k.inverse_condition(np.eye(2)[None], np.zeros((1, 2, 2)), np.zeros(1))
     eye = np.repeat(np.eye(3)[None], 2, axis=0)
-    wrench_forces(layout[0], layout[1], eye, np.zeros((2, 3)), np.array([[0.0, 1.0, 0.0]] * 2), q, np.array([1]),
-                  np.zeros((1, 1, 6)), np.zeros((1, 2)))
+    k.wrench_forces(layout[0], layout[1], eye, np.zeros((2, 3)), np.array([[0.0, 1.0, 0.0]] * 2), q, np.array([1]),
+                    np.zeros((1, 1, 6)), np.zeros((1, 2)))

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .kernels import first_use, planar_jacobian, planar_recursion, points_motion
+from .kernels import planar_jacobian, planar_recursion, points_motion
 from .mass import mass_weighted, subtree_sums
 
 if TYPE_CHECKING:
@@ -45,8 +45,7 @@ class PlanarTreeState:
     """
 
     def __init__(self, tree: TreeKinematics, q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None):
-        """Run the planar recursion (compiled: :func:`~robowalk_pin.multibody.kernels.planar_recursion`)."""
-        first_use()
+        """Run the planar recursion (:func:`~robowalk_pin.multibody.kernels.planar_recursion`)."""
         self.tree = tree
         n = q.shape[0]
         self.n = n

@@ -38,7 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelFileError
-from .kernels import first_use, wrench_forces
+from .kernels import wrench_forces
 from .planar_state import PlanarTreeState
 from .spatial_state import TreeState
 
@@ -263,5 +263,4 @@ class TreeKinematics:
         q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
         dofs = np.array([self.last_dof[j] for j in loads], dtype=np.int64)
         wrenches = np.ascontiguousarray(np.stack([np.asarray(w, dtype=float) for w in loads.values()]))
-        first_use()
         return tau - wrench_forces(*self._spatial, q, dofs, wrenches, np.empty_like(tau))

@@ -1,30 +1,66 @@
 """One trial end to end (:class:`~robowalk_pin.pipeline.trial.TrialOptions`), and many trials (``batch``)."""
 
-from .batch import ERROR_COLUMNS, BatchResult, dask_executor, run_batch
-from .batch_trial import (
-    MARKER,
-    OPTION_KEYS,
-    TRIAL_SUFFIXES,
-    find_trials,
-    flatten,
-    is_complete,
-    resolve_options,
-    run_trial,
-    trial_names,
-    trial_options,
-)
-from .inverse_run import InverseDynamicsRun, plates_window, reference_differences, run_inverse_dynamics
-from .trial import (
-    FORMULATION_TOLERANCE,
-    LOOP_TOLERANCE_M,
-    NEWTON_TOLERANCE_N,
-    STRATEGIES,
-    STREAM_FRAMES,
-    TrialOptions,
-    load_gait,
-    load_measured_loads,
-    run_comparison,
-)
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names load at first use
+    from .batch import ERROR_COLUMNS, BatchResult, dask_executor, run_batch
+    from .batch_trial import (
+        MARKER,
+        OPTION_KEYS,
+        TRIAL_SUFFIXES,
+        find_trials,
+        flatten,
+        is_complete,
+        resolve_options,
+        run_trial,
+        trial_names,
+        trial_options,
+    )
+    from .inverse_run import InverseDynamicsRun, plates_window, reference_differences, run_inverse_dynamics
+    from .trial import (
+        FORMULATION_TOLERANCE,
+        LOOP_TOLERANCE_M,
+        NEWTON_TOLERANCE_N,
+        STRATEGIES,
+        STREAM_FRAMES,
+        TrialOptions,
+        load_gait,
+        load_measured_loads,
+        run_comparison,
+    )
+
+#: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
+_EXPORTS = {
+    "ERROR_COLUMNS": ".batch",
+    "BatchResult": ".batch",
+    "dask_executor": ".batch",
+    "run_batch": ".batch",
+    "MARKER": ".batch_trial",
+    "OPTION_KEYS": ".batch_trial",
+    "TRIAL_SUFFIXES": ".batch_trial",
+    "find_trials": ".batch_trial",
+    "flatten": ".batch_trial",
+    "is_complete": ".batch_trial",
+    "resolve_options": ".batch_trial",
+    "run_trial": ".batch_trial",
+    "trial_names": ".batch_trial",
+    "trial_options": ".batch_trial",
+    "InverseDynamicsRun": ".inverse_run",
+    "plates_window": ".inverse_run",
+    "reference_differences": ".inverse_run",
+    "run_inverse_dynamics": ".inverse_run",
+    "FORMULATION_TOLERANCE": ".trial",
+    "LOOP_TOLERANCE_M": ".trial",
+    "NEWTON_TOLERANCE_N": ".trial",
+    "STRATEGIES": ".trial",
+    "STREAM_FRAMES": ".trial",
+    "TrialOptions": ".trial",
+    "load_gait": ".trial",
+    "load_measured_loads": ".trial",
+    "run_comparison": ".trial",
+}
 
 __all__ = [
     "BatchResult",
@@ -55,3 +91,5 @@ __all__ = [
     "trial_names",
     "trial_options",
 ]
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
+from ..choices import DSP_METHODS, DSP_SPLITS
+from ..choices import STRATEGIES as _STRATEGIES
 from ..errors import DataWarning, ParameterError
 
 __all__ = [
@@ -44,8 +46,8 @@ LOOP_TOLERANCE_M = 1e-9
 #: Trials longer than this run chunk by chunk (:func:`robowalk_pin.dynamics.streaming.compare_long`).
 STREAM_FRAMES = 20_000
 #: Support strategies of the seat-force module: the paper's ON-in-stance/OFF-in-swing, or the same with
-#: the motor saturating at ``max_torque``.
-STRATEGIES = ("paper", "motor_limited")
+#: the motor saturating at ``max_torque`` (defined in :mod:`robowalk_pin.choices`).
+STRATEGIES = _STRATEGIES
 
 
 def _positive(name: str, value: Any, optional: bool = False) -> float | None:
@@ -133,9 +135,6 @@ class TrialOptions:
     filter: str | None = None
 
     def __post_init__(self) -> None:
-        from ..device.seat_force import DSP_SPLITS
-        from ..dynamics.inverse import DSP_METHODS
-
         def put(name: str, value: Any) -> None:
             object.__setattr__(self, name, value)
 
@@ -185,7 +184,7 @@ class TrialOptions:
             raise ParameterError("filter", f"must be 'opensim' or 'butterworth', got {self.filter!r}")
         if self.start is not None and self.end is not None and self.start >= self.end:
             raise ParameterError("start", f"must be before end, got start={self.start:g} s, end={self.end:g} s")
-        self.support_strategy()  # the strategy's own checks (support fraction, split)
+        # (the strategy objects check the same ranges; not built here, which would import the solvers)
 
     @classmethod
     def fields(cls) -> tuple[str, ...]:

@@ -6,7 +6,7 @@ with RoboWalk (solid). Thick lines: the component along the segment (+ compressi
 pushes the distal one away); thin lines: the world horizontal component x. The panel's side single support
 is shaded, and each panel's title gives its single-support mean |F| without and with the device (the
 summary's ``joint_force_N`` → ``mean_ssp``). Abscissae as the other report figures
-(:mod:`robowalk_pin.report.figures`: every complete gait cycle overlaid, or time).
+(:mod:`robowalk_pin.report.cycles`: every complete gait cycle overlaid, or time).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from ..dynamics.comparison import ComparisonResult
 from ..errors import ParameterError
-from .figures import _SSP, _abscissae, _shade_phase
+from .cycles import SSP, abscissae, shade_phase
 from .style import SHADE, WITH_COLOR, WITHOUT_COLOR, new_figure, save_figure, style_axes
 
 __all__ = ["joint_force_axes", "plot_joint_forces"]
@@ -42,7 +42,7 @@ def joint_force_axes(result: ComparisonResult) -> tuple[Any, dict[str, Any]]:
         raise ParameterError("result", "the comparison has no human model: no joint forces to draw")
     fig = new_figure(figsize=(11, 9), layout="constrained")
     grid = fig.subplots(3, 2, sharex=True)
-    pieces, xlabel = _abscissae(result)
+    pieces, xlabel = abscissae(result)
     summary_idx, side = result.ssp_frames()
     axes: dict[str, Any] = {}
     for c, name in enumerate(forces["without"].names):
@@ -51,7 +51,7 @@ def joint_force_axes(result: ComparisonResult) -> tuple[Any, dict[str, Any]]:
         row = ("hip", "knee", "ankle").index(base)
         ax = grid[row, k]
         axes[name] = ax
-        _shade_phase(ax, result, pieces, (_SSP[k],))
+        shade_phase(ax, result, pieces, (SSP[k],))
         for n, (idx, x) in enumerate(pieces):
             first = n == 0
             for case, color, ls in (("without", WITHOUT_COLOR, "--"), ("with", WITH_COLOR, "-")):

@@ -1,8 +1,24 @@
 """meshcat playback of a gait: the scene from URDF visuals, a loopback server, the player."""
 
-from .player import ARROW_METRES_PER_BW, GaitPlayer, close_live_players, play
-from .scene import VisualItem, scene_from_urdf
-from .server import MeshcatServer
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names load at first use
+    from .player import ARROW_METRES_PER_BW, GaitPlayer, close_live_players, play
+    from .scene import VisualItem, scene_from_urdf
+    from .server import MeshcatServer
+
+#: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
+_EXPORTS = {
+    "ARROW_METRES_PER_BW": ".player",
+    "GaitPlayer": ".player",
+    "close_live_players": ".player",
+    "play": ".player",
+    "VisualItem": ".scene",
+    "scene_from_urdf": ".scene",
+    "MeshcatServer": ".server",
+}
 
 __all__ = [
     "ARROW_METRES_PER_BW",
@@ -13,3 +29,5 @@ __all__ = [
     "play",
     "scene_from_urdf",
 ]
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,0 +1,17 @@
+"""The names the options choose among, in one light module (no numpy): the CLI's parser and
+:class:`~robowalk_pin.pipeline.trial.TrialOptions` validate against them without importing the solvers.
+
+Each tuple is defined here and re-exported by the module that implements the choice.
+"""  # noqa: D205
+
+from __future__ import annotations
+
+__all__ = ["DSP_METHODS", "DSP_SPLITS", "STRATEGIES"]
+
+#: Double-support distributions of :func:`robowalk_pin.dynamics.inverse.inverse_dynamics`.
+DSP_METHODS = ("smooth", "min_norm", "qp")
+#: How two ON legs share p·W in double support (:mod:`robowalk_pin.device.seat_force`).
+DSP_SPLITS = ("equal", "transition")
+#: Support strategies of the seat-force module: the paper's ON-in-stance/OFF-in-swing, or the same with the
+#: motor saturating at ``max_torque`` (:class:`~robowalk_pin.pipeline.trial.TrialOptions`).
+STRATEGIES = ("paper", "motor_limited")
