@@ -108,7 +108,9 @@ def get_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
                       help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
                       "PASS/FAIL line, summary key motor_check")
-    cmp_.add_argument("--strict", action="store_true", help="with --motor-spec: exit 1 when the motor check fails")
+    cmp_.add_argument("--strict", action="store_true",
+                      help="exit 1 when an input is implausible (a warning) or, with --motor-spec, the motor check "
+                      "fails")
     cmp_.set_defaults(func=_cmd_compare)
 
     mot = sub.add_parser(
@@ -182,6 +184,7 @@ def get_parser() -> argparse.ArgumentParser:
     idp.add_argument("--end", type=float, default=None, metavar="S", help="last time to solve [s]")
     idp.add_argument("--reference", default=None, metavar="ID.sto",
                      help="an OpenSim ID output to compare with: RMS difference per coordinate in %% of its peak")
+    idp.add_argument("--strict", action="store_true", help="exit 1 when an input is implausible (a warning)")
     idp.add_argument("--out", default="robowalk_id", metavar="DIR", help="output directory (default ./robowalk_id)")
     idp.set_defaults(func=_cmd_id)
 
@@ -218,10 +221,11 @@ def get_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: Exit codes: 0 success, 1 a self-check or motor check failed (or a batch trial failed), 2 bad input
+#: Exit codes: 0 success, 1 a self-check or motor check failed (or a batch trial failed, or --strict met a
+#: warning on the input), 2 bad input
 #: (usage, files, parameters, --out), 3 an internal error (a bug: please report it with --debug's traceback),
 #: 130 interrupted.
-EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
+EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 130
 
 
 #: Commands whose work runs the compiled kernels.
@@ -246,13 +250,24 @@ def main(argv: list[str] | None = None) -> int:
         announce_compilation(True)
     import warnings
 
+    shown = []
+
     def one_line_warning(message, category, filename, lineno, file=None, line=None):  # noqa: ARG001
+        shown.append(message)
         print(f"robowalk {args.command}: warning: {' '.join(str(message).split())}", file=sys.stderr)
 
-    previous = warnings.showwarning
+    from ..errors import DataWarning
+
+    guard = warnings.catch_warnings()  # restores the filters and showwarning at the end
+    guard.__enter__()
+    warnings.simplefilter("always", DataWarning)  # every run shows (and --strict counts) its input warnings
     warnings.showwarning = one_line_warning  # a warning is one line on stderr, as an error is
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        if code == 0 and shown and getattr(args, "strict", False):
+            print(f"robowalk {args.command}: --strict: {len(shown)} warning(s) on the input: exit 1", file=sys.stderr)
+            return EXIT_CHECK_FAILED
+        return code
     except RobowalkError as exc:
         if args.debug:
             raise
@@ -275,7 +290,7 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return EXIT_INTERNAL
     finally:
-        warnings.showwarning = previous
+        guard.__exit__(None, None, None)
 
 
 if __name__ == "__main__":  # pragma: no cover

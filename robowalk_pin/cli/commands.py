@@ -40,6 +40,7 @@ def _table(s: dict) -> str:
              f"strategy: {s['strategy']}, support p = {s['support_fraction']:.3f} of body weight "
              f"({s['support_fraction'] * s['body_weight_N']:.1f} N), DSP split {s['dsp_split']}, "
              f"ground DSP {s['dsp_method']}",
+             *(f"note: {x}" for x in s.get("notes", []) if not x.startswith("warning: ")),
              f"ground reactions: {s.get('ground_reactions', 'estimated from the kinematics')}"
              + ("" if "pelvis_residual" not in s else
                 f"; the trial's own pelvis residual (without the device): max {s['pelvis_residual']['max_force_N']:.1f}"
@@ -197,7 +198,8 @@ def _cmd_id(args) -> int:
                                lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
                                match_opensim=args.match_opensim, hold=_holds(args.hold))
     for note in run.notes:
-        print(f"robowalk id: note: {note}", file=sys.stderr)
+        if not note.startswith("warning: "):  # the warnings were shown as they were raised
+            print(f"robowalk id: note: {note}", file=sys.stderr)
     ref, ref_notes = reference_differences(run, args.reference) if args.reference else ({}, [])
     for note in ref_notes:
         print(f"robowalk id: note: {note}", file=sys.stderr)

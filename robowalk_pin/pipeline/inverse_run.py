@@ -86,6 +86,17 @@ def plates_window(motion_time: np.ndarray, plate_time: np.ndarray | None, start:
             None if end is None and hi == motion_time[-1] else hi)
 
 
+def _warn(lines: list[str], notes: list[str]) -> None:
+    """Each implausibility line as a :class:`~robowalk_pin.errors.DataWarning` and a ``warning:`` note."""
+    import warnings
+
+    from ..errors import DataWarning
+
+    for line in lines:
+        warnings.warn(line, DataWarning, stacklevel=3)
+        notes.append(f"warning: {line}")
+
+
 def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLike[str], *,
                          grf: str | os.PathLike[str] | None = None, loads: str | os.PathLike[str] | None = None,
                          sagittal: bool = False, lowpass: float | None = 6.0, filter: str = "opensim",
@@ -110,6 +121,9 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
             derivative.
         hold: the sagittal model of an ``.osim``: non-sagittal coordinates held at these values [rad, m]
             (default 0; :func:`~robowalk_pin.human.osim_import.import_osim`).
+
+    The plates pass the plausibility gates of :mod:`robowalk_pin.dynamics.plate_checks` (the 3-D solve: the
+    force gates only); a failed gate is a :class:`~robowalk_pin.errors.DataWarning` and a ``warning:`` note.
 
     Raises:
         ParameterError: ``grf`` without ``loads`` or the reverse; ``start`` after ``end``.
@@ -143,6 +157,12 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         tree = OsimTree.from_file(model)
         m = OsimMotion.from_table(table, tree, cutoff_hz=lowpass, filter=filter, start=lo, end=hi)
         notes += list(m.notes)
+        from ..dynamics.plate_checks import plate_force_warnings
+        from ..io.plate_wrenches import body_wrenches
+
+        weight = tree.kinematics.total_mass * float(np.linalg.norm(tree.model.gravity.linear))
+        _warn(plate_force_warnings(weight, body_wrenches(external, plates, m.time, OPENSIM_FOOT_BODIES), str(grf)),
+              notes)
         tau = osim_inverse_dynamics(tree, m, ground_wrenches(external, plates, m.time), match_opensim=match_opensim)
         mode = (f"full 3-D model, {len(tree.coordinates)} coordinates, measured ground reactions "
                 f"({Path(grf).name}, {Path(loads).name})"
@@ -160,9 +180,11 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     estimated = None
     if plates is not None:
         from ..dynamics.measured import measured_inverse_dynamics
+        from ..dynamics.plate_checks import plate_warnings
         from ..io.plate_wrenches import body_wrenches
 
         wrenches = body_wrenches(external, plates, gait.time, OPENSIM_FOOT_BODIES)
+        _warn(plate_warnings(human, gait, wrenches, str(grf)), notes)
         tau = measured_inverse_dynamics(human, gait, wrenches).tau
         mode = f"sagittal model, measured ground reactions ({Path(grf).name}, {Path(loads).name})"
     else:

@@ -262,6 +262,9 @@ def load_measured_loads(options: TrialOptions, gait: str | os.PathLike[str] | No
     As ``robowalk id``: the gait is filtered and differentiated whole, then cut to ``start``–``end``
     and to the plates' time range when they cover less (with a note).
 
+    The plates pass the plausibility gates of :mod:`robowalk_pin.dynamics.plate_checks` first: each failed
+    gate is a :class:`~robowalk_pin.errors.DataWarning` and a note starting with ``warning:``.
+
     Returns:
         ``(gait, loads, notes)``: the :class:`~robowalk_pin.motion.gait.Gait`, our foot body → (points,
         wrenches) (:func:`~robowalk_pin.io.plate_wrenches.body_wrenches`), and the notes.
@@ -285,7 +288,32 @@ def load_measured_loads(options: TrialOptions, gait: str | os.PathLike[str] | No
     lo, hi = plates_window(motion.time, plates.time, options.start, options.end, options.grf, notes)
     if lo is not None or hi is not None:
         motion = motion.window(lo, hi)
-    return motion, body_wrenches(external, plates, motion.time, OPENSIM_FOOT_BODIES), notes
+    loads = body_wrenches(external, plates, motion.time, OPENSIM_FOOT_BODIES)
+    from ..dynamics.plate_checks import plate_warnings
+
+    for line in plate_warnings(human, motion, loads, str(options.grf)):
+        warnings.warn(line, DataWarning, stacklevel=2)
+        notes.append(f"warning: {line}")
+    return motion, loads, notes
+
+
+def _end_runs(frames, n: int):
+    """The frames of ``frames`` (sorted indices) in the contiguous runs that start at frame 0 or end at n − 1."""
+    import numpy as np
+
+    frames = np.asarray(frames)
+    keep = np.zeros(n, dtype=bool)
+    marked = np.zeros(n, dtype=bool)
+    marked[frames] = True
+    i = 0
+    while i < n and marked[i]:
+        keep[i] = True
+        i += 1
+    i = n - 1
+    while i >= 0 and marked[i]:
+        keep[i] = True
+        i -= 1
+    return np.flatnonzero(keep)
 
 
 def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[str] | None = None,
@@ -306,6 +334,8 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
         self-check against the tolerances of this module, ``wall_time_s``) and the
         :class:`~robowalk_pin.dynamics.comparison.ComparisonResult`.
     """
+    import numpy as np
+
     from ..device.model import RoboWalk
     from ..dynamics.comparison import PLATES_SHORT, compare
     from ..human.model import HumanModel
@@ -338,12 +368,22 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
                                     f"estimated from the kinematics (DSP: {options.dsp})"),
                **result.summary()}
     short = result.plates_short_of_weight()
-    if short.size > max(3, 0.02 * result.time.size):  # a few frames at a filtered trial's ends are its filter's
-        t = result.time[short]
-        warnings.warn(f"{options.grf}: on {short.size} of {result.time.size} frames ({t[0]:.3f}–{t[-1]:.3f} s) the "
-                      f"plates miss more than {100 * PLATES_SHORT:.0f} % of the body's vertical load (a foot beside "
-                      "the plates?); the ground reactions with the device are wrong there too", DataWarning,
-                      stacklevel=2)
+    if short.size:
+        n = result.time.size
+        ends = _end_runs(short, n)
+        inner = np.setdiff1d(short, ends)
+        if ends.size:
+            notes.append(f"the plates miss more than {100 * PLATES_SHORT:.0f} % of the body's vertical load on "
+                         f"{ends.size} frames at the trial's ends (a foot beside the plates, or the filter's end): "
+                         "the ground reactions with the device are wrong there too")
+        if inner.size > max(3, 0.02 * n):
+            t = result.time[inner]
+            line = (f"{options.grf}: on {inner.size} of {n} frames ({t[0]:.3f}–{t[-1]:.3f} s) the plates miss more "
+                    f"than {100 * PLATES_SHORT:.0f} % of the body's vertical load (a foot beside the plates? a "
+                    "plate that clipped?); the ground reactions with the device are wrong there too")
+            warnings.warn(line, DataWarning, stacklevel=2)
+            notes.append(f"warning: {line}")
+    summary["input_warnings"] = [x[len("warning: "):] for x in notes if x.startswith("warning: ")]
     if notes:
         summary["notes"] = notes
     checks = {"newton": summary["max_newton_residual_N"] <= NEWTON_TOLERANCE_N,

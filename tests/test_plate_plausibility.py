@@ -1,0 +1,125 @@
+"""Well-formed plate files that are wrong: each corruption is warned about (or refused), the real files are not.
+
+Every case writes a corrupted copy of subject01's plates (or loads file) and runs it through the sagittal
+``id``, the full 3-D ``id`` and ``compare``: the run must exit non-zero or print a warning naming the plate
+file; ``--strict`` must then exit 1. The unchanged subject01 and Rajagopal files, and the built-in gait,
+must give no warning (no false alarms).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from robowalk_pin.cli import main
+
+S01 = ("subject01.osim", "subject01_walk_IK.mot", "subject01_walk_grf.mot", "subject01_walk_grf.xml")
+
+
+def _read_mot(path: Path) -> tuple[str, list[str], list[list[float]]]:
+    lines = path.read_text().splitlines()
+    end = next(k for k, ln in enumerate(lines) if ln.strip() == "endheader")
+    body = [ln for ln in lines[end + 1:] if ln.strip()]
+    cols = body[0].split()
+    rows = [[float(x) for x in ln.split()] for ln in body[1:]]
+    return "\n".join(lines[:end + 1]) + "\n", cols, rows
+
+
+def _write_mot(path: Path, head: str, cols: list[str], rows: list[list[float]]) -> None:
+    path.write_text(head + "\t".join(cols) + "\n" + "".join("\t".join(repr(x) for x in r) + "\n" for r in rows))
+
+
+def _edit_columns(src: Path, dst: Path, pattern: str, fn) -> Path:
+    head, cols, rows = _read_mot(src)
+    idx = [k for k, c in enumerate(cols) if re.fullmatch(pattern, c)]
+    assert idx, pattern
+    for r in rows:
+        for k in idx:
+            r[k] = fn(r[k])
+    _write_mot(dst, head, cols, rows)
+    return dst
+
+
+def _swap_sides(src: Path, dst: Path) -> Path:
+    text = src.read_text().replace("calcn_r", "@@").replace("calcn_l", "calcn_r").replace("@@", "calcn_l")
+    dst.write_text(text)
+    return dst
+
+
+def _disable_all(src: Path, dst: Path) -> Path:
+    dst.write_text(src.read_text().replace("<isDisabled>false</isDisabled>", "<isDisabled>true</isDisabled>"))
+    return dst
+
+
+#: name → (column pattern, transform) applied to the plate file, or a loads-file edit.
+PLATE_CASES = {
+    "forces_in_kN": (r"(1_)?ground_force_v[xyz]", lambda x: x / 1000.0),
+    "forces_in_mN": (r"(1_)?ground_force_v[xyz]", lambda x: x * 1000.0),
+    "vertical_negated": (r"(1_)?ground_force_vy", lambda x: -x),
+    "all_forces_negated": (r"(1_)?ground_force_v[xyz]", lambda x: -x),
+    "forces_doubled": (r"(1_)?ground_force_v[xyz]", lambda x: 2.0 * x),
+    "forces_at_40_percent": (r"(1_)?ground_force_v[xyz]", lambda x: 0.4 * x),
+    "cop_in_mm": (r"(1_)?ground_force_p[xyz]", lambda x: 1000.0 * x),
+    "cop_x_in_mm": (r"(1_)?ground_force_px", lambda x: 1000.0 * x),
+    "plates_1m_ahead": (r"(1_)?ground_force_px", lambda x: x + 1.0),
+    "plates_1m_below_the_feet": (r"(1_)?ground_force_py", lambda x: x - 1.0),
+}
+LOADS_CASES = {"plates_swapped_left_right": _swap_sides, "loads_apply_nothing": _disable_all}
+CASES = sorted(PLATE_CASES) + sorted(LOADS_CASES)
+MODES = ("id_sagittal", "id_3d", "compare")
+FORCE_ONLY = {"forces_in_kN", "forces_in_mN", "vertical_negated", "all_forces_negated", "forces_doubled",
+              "forces_at_40_percent", "loads_apply_nothing"}
+
+
+def _argv(mode: str, d: Path, grf: Path, loads: Path, out: Path) -> list[str]:
+    model, ik = str(d / S01[0]), str(d / S01[1])
+    plates = ["--grf", str(grf), "--loads", str(loads)]
+    if mode == "compare":
+        return ["compare", ik, "--model", model, *plates, "--no-figures", "--out", str(out)]
+    return ["id", model, ik, *plates, *(["--sagittal"] if mode == "id_sagittal" else []), "--out", str(out)]
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("case", CASES)
+def test_corrupted_plates_are_caught(case, mode, data_dir, tmp_path, capsys):
+    if mode == "id_3d" and case not in FORCE_ONLY:
+        pytest.skip("the 3-D solve runs the force gates only")
+    grf, loads = data_dir / S01[2], data_dir / S01[3]
+    if case in PLATE_CASES:
+        grf = _edit_columns(grf, tmp_path / "grf.mot", *PLATE_CASES[case])
+    else:
+        loads = LOADS_CASES[case](loads, tmp_path / "grf.xml")
+    argv = _argv(mode, data_dir, grf, loads, tmp_path / "out")
+    code = main(argv)
+    err = capsys.readouterr().err
+    warned = "warning:" in err and Path(grf).name in err
+    assert code != 0 or warned, (case, mode, err)
+    if code == 0:
+        assert main([*argv[:-2], "--strict", "--out", str(tmp_path / "strict")]) == 1
+        capsys.readouterr()
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("trial", ("subject01", "rajagopal"))
+def test_real_plates_give_no_warning(trial, mode, data_dir, tmp_path, capsys):
+    if trial == "subject01":
+        d, (model, ik, grf, loads) = data_dir, S01
+    else:
+        d = data_dir.parent / "opensim_rajagopal2016_walk"
+        model, ik, grf, loads = "subject_scaled_walk.osim", "walk_IK.mot", "walk_grf.mot", "walk_grf.xml"
+    plates = ["--grf", str(d / grf), "--loads", str(d / loads)]
+    if mode == "compare":
+        argv = ["compare", str(d / ik), "--model", str(d / model), *plates, "--no-figures", "--strict"]
+    else:
+        argv = ["id", str(d / model), str(d / ik), *plates, *(["--sagittal"] if mode == "id_sagittal" else []),
+                "--strict"]
+    code = main([*argv, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 0 and "warning:" not in err, err
+
+
+def test_built_in_gait_gives_no_warning(tmp_path, capsys):
+    assert main(["compare", "--cycles", "2", "--no-figures", "--strict", "--out", str(tmp_path / "out")]) == 0
+    assert "warning:" not in capsys.readouterr().err
