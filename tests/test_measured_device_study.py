@@ -145,8 +145,8 @@ def test_cli_compare_and_batch_with_plates(files, tmp_path, capsys):
                                summary["peak_joint_torque_Nm"]["without"]["ankle_r"], rtol=0, atol=1e-9)
 
 
-def test_plates_that_miss_the_body_are_flagged_and_warned(data_dir, files):
-    """The Rajagopal walk's left foot stands beside the plates at both ends: flagged and warned; subject01 is not."""
+def test_plates_that_miss_the_body_are_flagged_and_warned(data_dir, files, tmp_path):
+    """Plates short of the body's load: flagged per frame; at the trial's ends a note, inside it a warning."""
     import warnings
 
     from robowalk_pin.errors import DataWarning
@@ -159,8 +159,26 @@ def test_plates_that_miss_the_body_are_flagged_and_warned(data_dir, files):
         options = TrialOptions(model=str(raj / "subject_scaled_walk.osim"), grf=str(raj / "walk_grf.mot"),
                                loads=str(raj / "walk_grf.xml"))
         summary, _ = run_comparison(options, str(raj / "walk_IK.mot"))
-    assert summary["flags"]["plates_short_of_weight"] > 50
+    assert summary["flags"]["plates_short_of_weight"] > 50  # the left foot beside the plates at both ends
+    assert any("at the trial's ends" in note for note in summary["notes"])
+    assert not [w for w in caught if issubclass(w.category, DataWarning)] and not summary["input_warnings"]
+    # a plate that reads nothing for 0.2 s in the middle of subject01's trial: a warning
+    lines = open(files["grf"]).read().splitlines()
+    end = next(k for k, ln in enumerate(lines) if ln.strip() == "endheader")
+    out = lines[:end + 2]
+    for ln in lines[end + 2:]:
+        row = ln.split()
+        if row and 1.0 <= float(row[0]) <= 1.2:
+            row = [row[0]] + ["0" if k in (1, 2, 3, 7, 8, 9) else x for k, x in enumerate(row) if k]
+        out.append("\t".join(row))
+    clipped = tmp_path / "clipped_grf.mot"
+    clipped.write_text("\n".join(out) + "\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        summary, _ = run_comparison(TrialOptions(model=files["model"], grf=str(clipped), loads=files["loads"]),
+                                    files["gait"])
     assert any(issubclass(w.category, DataWarning) and "miss more than 10 %" in str(w.message) for w in caught)
+    assert summary["input_warnings"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         summary, _ = run_comparison(TrialOptions(model=files["model"], grf=files["grf"], loads=files["loads"]),
