@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from robowalk_pin.cli import main
@@ -123,3 +124,57 @@ def test_real_plates_give_no_warning(trial, mode, data_dir, tmp_path, capsys):
 def test_built_in_gait_gives_no_warning(tmp_path, capsys):
     assert main(["compare", "--cycles", "2", "--no-figures", "--strict", "--out", str(tmp_path / "out")]) == 0
     assert "warning:" not in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------- NaN in the plates
+def _nan_where(src: Path, dst: Path, pattern: str, when) -> Path:
+    """A copy of the plates with the columns matching ``pattern`` NaN on the rows where ``when(row)``."""
+    head, cols, rows = _read_mot(src)
+    idx = [k for k, c in enumerate(cols) if re.fullmatch(pattern, c)]
+    fy = {k: cols.index(c.replace("_p", "_v")[:-1] + "y") for k, c in zip(idx, [cols[i] for i in idx], strict=True)
+          if "_p" in c}
+    for r in rows:
+        for k in idx:
+            if when(r, fy.get(k)):
+                r[k] = float("nan")
+    _write_mot(dst, head, cols, rows)
+    return dst
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_nan_centre_of_pressure_in_swing_is_harmless(mode, data_dir, tmp_path, capsys):
+    """Plate software writes NaN for the CoP where a plate is unloaded: same result, no NaN row."""
+    from robowalk_pin.io.storage import read_storage
+
+    grf = _nan_where(data_dir / S01[2], tmp_path / "grf.mot", r"(1_)?ground_force_p[xyz]",
+                     lambda r, k: k is not None and abs(r[k]) < 5.0)
+    outs = []
+    for g, name in ((data_dir / S01[2], "a"), (grf, "b")):
+        assert main(_argv(mode, data_dir, g, data_dir / S01[3], tmp_path / name)) == 0
+        capsys.readouterr()
+        f = "inverse_dynamics.sto" if mode != "compare" else "joint_torques.csv"
+        outs.append(tmp_path / name / f)
+    if mode == "compare":
+        import json
+
+        a, b = (json.loads((tmp_path / n / "summary.json").read_text()) for n in "ab")
+        for side in ("without", "with"):
+            for joint, v in a["peak_joint_torque_Nm"][side].items():
+                assert b["peak_joint_torque_Nm"][side][joint] == pytest.approx(v, abs=2.5)
+        return
+    ta, tb = (read_storage(p) for p in outs)
+    assert not np.isnan(tb.data).any()
+    # the < 5 N the unloaded plate still reads now acts at the nearest valid CoP: up to 5 N × 0.5 m
+    np.testing.assert_allclose(tb.data, ta.data, rtol=0, atol=2.5)
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("what", ("force", "loaded_cop"))
+def test_nan_where_the_plate_carries_load_is_refused(what, mode, data_dir, tmp_path, capsys):
+    pattern = r"ground_force_vy" if what == "force" else r"ground_force_px"
+    grf = _nan_where(data_dir / S01[2], tmp_path / "grf.mot", pattern,
+                     lambda r, k: abs(r[0] - 1.0) < 1e-3 or (k is None and False))
+    code = main(_argv(mode, data_dir, grf, data_dir / S01[3], tmp_path / "out"))
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "NaN" in err and "grf.mot" in err, err
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())

@@ -17,7 +17,7 @@ from ..errors import GaitDataError, ModelFileError
 from .external_loads import GROUND, ExternalForce, ExternalLoads
 from .force_plates import ForcePlateData
 
-__all__ = ["body_wrenches", "ground_wrenches"]
+__all__ = ["UNLOADED_N", "body_wrenches", "ground_wrenches"]
 #: Slack [s] allowed for target times outside the plate time range (files print few digits).
 _TIME_TOL: float = 1e-6
 
@@ -95,6 +95,55 @@ def _check_ground_force(force: ExternalForce, index: int, where: str) -> str:
     return label
 
 
+#: Below this force magnitude [N] a plate sample loads nothing, so a missing (NaN) centre of pressure or
+#: torque there is harmless (plate software writes NaN for the CoP in swing): it is filled from the nearest
+#: valid sample. Above it a NaN is an error.
+UNLOADED_N = 20.0
+
+
+def _fill_nearest(x: np.ndarray, bad: np.ndarray) -> np.ndarray:
+    """``x`` (M, k) with the rows ``bad`` replaced by the nearest earlier valid row (else the next; else 0)."""
+    good = ~bad
+    if not good.any():
+        return np.zeros_like(x)
+    idx = np.where(good, np.arange(x.shape[0]), 0)
+    np.maximum.accumulate(idx, out=idx)
+    first = int(np.argmax(good))
+    idx[:first] = first
+    return x[idx]
+
+
+def _samples(plates: ForcePlateData, force: ExternalForce, label: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(force, point, torque) of ``force`` at the plates' own samples, (M, 3) each, NaN-checked.
+
+    A NaN force sample is an error; a NaN point or torque is filled from the nearest valid sample where the
+    force is below :data:`UNLOADED_N` (it acts on nothing there) and an error where it is not.
+
+    Raises:
+        GaitDataError: naming the plate file, the column and the frames.
+    """
+    f = np.asarray(plates.vector(force.force_identifier), dtype=float)
+    p = np.asarray(plates.vector(force.point_identifier), dtype=float)
+    tq = (np.asarray(plates.vector(force.torque_identifier), dtype=float) if force.torque_identifier is not None
+          else np.zeros_like(f))
+    bad = np.flatnonzero(~np.isfinite(f).all(axis=1))
+    if bad.size:
+        raise GaitDataError(f"{label}: the force '{force.force_identifier}' has NaN or infinite samples (first at "
+                            f"t = {plates.time[bad[0]]:g} s): fill or trim the plate data", frames=bad,
+                            column=force.force_identifier, source=plates.path)
+    loaded = np.linalg.norm(f, axis=1) >= UNLOADED_N
+    out = []
+    for name, x in ((force.point_identifier, p), (force.torque_identifier, tq)):
+        missing = ~np.isfinite(x).all(axis=1)
+        bad = np.flatnonzero(missing & loaded)
+        if bad.size:
+            raise GaitDataError(f"{label}: '{name}' is NaN where the plate carries {np.linalg.norm(f[bad[0]]):.0f} N "
+                                f"(first at t = {plates.time[bad[0]]:g} s): fill or trim the plate data",
+                                frames=bad, column=name, source=plates.path)
+        out.append(_fill_nearest(x, missing) if missing.any() else x)
+    return f, out[0], out[1]
+
+
 def ground_wrenches(loads: ExternalLoads, plates: ForcePlateData, time: np.ndarray) -> dict[str, np.ndarray]:
     """The 3-D wrench of every enabled ``ExternalForce`` on its body, about the ground origin, OpenSim axes.
 
@@ -121,11 +170,8 @@ def ground_wrenches(loads: ExternalLoads, plates: ForcePlateData, time: np.ndarr
     for index, force in enumerate(loads.forces):
         if not force.applies_force:
             continue
-        _check_ground_force(force, index, where)
-        f = _interp(plates.time, plates.vector(force.force_identifier), t)
-        p = _interp(plates.time, plates.vector(force.point_identifier), t)
-        torque = (_interp(plates.time, plates.vector(force.torque_identifier), t)
-                  if force.torque_identifier is not None else np.zeros_like(f))
+        label = _check_ground_force(force, index, where)
+        f, p, torque = (_interp(plates.time, x, t) for x in _samples(plates, force, label))
         w = np.column_stack([f, torque + np.cross(p, f)])
         out[force.applied_to_body] = out[force.applied_to_body] + w if force.applied_to_body in out else w
     return out
@@ -146,7 +192,9 @@ def body_wrenches(
     and My = −(OpenSim torque z) (our y = −OpenSim z). The out-of-plane parts (OpenSim Fz, pz,
     torque x and y) are dropped. Forces that act on bodies mapped to the same body of ours are
     summed about a common point: their |Fz|-weighted mean point (the combined centre of
-    pressure for ground forces), or the plain mean where all |Fz| are 0. NaN samples propagate.
+    pressure for ground forces), or the plain mean where all |Fz| are 0. A NaN centre of pressure or torque
+    where the plate carries less than :data:`UNLOADED_N` is filled from the nearest valid sample (plate
+    software writes NaN there in swing); any other NaN is refused.
 
     Args:
         loads: the loads file, see :func:`read_external_loads`.
@@ -186,12 +234,8 @@ def body_wrenches(
                 f"{label}/applied_to_body",
                 f"body {force.applied_to_body!r} is not in body_map (keys: {keys})",
             )
-        f = _interp(plates.time, plates.vector(force.force_identifier), t)
-        p = _interp(plates.time, plates.vector(force.point_identifier), t)
-        if force.torque_identifier is not None:
-            my = 0.0 - _interp(plates.time, plates.vector(force.torque_identifier), t)[:, 2]
-        else:
-            my = np.zeros(t.shape[0])
+        f, p, torque = (_interp(plates.time, x, t) for x in _samples(plates, force, label))
+        my = 0.0 - torque[:, 2]
         point = np.column_stack([p[:, 0], p[:, 1]])
         wrench = np.column_stack([f[:, 0], f[:, 1], my])
         parts.setdefault(ours, []).append((point, wrench))
