@@ -178,3 +178,20 @@ def test_nan_where_the_plate_carries_load_is_refused(what, mode, data_dir, tmp_p
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "NaN" in err and "grf.mot" in err, err
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+# ---------------------------------------------------------------------------- the floating base from angles only
+@pytest.mark.parametrize("command", ("compare", "id"))
+def test_a_real_trial_without_pelvis_translation_is_warned(command, data_dir, tmp_path, capsys):
+    head, cols, rows = _read_mot(data_dir / S01[1])
+    keep = [k for k, c in enumerate(cols) if c not in ("pelvis_tx", "pelvis_ty", "pelvis_tz")]
+    head = re.sub(r"nColumns=\d+", f"nColumns={len(keep)}", head)
+    _write_mot(tmp_path / "angles.mot", head, [cols[k] for k in keep], [[r[k] for k in keep] for r in rows])
+    model = str(data_dir / S01[0])
+    argv = (["compare", str(tmp_path / "angles.mot"), "--model", model, "--no-figures"] if command == "compare"
+            else ["id", model, str(tmp_path / "angles.mot")])
+    code = main([*argv, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 0 and "no pelvis translation" in err and "angles.mot" in err, err
+    if command == "compare":
+        assert main([*argv, "--strict", "--out", str(tmp_path / "strict")]) == 1

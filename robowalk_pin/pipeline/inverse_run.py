@@ -189,7 +189,10 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         mode = f"sagittal model, measured ground reactions ({Path(grf).name}, {Path(loads).name})"
     else:
         from ..dynamics.inverse import inverse_dynamics
+        from .trial import ESTIMATED_BASE_WARNING
 
+        if not gait.has_base_translation:
+            _warn([ESTIMATED_BASE_WARNING.format(source=gait.source)], notes)
         estimated = inverse_dynamics(human, gait, dsp=dsp)
         tau = estimated.tau
         mode = f"sagittal model, ground reactions estimated from kinematics (DSP: {dsp})"
