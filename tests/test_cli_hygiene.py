@@ -101,3 +101,43 @@ def test_installed_entry_point_error_is_one_line(tmp_path):
     assert run.returncode == 2
     line = _one_line_error(run.stderr, "compare")
     assert re.search(re.escape(str(bad)) + r":5\b", line), line
+
+
+def test_version_flag(capsys):
+    from robowalk_pin import __version__
+    from robowalk_pin.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"robowalk {__version__}"
+
+
+def test_results_print_short():
+    """A comparison result prints in a few hundred characters (it dumped every array: 656 789)."""
+    import robowalk_pin as rw
+
+    human = rw.HumanModel.paper()
+    result = rw.compare(human, rw.RoboWalk.paper(), rw.normal_gait(human, cycles=1))
+    for obj in (result, result.without, result.seat, result.pose, result.motion, result.augmented):
+        text = repr(obj)
+        assert len(text) < 1200 and "array(" in text and "\n" not in text, text[:200]
+
+
+def test_comparison_as_dataframe():
+    import numpy as np
+
+    import robowalk_pin as rw
+
+    human = rw.HumanModel.paper()
+    result = rw.compare(human, rw.RoboWalk.paper(), rw.normal_gait(human, cycles=1))
+    wide = result.to_dataframe()
+    assert len(wide) == result.time.size
+    np.testing.assert_array_equal(wide["with.tau.knee_r"].to_numpy(), result.with_device.tau[:, 5])
+    np.testing.assert_array_equal(wide["with.felt_z.l"].to_numpy(), result.felt_load[:, 1, 1])
+    long = result.to_dataframe("long")
+    assert list(long.columns) == ["time", "frame", "phase", "case", "quantity", "name", "value"]
+    knee = long[(long.case == "without") & (long.quantity == "tau") & (long.name == "knee_l")]
+    np.testing.assert_array_equal(knee.value.to_numpy(), result.without.tau[:, 8])
+    with pytest.raises(rw.ParameterError):
+        result.to_dataframe("tall")

@@ -299,3 +299,13 @@ def test_pixel_check_rejects_a_blank_canvas(tmp_path):
     fig.savefig(tmp_path / "blank.png")
     px = _pixels(tmp_path / "blank.png")
     assert px["non_white"] < 0.02 and px["red"] == 0 and px["blue"] == 0
+
+
+def test_pdf_fonts_are_truetype_not_type3(written):
+    """Journals refuse Type 3 fonts: every report PDF embeds TrueType (Type 42) fonts."""
+    out, paths = written
+    for p in paths:
+        if p.suffix == ".pdf":
+            data = p.read_bytes()
+            assert b"/Type3" not in data, p
+            assert b"/TrueType" in data or b"/FontFile2" in data, p

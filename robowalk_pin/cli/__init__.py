@@ -91,6 +91,10 @@ def get_parser() -> argparse.ArgumentParser:
         description="Sagittal human and RoboWalk exoskeleton inverse dynamics on Pinocchio.",
     )
     parser.add_argument("--debug", action="store_true", help="show full tracebacks on errors")
+    from .._version import __version__
+
+    parser.add_argument("--version", action="version", version=f"robowalk {__version__}",
+                        help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..conventions import angle_of
 from ..errors import UnreachablePoseError
 from .kernels import leg_pose, pose_constants
@@ -147,6 +148,8 @@ class ExoPose:
         foot_pitch: (N, 2) human foot pitch, right/left [rad].
         right, left: :class:`LegPose`.
     """
+
+    __repr__ = short_repr
 
     arc_center: np.ndarray
     pelvis_pitch: np.ndarray

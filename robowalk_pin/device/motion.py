@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .._repr import short_repr
 from ..multibody.kernels import batch_solve
 from .kinematics import ExoPose, rail_reference_pitch, wrap_angle
 from .model import WornModel
@@ -132,6 +133,8 @@ class DeviceMotion:
         jacobians: (N, 8, 18) the loop-constraint Jacobians used (reused by the augmented formulation).
         loop_points: (N, 9, 2) positions (x, z) of E and, per side, rollers 1–2, b tip and point c [m].
     """
+
+    __repr__ = short_repr
 
     q: np.ndarray
     v: np.ndarray

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._repr import short_repr
 from ..choices import DSP_SPLITS as _DSP_SPLITS
 from ..errors import ContactError, ParameterError
 from ..motion.phases import transition_share
@@ -153,6 +154,8 @@ class SeatForceResult:
         ill_conditioned: frames whose load system has a condition number above :data:`ILL_CONDITIONED`
             (near a singular device pose: the loads there are sensitive to the input).
     """
+
+    __repr__ = short_repr
 
     roller_forces: np.ndarray
     force_directions: np.ndarray

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..device.model import WornModel
 from ..device.motion import DeviceMotion, loop_points_and_jacobians
 from ..device.seat_force import solve_with_strategy_batch
@@ -44,6 +45,8 @@ class AugmentedResult:
         transmission_force: (N, 2, 2) force of the lower frame on link b at c (λ_bc) [N].
         known_forces: (N, 10) what the device adds to the human's generalised forces.
     """
+
+    __repr__ = short_repr
 
     human: InverseDynamicsResult
     motor_torque: np.ndarray

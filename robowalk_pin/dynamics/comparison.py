@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from .._repr import short_repr
 from ..device.kinematics import ExoPose
 from ..device.model import RoboWalk, WornModel, exo_ik
 from ..device.motion import DeviceMotion, device_motion, device_state
@@ -137,6 +138,8 @@ class ComparisonResult:
         body_weight: W [N]; device_mass [kg]; human_mass [kg].
         human: the model the comparison ran on.
     """
+
+    __repr__ = short_repr
 
     without: InverseDynamicsResult
     with_device: InverseDynamicsResult
@@ -286,6 +289,50 @@ class ComparisonResult:
         cycles = onsets.size - 1
         return {"cycles": int(cycles), "net": _integral(t, p.sum(axis=1)) / cycles,
                 "positive": _integral(t, np.maximum(p, 0.0).sum(axis=1)) / cycles}
+
+    def to_dataframe(self, layout: str = "wide"):
+        """The per-frame results as a pandas DataFrame (pandas is an optional dependency).
+
+        ``wide``: one row per frame; columns ``time``, ``phase``, then ``<case>.tau.<coordinate>``
+        [N·m or N], ``<case>.grf_z.<side>`` [N] and ``<case>.felt_z.<side>`` [N] for case ``without`` /
+        ``with``, and ``motor.torque.<side>`` [N·m], ``motor.speed.<side>`` [rpm]. ``long``: one row per
+        frame and value, columns ``time``, ``frame``, ``phase``, ``case``, ``quantity``, ``name``, ``value``.
+
+        Raises:
+            MissingDependencyError: pandas is not installed.
+            ParameterError: an unknown ``layout``.
+        """
+        from ..errors import MissingDependencyError, ParameterError
+
+        if layout not in ("wide", "long"):
+            raise ParameterError("layout", f"must be 'wide' or 'long', got {layout!r}")
+        try:
+            import pandas as pd
+        except ImportError:
+            raise MissingDependencyError("pandas", 'pip install "robowalk-pin[dataframes]"') from None
+        cols: dict[str, np.ndarray] = {"time": self.time, "phase": np.asarray(self.without.phase, dtype=int)}
+        sides = ("r", "l")
+        for case, r, felt in (("without", self.without, self.without.wrenches[:, :, 1]),
+                              ("with", self.with_device, self.felt_load[:, :, 1])):
+            for k, name in enumerate(r.joint_names):
+                cols[f"{case}.tau.{name}"] = r.tau[:, k]
+            for k, side in enumerate(sides):
+                cols[f"{case}.grf_z.{side}"] = r.wrenches[:, k, 1]
+                cols[f"{case}.felt_z.{side}"] = felt[:, k]
+        for k, side in enumerate(sides):
+            cols[f"motor.torque.{side}"] = self.seat.motor_torque[:, k]
+            cols[f"motor.speed.{side}"] = self.seat.motor_speed_rpm[:, k]
+        wide = pd.DataFrame(cols)
+        if layout == "wide":
+            return wide
+        values = [c for c in wide.columns if c not in ("time", "phase")]
+        long = wide.assign(frame=np.arange(len(wide))).melt(id_vars=["time", "frame", "phase"], value_vars=values,
+                                                             var_name="column", value_name="value")
+        parts = long.pop("column").str.split(".", n=2, expand=True)
+        long.insert(3, "case", parts[0])
+        long.insert(4, "quantity", parts[1])
+        long.insert(5, "name", parts[2])
+        return long
 
     def summary(self) -> dict[str, Any]:
         """JSON-friendly summary (the keys of ``summary.json``)."""

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .._repr import short_repr
 from ..choices import DSP_METHODS as _DSP_METHODS
 from ..conventions import COORDINATES, JOINT_COORDINATES
 from ..errors import GaitDataError, RobowalkError
@@ -70,6 +71,8 @@ class InverseDynamicsResult:
             ``"dsp_truncated"``/``"dsp_unknown_trailing"`` (double support cut by the trial's ends).
         gait: the motion actually solved (with its pelvis translation, estimated if it was missing).
     """
+
+    __repr__ = short_repr
 
     time: np.ndarray
     tau: np.ndarray

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..human.model import HumanModel
 from ..motion.gait import Gait
 
@@ -46,6 +47,8 @@ class JointForces:
         axial: (N, 6) its component along the segment (module docstring; + compression) [N].
         magnitude: (N, 6) |F| [N].
     """
+
+    __repr__ = short_repr
 
     names: tuple[str, ...]
     world: np.ndarray

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._repr import short_repr
 from ..conventions import OPENSIM_COORDINATES, OpenSimCoordinate
 from ..errors import GaitDataError
 from ..human.model import HumanModel
@@ -48,6 +49,8 @@ class MeasuredInverseDynamics:
         joint_names: our 10 coordinate names.
         loads: body → (points (N, 2), wrenches (N, 3)) as applied.
     """
+
+    __repr__ = short_repr
 
     time: np.ndarray
     tau: np.ndarray

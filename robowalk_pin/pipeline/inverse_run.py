@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._repr import short_repr
 from ..conventions import OPENSIM_FOOT_BODIES
 from ..errors import DataFileError, ParameterError
 
@@ -48,6 +49,8 @@ class InverseDynamicsRun:
             ground reactions were estimated (to write as a force-plate file), else None.
         full_model: True for the full 3-D solve.
     """
+
+    __repr__ = short_repr
 
     time: np.ndarray
     labels: tuple[str, ...]

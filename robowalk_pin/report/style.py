@@ -37,10 +37,15 @@ PLOT_SUFFIXES = (".png", ".pdf")
 
 
 def new_figure(**kwargs: Any):
-    """A :class:`matplotlib.figure.Figure` on the Agg backend (``kwargs`` as for ``Figure``)."""
+    """A :class:`matplotlib.figure.Figure` on the Agg backend (``kwargs`` as for ``Figure``).
+
+    PDF and PostScript files embed their fonts as TrueType (Type 42), not Type 3, which many journals refuse.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["pdf.fonttype"] = 42
+    matplotlib.rcParams["ps.fonttype"] = 42
     from matplotlib.figure import Figure
 
     return Figure(**kwargs)
