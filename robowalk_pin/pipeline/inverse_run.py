@@ -27,7 +27,13 @@ from .._repr import short_repr
 from ..conventions import OPENSIM_FOOT_BODIES
 from ..errors import DataFileError, ParameterError
 
-__all__ = ["InverseDynamicsRun", "plates_window", "reference_differences", "run_inverse_dynamics"]
+__all__ = ["ESTIMATED_BASE_WARNING", "InverseDynamicsRun", "plates_window", "reference_differences", "run_inverse_dynamics"]
+
+#: The warning for a gait file without the pelvis translation (the base then comes from paper eqs. 3–6).
+ESTIMATED_BASE_WARNING = ("{source}: no pelvis translation (pelvis_tx/pelvis_ty): it is estimated from the joint "
+                          "angles (paper eqs. 3-6, rolling flat feet), which on a measured trial can make the joint "
+                          "torques several times too large; give the translation from the lab's inverse kinematics")
+
 
 #: Time tolerance of the window [s]: the plates' (:mod:`robowalk_pin.io.plate_wrenches`).
 _TOL = 1e-6
@@ -192,8 +198,6 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         mode = f"sagittal model, measured ground reactions ({Path(grf).name}, {Path(loads).name})"
     else:
         from ..dynamics.inverse import inverse_dynamics
-        from .trial import ESTIMATED_BASE_WARNING
-
         if not gait.has_base_translation:
             _warn([ESTIMATED_BASE_WARNING.format(source=gait.source)], notes)
         estimated = inverse_dynamics(human, gait, dsp=dsp)

@@ -26,7 +26,6 @@ from ..choices import STRATEGIES as _STRATEGIES
 from ..errors import DataWarning, ParameterError
 
 __all__ = [
-    "ESTIMATED_BASE_WARNING",
     "FORMULATION_TOLERANCE",
     "LOOP_TOLERANCE_M",
     "NEWTON_TOLERANCE_N",
@@ -49,12 +48,6 @@ STREAM_FRAMES = 20_000
 #: Support strategies of the seat-force module: the paper's ON-in-stance/OFF-in-swing, or the same with
 #: the motor saturating at ``max_torque`` (defined in :mod:`robowalk_pin.choices`).
 STRATEGIES = _STRATEGIES
-
-
-#: The warning for a gait file without the pelvis translation (the base then comes from paper eqs. 3–6).
-ESTIMATED_BASE_WARNING = ("{source}: no pelvis translation (pelvis_tx/pelvis_ty): it is estimated from the joint "
-                          "angles (paper eqs. 3-6, rolling flat feet), which on a measured trial can make the joint "
-                          "torques several times too large; give the translation from the lab's inverse kinematics")
 
 
 def _positive(name: str, value: Any, optional: bool = False) -> float | None:
@@ -259,6 +252,8 @@ def load_gait(options: TrialOptions, gait: str | os.PathLike[str] | None, human)
     else:
         motion = Gait.from_file(gait, cutoff_hz=options.lowpass, filter=options.gait_filter)
         if not motion.has_base_translation:
+            from .inverse_run import ESTIMATED_BASE_WARNING
+
             warnings.warn(ESTIMATED_BASE_WARNING.format(source=motion.source), DataWarning, stacklevel=2)
     if options.start is None and options.end is None:
         return motion
