@@ -27,7 +27,8 @@ from .._repr import short_repr
 from ..conventions import OPENSIM_FOOT_BODIES
 from ..errors import DataFileError, ParameterError
 
-__all__ = ["ESTIMATED_BASE_WARNING", "InverseDynamicsRun", "plates_window", "reference_differences", "run_inverse_dynamics"]
+__all__ = ["ESTIMATED_BASE_WARNING", "InverseDynamicsRun", "plates_window", "reference_differences",
+           "run_inverse_dynamics"]
 
 #: The warning for a gait file without the pelvis translation (the base then comes from paper eqs. 3–6).
 ESTIMATED_BASE_WARNING = ("{source}: no pelvis translation (pelvis_tx/pelvis_ty): it is estimated from the joint "
