@@ -195,3 +195,31 @@ def test_a_real_trial_without_pelvis_translation_is_warned(command, data_dir, tm
     assert code == 0 and "no pelvis translation" in err and "angles.mot" in err, err
     if command == "compare":
         assert main([*argv, "--strict", "--out", str(tmp_path / "strict")]) == 1
+
+
+# ---------------------------------------------------------------------------- bounded readers
+@pytest.mark.parametrize("argv", (["compare", "{z}.mot"], ["compare", "--model", "{z}.osim", "{z}.mot"],
+                                  ["compare", "--model", "{z}.toml"], ["compare", "--device", "{z}.toml"],
+                                  ["id", "{z}.osim", "{z}.mot"]))
+def test_a_device_file_is_refused_in_one_line(argv, tmp_path, capsys):
+    """A symlink to /dev/zero is read forever (it was a MemoryError, exit 3): refused before reading, exit 2."""
+    for suffix in (".mot", ".osim", ".toml"):
+        (tmp_path / f"zero{suffix}").symlink_to("/dev/zero")
+    z = str(tmp_path / "zero")
+    code = main([a.format(z=z) for a in argv] + ["--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "not a regular file" in err, err
+
+
+def test_an_oversized_table_is_refused(tmp_path, capsys, monkeypatch):
+    from robowalk_pin.io import bounded
+
+    monkeypatch.setattr(bounded, "TABLE_LIMIT_BYTES", 1000)
+    from robowalk_pin.io import table
+
+    monkeypatch.setattr(table, "TABLE_LIMIT_BYTES", 1000)
+    big = tmp_path / "big.mot"
+    big.write_text("x" * 5000)
+    code = main(["compare", str(big), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and "more than the data table can be" in err, err

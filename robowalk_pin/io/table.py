@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DataFileError, GaitDataError
+from .bounded import TABLE_LIMIT_BYTES, read_bounded
 
 __all__ = [
     "Table",
@@ -215,9 +216,11 @@ def _read_lines(path: str | os.PathLike[str]) -> tuple[str, list[str]]:
     if p.is_dir():
         raise DataFileError(where, "is a directory, not a data file")
     try:
-        raw = p.read_bytes()
+        raw = read_bounded(p, TABLE_LIMIT_BYTES, "data table")
     except OSError as exc:
         raise DataFileError(where, f"cannot read file: {exc.strerror or exc}") from None
+    except ValueError as exc:
+        raise DataFileError(where, str(exc)) from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ModelFileError, ParameterError
+from .bounded import MODEL_LIMIT_BYTES, read_bounded
 
 __all__ = [
     "read_toml", "key_line", "located", "check_float_range", "built_from",
@@ -36,12 +37,15 @@ def read_toml(path: str | Path, what: str) -> tuple[dict[str, Any], str]:
     """
     where = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        raw = read_bounded(path, MODEL_LIMIT_BYTES, what)
+        text = raw.decode("utf-8")
     except OSError as exc:
         raise ModelFileError(where, None, f"cannot read {what}: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
-        line = Path(path).read_bytes()[: exc.start].count(b"\n") + 1
+        line = raw[: exc.start].count(b"\n") + 1
         raise ModelFileError(where, None, f"{what} is not UTF-8 text: {exc.reason}", line=line) from None
+    except ValueError as exc:
+        raise ModelFileError(where, None, str(exc)) from None
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:

@@ -14,6 +14,7 @@ from pathlib import Path
 from xml.parsers import expat
 
 from ..errors import ModelFileError
+from .bounded import MODEL_LIMIT_BYTES, read_bounded
 
 __all__ = [
     "XmlDocument", "parse_xml", "read_xml",
@@ -105,7 +106,9 @@ def read_xml(path: str | Path, what: str) -> XmlDocument:
     """
     where = str(path)
     try:
-        data = Path(path).read_bytes()
+        data = read_bounded(path, MODEL_LIMIT_BYTES, what)
     except OSError as exc:
         raise ModelFileError(where, None, f"cannot read the {what}: {exc.strerror or exc}") from None
+    except ValueError as exc:
+        raise ModelFileError(where, None, str(exc)) from None
     return parse_xml(data, where)

@@ -1,0 +1,42 @@
+"""Bounded file reading: every reader takes its bytes from :func:`read_bounded`.
+
+A path that is not a regular file (``/dev/zero``, a FIFO, a terminal) would be read forever or exhaust
+memory; a file larger than its kind can be is a mistake (a video named ``walk.mot``). Both are refused
+with one line before anything is read. The limits: :data:`TABLE_LIMIT_BYTES` for motion and plate tables
+(a 10⁷-frame trial in text is ~2 GB), :data:`MODEL_LIMIT_BYTES` for models, parameter and loads files.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+__all__ = ["MODEL_LIMIT_BYTES", "TABLE_LIMIT_BYTES", "read_bounded"]
+
+#: Largest motion or plate table read [bytes].
+TABLE_LIMIT_BYTES = 4 * 1024**3
+#: Largest model (.osim, .urdf), parameter (.toml) or loads (.xml) file read [bytes].
+MODEL_LIMIT_BYTES = 256 * 1024**2
+
+
+def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -> bytes:
+    """The bytes of the regular file ``path``, refusing anything else or anything over ``limit`` bytes.
+
+    Raises:
+        OSError: the file cannot be opened (not found, no permission): the caller words it.
+        ValueError: not a regular file, or larger than ``limit`` (the message is the one line to show).
+    """
+    p = Path(path)
+    st = p.stat()
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file (a device, pipe or socket)"
+        raise ValueError(f"is {kind}: not read as the {what}")
+    if st.st_size > limit:
+        raise ValueError(f"is {st.st_size / 1024**2:.0f} MiB, more than the {what} can be "
+                         f"({limit / 1024**2:.0f} MiB): not read")
+    with open(p, "rb") as fh:
+        data = fh.read(limit + 1)
+    if len(data) > limit:
+        raise ValueError(f"grew past {limit / 1024**2:.0f} MiB while being read: not read as the {what}")
+    return data
