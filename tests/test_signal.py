@@ -137,22 +137,14 @@ def test_lowpass_rejects_cutoff_outside_0_nyquist(cutoff):
 
 
 def test_lowpass_too_few_samples_says_how_many():
-    sos = sps.butter(4, 6.0, fs=FS, output="sos")
-    # Find scipy's own minimum length independently of robowalk_pin.
-    needed = next(n for n in range(2, 200) if _sosfiltfilt_works(sos, np.zeros(n)))
-    t = np.arange(needed - 1) / FS
-    with pytest.raises(GaitDataError, match=f"need at least {needed}"):
-        lowpass(t, np.zeros(needed - 1), 6.0)
-    t = np.arange(needed) / FS
-    assert lowpass(t, np.ones(needed), 6.0) == pytest.approx(np.ones(needed))
+    """The minimum is a frame count of the data, not of scipy's default padding (which is in frames)."""
+    from robowalk_pin.motion.filtering import MIN_FILTER_FRAMES
 
-
-def _sosfiltfilt_works(sos, x) -> bool:
-    try:
-        sps.sosfiltfilt(sos, x)
-    except ValueError:
-        return False
-    return True
+    t = np.arange(MIN_FILTER_FRAMES - 1) / FS
+    with pytest.raises(GaitDataError, match=f"need at least {MIN_FILTER_FRAMES}"):
+        lowpass(t, np.zeros(MIN_FILTER_FRAMES - 1), 6.0)
+    t = np.arange(MIN_FILTER_FRAMES) / FS
+    assert lowpass(t, np.ones(MIN_FILTER_FRAMES), 6.0) == pytest.approx(np.ones(MIN_FILTER_FRAMES))
 
 
 def test_lowpass_rejects_nan_and_shape_mismatch():

@@ -13,7 +13,8 @@ from scipy import signal as _sps
 from ..errors import GaitDataError
 
 __all__ = [
-    "check_uniform_time", "lowpass", "lowpass_opensim", "spline_derivatives", "resample", "FILTERS",
+    "check_uniform_time", "lowpass", "lowpass_opensim", "filter_coordinates", "spline_derivatives", "resample",
+    "FILTERS", "pad_seconds",
 ]
 
 #: Coordinate filters of the gait readers: ours (4th-order zero-phase Butterworth) or OpenSim's.
@@ -21,6 +22,67 @@ FILTERS = ("butterworth", "opensim")
 
 #: Tolerance [s] for target times of :func:`resample` outside the source time range.
 RESAMPLE_TIME_TOL: float = 1e-9
+
+#: Padding of :func:`lowpass` at each end, in periods of the cut-off: ``PAD_PERIODS / cutoff_hz`` seconds
+#: (0.5 s at 6 Hz), whatever the sampling rate. The impulse response of the 4th-order Butterworth filter
+#: has decayed below 1e-4 of its peak after 2.5 cut-off periods, so the padding's start-up transient
+#: never reaches the data. (scipy's default, 15 frames, is 0.25 s at 60 Hz but 15 ms at 1000 Hz: the
+#: transient then lands on the trial's ends, e.g. ~140 m/s² of false pelvis acceleration in a free fall
+#: at 200 Hz.)
+PAD_PERIODS: float = 3.0
+
+#: Degree of the least-squares polynomial in time removed before filtering and added back after
+#: by :func:`lowpass` (not by :func:`lowpass_opensim`, which reproduces OpenSim's tool). A zero-phase
+#: Butterworth filter passes such a polynomial unchanged on an infinite record; removing it first makes
+#: that true on a finite one, so a body in free fall (or at constant velocity) keeps its exact
+#: accelerations up to the trial's ends instead of the reflection's flipped curvature.
+DETREND_DEGREE: int = 2
+
+#: Fewest frames :func:`lowpass` filters (the padding itself is defined in time).
+MIN_FILTER_FRAMES: int = 4
+
+
+def pad_seconds(cutoff_hz: float, fs: float | None = None) -> float:
+    """Padding [s] at each end of :func:`lowpass`: :data:`PAD_PERIODS` cut-off periods (``fs`` unused)."""
+    del fs
+    return PAD_PERIODS / float(cutoff_hz)
+
+
+def _trend(time: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The least-squares polynomial of degree :data:`DETREND_DEGREE` in time of each column, at ``time``."""
+    n = time.shape[0]
+    degree = min(DETREND_DEGREE, n - 1)
+    span = float(time[-1] - time[0]) or 1.0
+    s = (time - time[0]) / span * 2.0 - 1.0  # [-1, 1]: a well-conditioned Vandermonde matrix
+    basis = np.vander(s, degree + 1)
+    flat = values.reshape(n, -1)
+    coef, *_ = np.linalg.lstsq(basis, flat, rcond=None)
+    return (basis @ coef).reshape(values.shape)
+
+
+def _odd_extension(values: np.ndarray, frames: int) -> tuple[np.ndarray, np.ndarray]:
+    """Point-symmetric reflections of ``frames`` frames about each end (held constant past n − 1 frames)."""
+    n = values.shape[0]
+    m = min(frames, n - 1)
+    pre = 2.0 * values[0] - values[1:m + 1][::-1]
+    post = 2.0 * values[-1] - values[-m - 1:-1][::-1]
+    if frames > m:  # a trial shorter than the padding: hold the reflection's outer value
+        pre = np.concatenate([np.repeat(pre[:1], frames - m, axis=0), pre], axis=0)
+        post = np.concatenate([post, np.repeat(post[-1:], frames - m, axis=0)], axis=0)
+    return pre, post
+
+
+def _filter_padded(sos: np.ndarray, time: np.ndarray, values: np.ndarray, pad_s: float) -> np.ndarray:
+    """Forward-backward ``sos`` filter of ``values`` less their trend, padded by ``pad_s`` seconds, plus the trend."""
+    n = values.shape[0]
+    fs = (n - 1) / float(time[-1] - time[0])
+    frames = max(1, int(np.ceil(pad_s * fs)))
+    trend = _trend(time, values)
+    rest = values - trend
+    pre, post = _odd_extension(rest, frames)
+    padded = np.concatenate([pre, rest, post], axis=0)
+    out = _sps.sosfiltfilt(sos, padded, axis=0, padtype=None)[frames:frames + n]
+    return out + trend
 
 
 def _as_time(time: object, source: str | None, min_len: int = 2) -> np.ndarray:
@@ -143,6 +205,13 @@ def lowpass(
     frequency. OpenSim's tools similarly low-pass kinematics with a zero-phase
     (forward-backward) IIR filter, with 6 Hz a common cutoff for walking.
 
+    The ends are defined in time, not frames, so the result does not depend on the sampling
+    rate: the least-squares quadratic in time (:data:`DETREND_DEGREE`) is removed first and
+    added back after, and the rest is padded at each end by its point-symmetric reflection
+    over :func:`pad_seconds` (:data:`PAD_PERIODS` cut-off periods, 0.5 s at 6 Hz; a trial
+    shorter than that holds the reflection's outer value). A motion that is a quadratic in
+    time (free fall, constant velocity) is returned exactly.
+
     Args:
         time: uniformly sampled times [s], shape (N,).
         x: values, shape (N,) or (N, k).
@@ -159,8 +228,7 @@ def lowpass(
     Raises:
         GaitDataError: if time is not uniform and increasing, ``x`` does not match time
             or is not finite, the cutoff is not in (0, Nyquist), the order is not a
-            positive integer, or there are too few frames for the filter's padding
-            (the message says how many are needed).
+            positive integer, or there are fewer than :data:`MIN_FILTER_FRAMES` frames.
 
     """
     if cutoff_hz is None:
@@ -179,17 +247,14 @@ def lowpass(
             f"at {fs:.6g} Hz sampling), got {cutoff_hz!r} Hz",
             source=source,
         )
-    sos = _sps.butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
-    # The default padlen of scipy.signal.sosfiltfilt.
-    zeros = min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
-    padlen = 3 * (2 * len(sos) + 1 - zeros)
-    if n <= padlen:
+    if n < MIN_FILTER_FRAMES:
         raise GaitDataError(
             f"too few samples for a zero-phase order-{order} filter: got {n} frames, "
-            f"need at least {padlen + 1} (padding of {padlen} frames at each end)",
+            f"need at least {MIN_FILTER_FRAMES}",
             source=source,
         )
-    return _sps.sosfiltfilt(sos, values, axis=0)
+    sos = _sps.butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
+    return _filter_padded(sos, np.asarray(time, dtype=float), values, pad_seconds(cutoff_hz, fs))
 
 
 def lowpass_opensim(time: object, x: object, cutoff_hz: float, *, rtol: float = 1e-3,
@@ -224,6 +289,41 @@ def lowpass_opensim(time: object, x: object, cutoff_hz: float, *, rtol: float = 
     padded = np.concatenate([pre, arr, post], axis=0)
     b, a = _sps.butter(3, cutoff_hz, fs=fs)
     return _sps.filtfilt(b, a, padded, axis=0, padtype=None)[pad:pad + n]
+
+
+def filter_coordinates(time: object, q: object, cutoff_hz: float | None, filter: str = "butterworth", *,
+                       source: str | None = None) -> tuple[np.ndarray, str | None]:
+    """Low-pass coordinates with ``filter`` (one of :data:`FILTERS`) at any sampling rate.
+
+    A record sampled at or below twice the cut-off (e.g. 10 Hz against 6 Hz) holds no frequency above
+    its Nyquist frequency, hence none above the cut-off: it is returned unfiltered, with a note saying
+    so (filtering it would be refused by :func:`lowpass`).
+
+    Args:
+        time: uniformly sampled times [s], shape (N,).
+        q: values, shape (N,) or (N, k).
+        cutoff_hz: cut-off [Hz]; None returns an unfiltered copy and no note.
+        filter: ``"butterworth"`` (:func:`lowpass`) or ``"opensim"`` (:func:`lowpass_opensim`).
+        source: file named in messages.
+
+    Returns:
+        ``(filtered values, note or None)``.
+
+    Raises:
+        GaitDataError: an unknown filter, or what :func:`lowpass` / :func:`lowpass_opensim` raise.
+    """
+    if filter not in FILTERS:
+        raise GaitDataError(f"unknown filter {filter!r}; choose one of {', '.join(FILTERS)}", source=source)
+    if cutoff_hz is None:
+        return np.array(q, dtype=float, copy=True), None
+    period = check_uniform_time(time, source=source)
+    nyquist = 0.5 / period
+    if np.isfinite(cutoff_hz) and cutoff_hz >= nyquist:
+        return (np.array(q, dtype=float, copy=True),
+                f"sampled at {1.0 / period:.6g} Hz: nothing above its Nyquist frequency {nyquist:.6g} Hz, so "
+                f"nothing above the {cutoff_hz:g} Hz cut-off: not low-pass filtered")
+    fn = lowpass_opensim if filter == "opensim" else lowpass
+    return fn(time, q, cutoff_hz, source=source), None
 
 
 def _spline_degree(n: int, k: int, order: int, source: str | None) -> int:

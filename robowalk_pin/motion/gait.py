@@ -13,6 +13,7 @@ the joint angles (paper eqs. 3–6) before solving.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from ..errors import DataFileError, DataWarning, GaitDataError
 from ..io.csv_table import read_csv_table, write_csv
 from ..io.storage import STORAGE_SUFFIXES, read_storage
 from ..io.table import Table
-from .filtering import FILTERS, check_uniform_time, lowpass, lowpass_opensim, spline_derivatives
+from .filtering import filter_coordinates, spline_derivatives
 from .phases import GaitEvents
 
 __all__ = [
@@ -140,14 +141,9 @@ class Gait:
         _validate(time, {"q": q}, source, skip)
         if v is None or a is None:
             cols = [j for j in range(q.shape[1]) if j not in skip]
-            if filter not in FILTERS:
-                raise GaitDataError(f"unknown filter {filter!r}; choose one of {', '.join(FILTERS)}", source=source)
-            if cutoff_hz is not None:
-                check_uniform_time(time, source=source)
-                if filter == "opensim":
-                    q[:, cols] = lowpass_opensim(time, q[:, cols], cutoff_hz, source=source)
-                else:
-                    q[:, cols] = lowpass(time, q[:, cols], cutoff_hz, source=source)
+            q[:, cols], note = filter_coordinates(time, q[:, cols], cutoff_hz, filter, source=source)
+            if note:
+                warnings.warn(f"{source}: {note}", DataWarning, stacklevel=2)
             qs, vs, as_ = spline_derivatives(time, q[:, cols], order=2, source=source)
             v_full = np.full_like(q, np.nan)
             a_full = np.full_like(q, np.nan)
@@ -193,8 +189,6 @@ class Gait:
         q = np.full((n, len(COORDINATES)), np.nan)
         angle_cols = [table.column(m[0]) for m in mapping if m[3] and table.has(m[0])]
         if in_degrees and angle_cols and n > 1 and max(float(np.max(np.abs(c))) for c in angle_cols) <= 2 * math.pi:
-            import warnings
-
             if degrees is None and table.in_degrees is None:  # ambiguous: the values decide
                 in_degrees = False
                 warnings.warn(f"{src}: no inDegrees line and every joint angle within ±2π: read as radians",
@@ -250,8 +244,6 @@ class Gait:
     @classmethod
     def default(cls, **kwargs) -> Gait:
         """Deprecated alias of :func:`~robowalk_pin.motion.normal_gait.normal_gait` (the built-in normal gait)."""
-        import warnings
-
         from .normal_gait import normal_gait  # the one allow-listed upward import of motion/ (removed with this alias)
 
         warnings.warn("Gait.default() is deprecated; use normal_gait()", DeprecationWarning, stacklevel=2)
@@ -268,9 +260,7 @@ class Gait:
         """
         cutoff = self.cutoff_hz if cutoff_hz is None else cutoff_hz
         xz = np.column_stack([x, z]).astype(float)
-        if cutoff is not None:
-            check_uniform_time(self.time, source=self.source)
-            xz = lowpass(self.time, xz, cutoff, source=self.source)
+        xz, _ = filter_coordinates(self.time, xz, cutoff, source=self.source)  # the note came with the gait
         p, dp, ddp = spline_derivatives(self.time, xz, order=2, source=self.source)
         q, v, a = self.q.copy(), self.v.copy(), self.a.copy()
         q[:, _BASE], v[:, _BASE], a[:, _BASE] = p, dp, ddp

@@ -32,7 +32,7 @@ from ..errors import DataFileError
 from ..human.osim_tree import OsimTree
 from ..io.storage import read_table
 from ..io.table import Table
-from .filtering import FILTERS, check_uniform_time, lowpass, lowpass_opensim, spline_derivatives
+from .filtering import FILTERS, filter_coordinates, spline_derivatives
 
 __all__ = ["OsimMotion"]
 
@@ -136,9 +136,9 @@ class OsimMotion:
             notes.append(f"not in the motion, held at their default value: {', '.join(held)}")
         if locked:
             notes.append(f"locked in the model, held at their default value: {', '.join(locked)}")
-        if cutoff_hz is not None:  # the whole file, as OpenSim's tool: the window is cut afterwards
-            check_uniform_time(time, source=src)
-            q = (lowpass_opensim if filter == "opensim" else lowpass)(time, q, cutoff_hz, source=src)
+        q, note = filter_coordinates(time, q, cutoff_hz, filter, source=src)  # the whole file, as OpenSim's tool
+        if note:
+            notes.append(note)
         q, v, a = spline_derivatives(time, q, order=2, source=src)
         if start is not None or end is not None:
             keep = np.ones(n, dtype=bool)
