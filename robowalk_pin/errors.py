@@ -13,6 +13,7 @@ from pathlib import Path
 __all__ = [
     "RobowalkError", "ParameterError", "ModelFileError", "DataFileError", "DataWarning", "GaitDataError",
     "ContactError", "UnreachablePoseError", "MissingDependencyError", "one_line", "OutputDirectoryError",
+    "ReportLockedError",
 ]
 
 #: Longest message :func:`one_line` returns [characters].
@@ -186,3 +187,10 @@ def one_line(exc: BaseException) -> str:
 
 class OutputDirectoryError(RobowalkError):
     """``--out`` names something that is not (and cannot become) a report directory."""
+
+
+class ReportLockedError(OutputDirectoryError):
+    """Another live robowalk process is writing the same ``--out`` report (its lock file names the pid).
+
+    The CLI prints it as one line and exits 2, as for any bad ``--out``.
+    """

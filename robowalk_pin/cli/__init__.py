@@ -219,12 +219,26 @@ EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
 _COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
 
 
+def _sigterm_as_interrupt() -> None:
+    """Make SIGTERM raise KeyboardInterrupt in the main thread (cleanup then runs as for Ctrl-C)."""
+    import signal
+    import threading
+
+    def _stop(signum, frame):
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _stop)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``robowalk`` console script; returns the exit code.
 
     Errors are one line on stderr (``robowalk COMMAND: error: ...``); ``--debug`` re-raises them with the
     full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be read or written, bad
-    usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
+    usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130, and so does SIGTERM (it stops like
+    Ctrl-C, so a half-written report is removed and the previous one stays: ``io.report_dir.replace_report``).
+    A second writer of a busy ``--out`` is refused with one line (exit 2).
     """
     from ..errors import RobowalkError, one_line
 
@@ -234,6 +248,7 @@ def main(argv: list[str] | None = None) -> int:
         from ..multibody.kernels import announce_compilation
 
         announce_compilation(True)
+    _sigterm_as_interrupt()
     try:
         return int(args.func(args))
     except RobowalkError as exc:

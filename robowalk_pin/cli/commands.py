@@ -9,8 +9,9 @@ from __future__ import annotations
 import json
 import sys
 import time
+from pathlib import Path
 
-from ..io.report_dir import check_report_dir, prepare_report_dir
+from ..io.report_dir import check_report_dir, replace_report
 from ..pipeline.trial import TrialOptions, run_comparison
 from ..report.files import write_report
 
@@ -18,6 +19,11 @@ from ..report.files import write_report
 def _progress(done: int, total: int) -> None:
     """Frames done of a long trial, on one stderr line."""
     print(f"\rrobowalk: {done}/{total} frames", end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+
+def _shown(files, staging: Path, out: str) -> list[Path]:
+    """Where the files written into the staging folder are once the report is swapped in at ``out``."""
+    return [Path(out) / Path(f).relative_to(staging) for f in files]
 
 
 def _compare(args):
@@ -103,14 +109,14 @@ def _cmd_compare(args) -> int:
     from ..device.motor import MotorSpec, check_motor
 
     spec = None if args.motor_spec is None else MotorSpec.from_toml(args.motor_spec)  # a bad spec fails first
-    check_report_dir(args.out)  # refuse a foreign --out before computing
-    summary, result = _compare(args)
-    if spec is not None:
-        check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
-        summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
-                                  "lines": check.lines()}
-    out = prepare_report_dir(args.out, "compare")
-    files = write_report(out, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
+    with replace_report(args.out, "compare") as staging:  # refuses a foreign or busy --out before computing
+        summary, result = _compare(args)
+        if spec is not None:
+            check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
+            summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
+                                      "lines": check.lines()}
+        files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
+    files = _shown(files, staging, args.out)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -129,13 +135,12 @@ def _cmd_motor(args) -> int:
     from ..report.motor_figure import plot_motor_check
 
     spec = MotorSpec.example() if args.spec is None else MotorSpec.from_toml(args.spec)
-    check_report_dir(args.out)
-    summary, result = _compare(args)
-    torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
-    check = check_motor(spec, torque, rpm)
-    out = prepare_report_dir(args.out, "motor")
-    figure = out / "motor_check.png"
-    plot_motor_check(spec, torque, rpm, figure, check=check)
+    with replace_report(args.out, "motor") as staging:
+        summary, result = _compare(args)
+        torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
+        check = check_motor(spec, torque, rpm)
+        plot_motor_check(spec, torque, rpm, staging / "motor_check.png", check=check)
+    figure = Path(args.out) / "motor_check.png"
     print(f"robowalk motor — {spec.name}: required points from {summary['gait']} "
           f"(support p = {summary['support_fraction']:.3f})")
     for line in check.lines():
@@ -178,12 +183,16 @@ def _cmd_play(args) -> int:
 
 
 def _cmd_id(args) -> int:
+    with replace_report(args.out, "id") as staging:
+        return _id(args, staging)
+
+
+def _id(args, out: Path) -> int:
     import numpy as np
 
     from ..io.storage import write_storage
     from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
-    out = check_report_dir(args.out)
     run = run_inverse_dynamics(args.model, args.motion, grf=args.grf, loads=args.loads, sagittal=args.sagittal,
                                lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
                                match_opensim=args.match_opensim, hold=_holds(args.hold))
@@ -192,7 +201,6 @@ def _cmd_id(args) -> int:
     ref, ref_notes = reference_differences(run, args.reference) if args.reference else ({}, [])
     for note in ref_notes:
         print(f"robowalk id: note: {note}", file=sys.stderr)
-    prepare_report_dir(out, "id")
     files = [out / "inverse_dynamics.sto"]
     if run.estimated is not None:
         from ..io.external_loads import write_external_loads
@@ -221,7 +229,7 @@ def _cmd_id(args) -> int:
         rel = sorted(r for _, r in ref.values() if r == r)  # not the nan of an all-zero reference column
         print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
               f"reference's peak (RMS, {len(rel)} columns)")
-    print("wrote: " + ", ".join(str(f) for f in files))
+    print("wrote: " + ", ".join(str(f) for f in _shown(files, out, args.out)))  # once swapped in, on return
     return 0
 
 
@@ -280,7 +288,8 @@ def _cmd_verify(args) -> int:
     if args.out:
         from ..report.verify_figures import plot_verification
 
-        files = plot_verification(report, prepare_report_dir(args.out, "verify"), pdf=args.pdf)
+        with replace_report(args.out, "verify") as staging:
+            files = _shown(plot_verification(report, staging, pdf=args.pdf), staging, args.out)
         print("figures: " + ", ".join(str(f) for f in files))
     print(f"({time.perf_counter() - t0:.1f} s)")
     return 0 if report.passed else 1

@@ -5,19 +5,32 @@ command and the package version). :func:`prepare_report_dir` accepts a path that
 (created), an empty directory, or a directory with the marker; anything else — a file, a non-empty
 folder without the marker (a home directory, a data folder, a source tree) — is refused with an
 :class:`OutputDirectoryError`, before any computation has written a byte.
+
+A report is replaced whole (:func:`replace_report`): written into a staging folder beside ``--out``
+and swapped in at the end, under a lock file beside it (:class:`ReportLock`) that refuses a second
+concurrent writer; an interrupted run leaves the previous complete report or the new one.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import hashlib
 import json
 import os
+import shutil
+import sys
+import tempfile
+import uuid
+from collections.abc import Iterator
 from pathlib import Path
 
-from ..errors import OutputDirectoryError
+from ..errors import OutputDirectoryError, ReportLockedError
 from .atomic import atomic_write_text
 
 __all__ = [
-    "MARKER", "check_report_dir", "is_report_dir", "mark_report_dir", "prepare_report_dir",
+    "MARKER", "MANIFEST", "ReportLock", "check_report_dir", "is_report_dir", "lock_path", "mark_report_dir",
+    "prepare_report_dir", "recover_report_dir", "replace_report",
 ]
 
 #: The marker file of a report directory.
@@ -80,3 +93,231 @@ def mark_report_dir(path: str | os.PathLike[str], command: str) -> Path:
     except OSError as exc:
         raise OutputDirectoryError(f"--out {out}: cannot create the report directory: {exc.strerror or exc}") from None
     return out
+
+
+# ---------------------------------------------------------------------------------------------- one whole report
+#: Suffix of the lock file beside a report directory ``D``: ``.D.robowalk-lock`` in D's parent.
+LOCK_SUFFIX = ".robowalk-lock"
+#: Infix of the staging folder beside ``D`` a report is written into before it is swapped in.
+STAGING_INFIX = ".robowalk-new-"
+#: Infix of the previous report while it is swapped out (removed after the swap).
+OLD_INFIX = ".robowalk-old-"
+#: The manifest in a finished report: the run id and the SHA-256 of every file (written last, before the swap).
+MANIFEST = ".robowalk-manifest.json"
+
+
+def lock_path(path: str | os.PathLike[str]) -> Path:
+    """The lock file of the report directory ``path`` (a hidden sibling, so it survives the swap)."""
+    out = Path(path).absolute()
+    return out.parent / f".{out.name}{LOCK_SUFFIX}"
+
+
+def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (a zombie counts as dead)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+class ReportLock:
+    """An exclusive lock on a report directory: a lock file holding the writer's pid.
+
+    Taken with ``flock`` where the system has it (the kernel drops it when the process dies, also by
+    SIGKILL); the pid in the file names the holder in the refusal and, without ``flock``, decides: a lock
+    whose pid is not a live process is stale and taken over.
+
+    Raises (on :meth:`acquire`):
+        ReportLockedError: a live process holds the lock.
+    """
+
+    def __init__(self, path: str | os.PathLike[str]):
+        self.path = lock_path(path)
+        self.out = Path(path)
+        self._fd: int | None = None
+
+    def _refuse(self, pid: str) -> ReportLockedError:
+        return ReportLockedError(f"--out {self.out}: another robowalk process (pid {pid or '?'}) is writing this "
+                                 f"report; wait for it to finish (lock file {self.path})")
+
+    def acquire(self) -> ReportLock:
+        """Take the lock or raise :class:`~robowalk_pin.errors.ReportLockedError` (one line)."""
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX
+            fcntl = None
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        for _ in range(20):
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                if fcntl is not None:
+                    try:
+                        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    except OSError:
+                        raise self._refuse(os.pread(fd, 32, 0).decode("ascii", "replace").strip()) from None
+                else:  # pragma: no cover
+                    held = os.pread(fd, 32, 0).decode("ascii", "replace").strip()
+                    if held.isdigit() and int(held) != os.getpid() and _pid_alive(int(held)):
+                        raise self._refuse(held)
+                try:
+                    same = os.fstat(fd).st_ino == os.stat(self.path).st_ino
+                except FileNotFoundError:
+                    same = False
+                if not same:  # the holder removed the file after we opened it: take the new one
+                    os.close(fd)
+                    continue
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+                os.fsync(fd)
+                self._fd = fd
+                return self
+            except BaseException:
+                if self._fd is None:
+                    os.close(fd)
+                raise
+        raise self._refuse("?")  # pragma: no cover - the file kept changing under us
+
+    def release(self) -> None:
+        """Remove the lock file and drop the lock (idempotent)."""
+        if self._fd is None:
+            return
+        try:
+            os.unlink(self.path)
+        except OSError:
+            pass
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> ReportLock:
+        return self.acquire()
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Atomically swap the directories ``a`` and ``b`` (Linux ``renameat2(RENAME_EXCHANGE)``); False if unsupported."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    if fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+        return False
+    raise OSError(err, os.strerror(err), str(a))
+
+
+def recover_report_dir(path: str | os.PathLike[str]) -> None:
+    """Finish or undo a swap a killed writer left half done, and remove its staging folders.
+
+    Only folders named after ``path`` with the staging/old infixes *and* a robowalk marker are touched.
+    When ``path`` is missing and an old report is beside it (killed between the two renames of the
+    fallback swap), the old report is put back.
+    """
+    out = Path(path).absolute()
+    if not out.parent.is_dir():
+        return
+    prefix_new, prefix_old = f".{out.name}{STAGING_INFIX}", f".{out.name}{OLD_INFIX}"
+    olds = sorted(p for p in out.parent.iterdir() if p.name.startswith(prefix_old) and is_report_dir(p))
+    if not out.exists() and olds:
+        os.rename(olds[-1], out)
+        olds = olds[:-1]
+    for p in out.parent.iterdir():
+        if (p.name.startswith(prefix_new) or p in olds) and p.is_dir() and (is_report_dir(p) or not any(p.iterdir())):
+            shutil.rmtree(p, ignore_errors=True)
+
+
+def write_manifest(staging: Path, run_id: str) -> None:
+    """Record ``run_id`` and the SHA-256 of every file of the finished report in :data:`MANIFEST`."""
+    files = {}
+    for f in sorted(staging.rglob("*")):
+        if f.is_file() and f.name != MANIFEST:
+            files[f.relative_to(staging).as_posix()] = hashlib.sha256(f.read_bytes()).hexdigest()
+    atomic_write_text(staging / MANIFEST, json.dumps({"run": run_id, "files": files}, indent=1) + "\n")
+
+
+@contextlib.contextmanager
+def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]:
+    """Write a report whole: yield a staging folder beside ``path``; on success swap it in for ``path``.
+
+    Under a :class:`ReportLock` on ``path``: the staging folder ``.NAME.robowalk-new-PID-RAND`` is created
+    and marked; the caller writes every file into it; then :data:`MANIFEST` is written (the run id and
+    each file's SHA-256) and the folder is swapped in — atomically by ``renameat2(RENAME_EXCHANGE)`` on
+    Linux, else by two renames that :func:`recover_report_dir` completes if a kill falls between them —
+    and the previous report is removed. An interrupted run (an exception, Ctrl-C, SIGTERM, SIGKILL)
+    therefore leaves ``path`` holding the previous complete report or the new one, never a mix; its
+    staging folder is removed at once, or (SIGKILL) by the next writer of ``path``.
+
+    Raises:
+        OutputDirectoryError: ``path`` is not new, empty or a report directory (:func:`check_report_dir`).
+        ReportLockedError: another live process is writing ``path``.
+    """
+    out = Path(path)
+    check_report_dir(out)
+    with ReportLock(out):
+        recover_report_dir(out)
+        check_report_dir(out)
+        parent = out.absolute().parent
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}{STAGING_INFIX}{os.getpid()}-", dir=parent))
+        done = False
+        try:
+            os.chmod(staging, _dir_mode(out))  # mkdtemp makes it 0o700
+            mark_report_dir(staging, command)
+            yield staging
+            write_manifest(staging, f"{os.getpid()}-{uuid.uuid4().hex}")
+            _fsync_tree(staging)
+            target = out.absolute()
+            if target.exists() and _exchange(staging, target):
+                shutil.rmtree(staging, ignore_errors=True)  # now the previous report
+            else:
+                old = None
+                if target.exists():
+                    old = parent / f".{out.name}{OLD_INFIX}{os.getpid()}-{uuid.uuid4().hex[:8]}"
+                    os.rename(target, old)
+                os.rename(staging, target)
+                if old is not None:
+                    shutil.rmtree(old, ignore_errors=True)
+            done = True
+        finally:
+            if not done:
+                shutil.rmtree(staging, ignore_errors=True)
+
+
+def _fsync_tree(root: Path) -> None:
+    """Fsync every file and folder under ``root`` (best effort) so the swapped-in report is durable."""
+    for f in root.rglob("*"):
+        with contextlib.suppress(OSError):
+            fd = os.open(f, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+
+
+def _dir_mode(out: Path) -> int:
+    """The permission bits of the report folder: the previous report's, else 0o777 less the umask."""
+    try:
+        return out.stat().st_mode & 0o7777
+    except OSError:
+        pass
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return 0o777 & ~umask

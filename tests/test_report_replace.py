@@ -1,0 +1,129 @@
+"""A report is replaced whole, under a lock (issue 19, item 2).
+
+``robowalk compare --out D`` runs as a subprocess and is interrupted (SIGINT, SIGTERM, SIGKILL) at a few
+points: after 1 s, after 3 s, and while its files are being written. D must then hold one complete,
+consistent report (every file its manifest lists, with the SHA-256 the manifest records, and nothing
+else), either the previous run's or the new one's; and the next run must not be blocked by a lock a
+killed run left behind.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from robowalk_pin.errors import ReportLockedError
+from robowalk_pin.io.report_dir import MANIFEST, STAGING_INFIX, ReportLock, lock_path, replace_report
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _cmd(out: Path, speed: float) -> list[str]:
+    return [sys.executable, "-m", "robowalk_pin", "compare", "--out", str(out), "--speed", f"{speed}", "--cycles",
+            "2"]
+
+
+def _env() -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def _manifest_files(out: Path) -> dict[str, str]:
+    """The report's files as its manifest lists them, after checking each against it (and nothing else there)."""
+    manifest = json.loads((out / MANIFEST).read_text())
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()} - {MANIFEST}
+    assert on_disk == set(manifest["files"]), "files on disk differ from the manifest"
+    for name, digest in manifest["files"].items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, f"{name} is not from this run"
+    assert "summary.json" in manifest["files"] and "joint_torques.csv" in manifest["files"]
+    return manifest["files"]
+
+
+def _data(files: dict[str, str]) -> dict[str, str]:
+    """The digests of the files that depend on the inputs only (summary.json records the wall time)."""
+    return {k: v for k, v in files.items() if k != "summary.json"}
+
+
+@pytest.fixture(scope="module")
+def first_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reports") / "D"
+    done = subprocess.run(_cmd(out, 1.0), env=_env(), capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return out, _manifest_files(out)
+
+
+def _staging(out: Path) -> list[Path]:
+    return [p for p in out.parent.iterdir() if p.name.startswith(f".{out.name}{STAGING_INFIX}")]
+
+
+def _wait_for_writing(out: Path, proc: subprocess.Popen, limit: float = 120.0) -> None:
+    """Return once the run has written its first CSV into its staging folder."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit and proc.poll() is None:
+        if any(any(p.glob("*.csv")) for p in _staging(out)):
+            return
+        time.sleep(0.005)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["INT", "TERM", "KILL"])
+@pytest.mark.parametrize("when", [1.0, 3.0, "writing"])
+def test_an_interrupted_compare_leaves_the_old_or_the_new_report(first_report, sig, when):
+    out, old = first_report
+    proc = subprocess.Popen(_cmd(out, 1.2), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    if when == "writing":
+        _wait_for_writing(out, proc)
+    else:
+        time.sleep(when)
+    proc.send_signal(sig)
+    proc.communicate(timeout=120)
+    files = _manifest_files(out)  # complete and consistent, whichever run it is from
+    if _data(files) != _data(old):  # the new run finished before the signal: all its data files are new
+        assert all(files[k] != old[k] for k in ("joint_torques.csv", "device.csv", "ground_reactions.csv"))
+    if sig != signal.SIGKILL:  # -sig: interrupted while Python was still importing (nothing written yet)
+        assert proc.returncode in (0, 130, -sig), proc.returncode
+        assert not _staging(out), "an interrupted run left its staging folder"
+        assert not lock_path(out).exists()
+    # The next run is not blocked by what the interrupted one left (a SIGKILL leaves lock and staging folder).
+    done = subprocess.run(_cmd(out, 1.0), env=_env(), capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert _data(_manifest_files(out)) == _data(old)  # the same inputs give the same files
+    assert not _staging(out)
+
+
+def test_a_second_writer_is_refused_with_one_line(tmp_path):
+    out = tmp_path / "D"
+    with ReportLock(out):
+        done = subprocess.run(_cmd(out, 1.0), env=_env(), capture_output=True, text=True, timeout=300)
+        with pytest.raises(ReportLockedError, match=f"pid {os.getpid()}"), replace_report(out, "compare"):
+            pass
+    assert done.returncode == 2
+    lines = [ln for ln in done.stderr.splitlines() if "compiling" not in ln]
+    assert len(lines) == 1 and "another robowalk process" in lines[0] and str(os.getpid()) in lines[0]
+    assert not out.exists()
+
+
+def test_a_dead_writers_lock_is_taken_over(tmp_path):
+    out = tmp_path / "D"
+    proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    lock_path(out).write_text(proc.stdout)  # a lock file whose pid has exited
+    with replace_report(out, "compare") as staging:
+        (staging / "summary.json").write_text("{}")
+    assert (out / "summary.json").is_file() and not lock_path(out).exists()
+
+
+def test_a_failing_write_keeps_the_previous_report(tmp_path):
+    out = tmp_path / "D"
+    with replace_report(out, "compare") as staging:
+        (staging / "summary.json").write_text('{"run": 1}')
+    with pytest.raises(RuntimeError), replace_report(out, "compare") as staging:
+        (staging / "summary.json").write_text('{"run": 2}')
+        raise RuntimeError("disk full")
+    assert json.loads((out / "summary.json").read_text()) == {"run": 1}
+    assert not _staging(out) and not lock_path(out).exists()
