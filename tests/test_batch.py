@@ -238,8 +238,29 @@ def test_incomplete_trial_directory_is_not_complete(tmp_path, gait_csv):
         assert result.ok and result.skipped == [] and result.computed == [trial]
         assert (d / "device.csv").exists() and is_complete(trial, d, {})
         assert run_batch([trial], tmp_path / "out", jobs=1, progress=False, executor=pool).skipped == [trial]
-        os.utime(trial, ns=(trial.stat().st_atime_ns, trial.stat().st_mtime_ns + 10**9))  # the trial changed
+        os.utime(trial, ns=(trial.stat().st_atime_ns, trial.stat().st_mtime_ns + 10**9))  # touched, not changed
+        assert run_batch([trial], tmp_path / "out", jobs=1, progress=False, executor=pool).skipped == [trial]
+        trial.write_bytes(trial.read_bytes() + b"\n")  # the trial's content changed
         assert run_batch([trial], tmp_path / "out", jobs=1, progress=False, executor=pool).computed == [trial]
+
+
+def test_editing_an_input_file_recomputes_the_trials_that_used_it(tmp_path, gait_csv):
+    """The marker fingerprints the model (and device, ...) file (issue 19: an edited model was skipped)."""
+    import robowalk_pin as rw
+
+    trial = tmp_path / "walk.csv"
+    shutil.copy(gait_csv, trial)
+    model = tmp_path / "subject.toml"
+    model.write_text(rw.HumanParams.paper().to_toml())
+    opts = {"model": str(model)}
+    with cf.ThreadPoolExecutor(max_workers=1) as pool:
+        first = run_batch([trial], tmp_path / "out", opts, jobs=1, progress=False, executor=pool)
+        assert first.computed == [trial]
+        assert run_batch([trial], tmp_path / "out", opts, jobs=1, progress=False, executor=pool).skipped == [trial]
+        model.write_text(model.read_text().replace("mass = 30.39", "mass = 40.39", 1))  # a heavier trunk
+        again = run_batch([trial], tmp_path / "out", opts, jobs=1, progress=False, executor=pool)
+        assert again.computed == [trial] and again.skipped == []
+        assert again.rows[0]["body_weight_N"] > first.rows[0]["body_weight_N"] + 90  # the new mass, 10 kg more
 
 
 class _CrashingPool(cf.ProcessPoolExecutor):

@@ -3,8 +3,11 @@
 The report of a trial goes to ``DIR/trials/<name>/`` (names from :func:`trial_names`), each file
 written atomically, then the marker ``batch.json``. A trial counts as *complete* only
 when its marker ``batch.json`` (written last) is valid JSON naming the same trial file (same
-resolved path, size and modification time) and the same comparison options, and the report files
-it lists exist, with a valid summary.json. A re-run skips complete trials (``force=True`` redoes them); a trial
+resolved path and SHA-256 of its content), the same comparison options, the same SHA-256 of every
+input file an option names (the model, the device, and any other option whose value is an existing
+file, e.g. a motor spec or plate file) and the same package version, and the report files it lists
+exist, with a valid summary.json. So editing the model TOML (or the trial, or the device file) and
+re-running recomputes the trials that used it. A re-run skips complete trials (``force=True`` redoes them); a trial
 is recomputed if it was interrupted half-way, its file changed or the options differ. Rerunning a
 trial first removes its marker, so a crash during the rewrite cannot leave a marker vouching for
 mixed files.
@@ -163,10 +166,36 @@ def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+def _sha256(path: str | os.PathLike[str]) -> str:
+    """SHA-256 of a file's content (read in 1 MiB blocks)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
 def _fingerprint(trial: Path) -> dict[str, Any]:
-    """What identifies a trial file's version: resolved path, size and modification time."""
-    st = trial.stat()
-    return {"trial": str(trial.resolve()), "size": st.st_size, "mtime_ns": st.st_mtime_ns}
+    """What identifies a trial file's version: its resolved path and the SHA-256 of its content."""
+    return {"trial": str(trial.resolve()), "sha256": _sha256(trial)}
+
+
+def input_digests(options: Mapping[str, Any]) -> dict[str, str]:
+    """SHA-256 of every file an option names (``model``, ``device``, ...), and the package version.
+
+    An option counts as a file when its value is a string naming an existing file ('paper' and numbers
+    do not); a file that cannot be read gets ``"unreadable"`` (the trial then fails on it anyway).
+    """
+    from .._version import __version__
+
+    out = {"robowalk_pin": __version__}
+    for key, value in sorted(options.items()):
+        if isinstance(value, str) and value != "paper" and os.path.isfile(value):
+            try:
+                out[key] = _sha256(value)
+            except OSError:
+                out[key] = "unreadable"
+    return out
 
 
 def _read_json(path: Path) -> Any:
@@ -185,6 +214,8 @@ def _load_complete(trial: Path, out_dir: Path, options: dict[str, Any]) -> dict 
     except OSError:
         return None
     if not isinstance(marker, dict) or marker.get("source") != current or marker.get("options") != options:
+        return None
+    if marker.get("inputs") != input_digests(options):  # the model, device, ... file changed
         return None
     files = marker.get("files")
     if not isinstance(files, list) or "summary.json" not in files:
@@ -240,9 +271,11 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
         if stale.is_file():
             stale.unlink(missing_ok=True)
     source = _fingerprint(trial) if trial.exists() else None
+    inputs = input_digests(opts)  # before the run: a file edited during it makes the marker stale
     summary, result = run_comparison(TrialOptions(**opts), trial)
     files = write_report(out_dir, summary, result)
-    content = {"source": source, "options": opts, "files": [Path(f).relative_to(out_dir).as_posix() for f in files],
+    content = {"source": source, "options": opts, "inputs": inputs,
+               "files": [Path(f).relative_to(out_dir).as_posix() for f in files],
                "robowalk_pin": __version__, "finished": datetime.now(UTC).isoformat(timespec="seconds")}
     atomic_write_text(marker, json.dumps(content, indent=2) + "\n")
     return {"trial": str(trial), **flatten(summary)}
