@@ -23,7 +23,19 @@ __all__ = [
 ]
 
 _SERVER_SCRIPT = r"""
-import os, sys
+import os, sys, threading, time
+
+_PARENT = int(sys.argv[1])
+
+
+def _watchdog():  # the server ends with the process that started it, however that one ends
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != _PARENT:
+            os._exit(0)
+
+
+threading.Thread(target=_watchdog, daemon=True).start()
 import tornado.web
 from meshcat.servers import zmqserver
 
@@ -50,6 +62,9 @@ except KeyboardInterrupt:
 class MeshcatServer:
     """A meshcat server (ZeroMQ and web) bound to 127.0.0.1, in its own process group.
 
+    The server ends with the process that started it, however that one ends (also SIGKILL): a thread in
+    the server checks every 0.5 s that its parent is still the process that started it.
+
     Attributes:
         vis: a ``meshcat.Visualizer`` connected to it.
         url: the viewer's web URL (``http://127.0.0.1:<port>/static/``).
@@ -66,8 +81,9 @@ class MeshcatServer:
         import zmq
 
         self._log = tempfile.TemporaryFile()
-        self.process = subprocess.Popen([sys.executable, "-u", "-c", _SERVER_SCRIPT], stdin=subprocess.DEVNULL,
-                                        stdout=subprocess.PIPE, stderr=self._log, start_new_session=True)
+        self.process = subprocess.Popen([sys.executable, "-u", "-c", _SERVER_SCRIPT, str(os.getpid())],
+                                        stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self._log,
+                                        start_new_session=True)
         atexit.register(self.close)
         try:
             lines = self._read_urls(timeout)
