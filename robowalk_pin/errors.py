@@ -13,7 +13,7 @@ from pathlib import Path
 __all__ = [
     "RobowalkError", "ParameterError", "ModelFileError", "DataFileError", "DataWarning", "GaitDataError",
     "ContactError", "UnreachablePoseError", "MissingDependencyError", "one_line", "OutputDirectoryError",
-    "ReportLockedError",
+    "ReportLockedError", "OutputFileError",
 ]
 
 #: Longest message :func:`one_line` returns [characters].
@@ -193,4 +193,13 @@ class ReportLockedError(OutputDirectoryError):
     """Another live robowalk process is writing the same ``--out`` report (its lock file names the pid).
 
     The CLI prints it as one line and exits 2, as for any bad ``--out``.
+    """
+
+
+class OutputFileError(RobowalkError):
+    """An output file would replace one of the command's inputs, or a file robowalk did not write.
+
+    Writing commands follow the ``--out`` rule for single files too (``play --html``, ``verify --json``,
+    ``osim --out``): an input is never overwritten; a file robowalk did not write only with ``--force``
+    where the command offers it. The CLI prints it as one line and exits 2.
     """

@@ -187,6 +187,8 @@ def get_parser() -> argparse.ArgumentParser:
     osp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
                      help="hold a non-sagittal coordinate at VALUE [rad or m] (repeatable; default 0)")
     osp.add_argument("--out", default=".", metavar="DIR", help="output directory (default: current)")
+    osp.add_argument("--force", action="store_true", help="replace a <name>.urdf/.toml in --out that robowalk "
+                     "did not write")
     osp.set_defaults(func=_cmd_osim)
 
     ver = sub.add_parser(
@@ -201,6 +203,7 @@ def get_parser() -> argparse.ArgumentParser:
     ver.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
     ver.add_argument("--device", default=None, help="RoboWalk parameters: 'paper' (default) or a .toml file")
     ver.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON to FILE")
+    ver.add_argument("--force", action="store_true", help="with --json: replace a FILE that is not a verify output")
     ver.add_argument("--out", default=None, metavar="DIR",
                      help="write the Fig. 11-style figures (torques overlaid, differences on a log scale) to DIR")
     ver.add_argument("--pdf", action="store_true", help="with --out: PDF figures too")

@@ -22,15 +22,15 @@ import shutil
 import sys
 import tempfile
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
-from ..errors import OutputDirectoryError, ReportLockedError
+from ..errors import OutputDirectoryError, OutputFileError, ReportLockedError
 from .atomic import atomic_write_text
 
 __all__ = [
-    "MARKER", "MANIFEST", "ReportLock", "check_report_dir", "is_report_dir", "lock_path", "mark_report_dir",
-    "prepare_report_dir", "recover_report_dir", "replace_report",
+    "MARKER", "MANIFEST", "ReportLock", "check_output_file", "check_report_dir", "is_report_dir", "lock_path",
+    "mark_report_dir", "prepare_report_dir", "recover_report_dir", "replace_report",
 ]
 
 #: The marker file of a report directory.
@@ -321,3 +321,47 @@ def _dir_mode(out: Path) -> int:
     umask = os.umask(0o022)
     os.umask(umask)
     return 0o777 & ~umask
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
+def check_output_file(path: str | os.PathLike[str], *, inputs: Iterable[object] = (),
+                      ours: Callable[[Path], bool] | None = None, force: bool = False, option: str = "output") -> Path:
+    """Refuse to write ``path`` over an input, or over a file robowalk did not write (the ``--out`` rule).
+
+    Args:
+        path: the file a command is about to write.
+        inputs: the command's input files (paths; None and non-paths such as 'paper' are skipped).
+        ours: recognises a file this command wrote before (its content carries a robowalk signature);
+            None: any existing file counts as not ours.
+        force: allow replacing an existing file that is not ours (never an input).
+        option: the option named in the message, e.g. ``"--html"``.
+
+    Returns:
+        ``path`` as a Path.
+
+    Raises:
+        OutputFileError: ``path`` is an input, is a directory, or exists, is not ours and not ``force``.
+    """
+    out = Path(path)
+    for item in inputs:
+        if item is None or str(item) == "paper":
+            continue
+        if _same_file(out, Path(item)):
+            raise OutputFileError(f"{option} {out}: is an input of this command ({item}); refusing to overwrite it")
+    if out.is_dir():
+        raise OutputFileError(f"{option} {out}: is a directory")
+    if out.exists() and not force:
+        try:
+            mine = ours is not None and ours(out)
+        except (OSError, ValueError):
+            mine = False
+        if not mine:
+            hint = "; pass --force to replace it" if option != "--html" else "; choose another file name"
+            raise OutputFileError(f"{option} {out}: exists and was not written by robowalk{hint}")
+    return out

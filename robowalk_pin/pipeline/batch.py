@@ -62,7 +62,7 @@ from typing import Any
 
 from ..errors import DataFileError, MissingDependencyError, ParameterError, one_line
 from ..io.atomic import atomic_write_text
-from ..io.report_dir import mark_report_dir
+from ..io.report_dir import ReportLock, mark_report_dir
 from .batch_trial import (
     _check_options,
     _load_complete,
@@ -418,6 +418,7 @@ def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLi
         DataFileError: a trial path does not exist or there is no trial.
         ParameterError: bad ``jobs`` or options.
         RobowalkError: the model or device cannot be loaded (they would fail every trial).
+        ReportLockedError: another live process is running a batch into ``out_dir`` (its lock file names it).
     """
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
@@ -432,8 +433,14 @@ def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLi
     opts = resolve_options(options)
     _check_options(opts)
     names = trial_names(files)
-    mark_report_dir(out_dir, "batch")  # the CLI's --out check accepts it on a re-run
+    with ReportLock(out_dir):  # a second batch writing the same DIR is refused (ReportLockedError)
+        mark_report_dir(out_dir, "batch")  # the CLI's --out check accepts it on a re-run
+        return _run_locked(files, names, out_dir, opts, jobs, force, progress, executor, t0)
 
+
+def _run_locked(files: list[Path], names: list[str], out_dir: Path, opts: dict[str, Any], jobs: int, force: bool,
+                progress: bool, executor, t0: float) -> BatchResult:
+    """:func:`run_batch` once its trials and options are checked and ``out_dir`` is locked."""
     todo: list[int] = []
     skipped: list[int] = []
     batch = _Batch(files, names, out_dir, opts, _Progress(0, False))

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from collections import Counter
 from collections.abc import Iterable, Mapping
 from datetime import UTC, datetime
@@ -35,6 +36,9 @@ __all__ = ["MARKER", "OPTION_KEYS", "TRIAL_SUFFIXES", "find_trials", "flatten", 
 TRIAL_SUFFIXES = (".mot", ".sto", ".csv")
 #: Completion marker of a trial's report directory, written last.
 MARKER = "batch.json"
+#: The temporary files :mod:`robowalk_pin.io.atomic` makes for a report file (``.NAME.XXXXXXXX.tmp`` or
+#: ``.NAME.XXXXXXXX<suffix>``): the only hidden files a re-run of a trial removes.
+_TEMPORARY = re.compile(r"^\.[^/]+\.(csv|json|png|pdf|sto|mot)\.[A-Za-z0-9_]{8}(\.tmp|\.(csv|json|png|pdf|sto|mot))$")
 #: Comparison options a batch accepts: the fields of :class:`TrialOptions` that apply to a gait file.
 OPTION_KEYS = tuple(f for f in TrialOptions.fields() if f not in TrialOptions.BUILT_IN_GAIT)
 _DEFAULTS = TrialOptions()
@@ -85,20 +89,30 @@ def trial_names(trials: Iterable[str | os.PathLike[str]]) -> list[str]:
     """Report directory names (``DIR/trials/<name>``) of the trials: the file stems, made unique.
 
     Trials whose stems clash (``a/walk.csv``, ``b/walk.mot``; compared case-insensitively) get
-    ``<stem>-<8 hex digits of a hash of the resolved path>``, which is stable across runs.
+    ``<stem>-<8 hex digits of a hash of the resolved path>``, which is stable across runs. A name is
+    always one plain folder name inside ``trials/``: characters other than letters, digits, ``-``, ``_``
+    and ``.`` become ``_``, and a leading dot too (so ``..mot``, ``...mot`` or a stem with a path
+    separator can never name ``trials/`` itself, its parent or a hidden folder).
 
     Args:
         trials: trial files.
     """
     paths = [Path(t) for t in trials]
-    counts = Counter(p.stem.casefold() for p in paths)
+    stems = [_safe_name(p.stem or p.name) for p in paths]
+    counts = Counter(n.casefold() for n in stems)
     names = []
-    for p in paths:
-        name = p.stem or p.name
-        if counts[p.stem.casefold()] > 1:
+    for p, name in zip(paths, stems, strict=True):
+        if counts[name.casefold()] > 1:
             name += "-" + hashlib.sha1(str(p.resolve()).encode("utf-8")).hexdigest()[:8]
         names.append(name)
     return names
+
+
+def _safe_name(stem: str) -> str:
+    """``stem`` as one safe folder name (see :func:`trial_names`)."""
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", stem)
+    name = re.sub(r"^\.", "_", name)
+    return name or "_"
 
 
 # --------------------------------------------------------------------------------------------- options
@@ -268,7 +282,7 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
     except FileNotFoundError:
         pass
     for stale in out_dir.glob(".*") if out_dir.is_dir() else ():  # temporary files of a run killed mid-write
-        if stale.is_file():
+        if stale.is_file() and _TEMPORARY.match(stale.name):  # only ours: never a file the user put there
             stale.unlink(missing_ok=True)
     source = _fingerprint(trial) if trial.exists() else None
     inputs = input_digests(opts)  # before the run: a file edited during it makes the marker stale

@@ -29,6 +29,7 @@ the URDF scene and the server are already their own modules (:mod:`.scene`, :mod
 from __future__ import annotations
 
 import math
+import os
 import time as _time
 import webbrowser
 from pathlib import Path
@@ -50,7 +51,7 @@ from .scene import SCENE_ROOT, _hex, _meshcat, scene_from_urdf
 from .server import MeshcatServer
 
 __all__ = [
-    "ARROW_METRES_PER_BW", "GaitPlayer", "close_live_players", "play",
+    "ARROW_METRES_PER_BW", "GaitPlayer", "HTML_SIGNATURE", "close_live_players", "is_player_html", "play",
 ]
 
 #: Arrow length per body weight of force [m/BW].
@@ -463,7 +464,7 @@ class GaitPlayer:
     def write_html(self, path: str | Path, fps: float | None = None, repetitions: int = 1) -> Path:
         """Write :meth:`static_html` atomically to ``path``; the file opens with no network. Returns the path."""
         path = Path(path)
-        atomic_write_text(path, self.static_html(fps, repetitions=repetitions))
+        atomic_write_text(path, self.static_html(fps, repetitions=repetitions) + HTML_SIGNATURE)
         return path
 
     def close(self) -> None:
@@ -482,6 +483,20 @@ class GaitPlayer:
         """Short description."""
         who = "human + RoboWalk" if self.device else "human"
         return f"GaitPlayer({who}, {self.n_frames} frames, {self.duration:.2f} s, {len(self.visuals)} visuals)"
+
+
+#: The last line of every HTML file :meth:`GaitPlayer.write_html` writes: ``play --html`` replaces such a file
+#: and refuses any other existing one (:func:`is_player_html`).
+HTML_SIGNATURE = "\n<!-- written by robowalk-pin play -->\n"
+
+
+def is_player_html(path: str | Path) -> bool:
+    """Whether ``path`` is an HTML file :meth:`GaitPlayer.write_html` wrote (it ends with :data:`HTML_SIGNATURE`)."""
+    with open(path, "rb") as fh:
+        fh.seek(0, os.SEEK_END)
+        size = fh.tell()
+        fh.seek(max(0, size - 200))
+        return fh.read().decode("utf-8", "replace").endswith(HTML_SIGNATURE)
 
 
 def play(human: HumanModel, result_or_gait: ComparisonResult | Gait, device: bool = True,
