@@ -38,7 +38,7 @@ def _env() -> dict[str, str]:
 def _manifest_files(out: Path) -> dict[str, str]:
     """The report's files as its manifest lists them, after checking each against it (and nothing else there)."""
     manifest = json.loads((out / MANIFEST).read_text())
-    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()} - {MANIFEST}
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()} - {MANIFEST}  # (no user files)
     assert on_disk == set(manifest["files"]), "files on disk differ from the manifest"
     for name, digest in manifest["files"].items():
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, f"{name} is not from this run"
@@ -127,3 +127,52 @@ def test_a_failing_write_keeps_the_previous_report(tmp_path):
         raise RuntimeError("disk full")
     assert json.loads((out / "summary.json").read_text()) == {"run": 1}
     assert not _staging(out) and not lock_path(out).exists()
+
+
+def test_files_the_user_added_to_a_report_survive_its_replacement(tmp_path):
+    out = tmp_path / "D"
+    with replace_report(out, "compare") as staging:
+        (staging / "summary.json").write_text('{"run": 1}')
+        (staging / "old_only.csv").write_text("a\n")
+    (out / "notes.txt").write_text("mine")
+    (out / "mine").mkdir()
+    (out / "mine" / "plot.py").write_text("print(1)")
+    with replace_report(out, "compare") as staging:
+        (staging / "summary.json").write_text('{"run": 2}')
+    assert json.loads((out / "summary.json").read_text()) == {"run": 2}
+    assert not (out / "old_only.csv").exists()  # the previous report's own file went with it
+    assert (out / "notes.txt").read_text() == "mine" and (out / "mine" / "plot.py").is_file()
+    manifest = json.loads((out / MANIFEST).read_text())
+    assert "notes.txt" not in manifest["files"]  # still not ours
+
+
+def test_a_swap_killed_between_its_two_renames_is_undone_by_the_next_writer(tmp_path):
+    """Without renameat2 the swap is two renames; a kill between them leaves D missing and the old report beside."""
+    from robowalk_pin.io.report_dir import MARKER, OLD_INFIX, recover_report_dir
+
+    out = tmp_path / "D"
+    old = tmp_path / f".D{OLD_INFIX}123-abcdef12"
+    old.mkdir()
+    (old / MARKER).write_text("{}")
+    (old / "summary.json").write_text('{"run": 1}')
+    stale = tmp_path / f".D{STAGING_INFIX}123-xyz"
+    stale.mkdir()
+    (stale / MARKER).write_text("{}")
+    foreign = tmp_path / ".D.robowalk-old-but-not-ours"
+    foreign.mkdir()
+    (foreign / "data.txt").write_text("x")  # no marker: never touched
+    recover_report_dir(out)
+    assert json.loads((out / "summary.json").read_text()) == {"run": 1}
+    assert not old.exists() and not stale.exists() and (foreign / "data.txt").exists()
+
+
+def test_the_two_rename_swap_where_there_is_no_directory_exchange(tmp_path, monkeypatch):
+    from robowalk_pin.io import report_dir
+
+    monkeypatch.setattr(report_dir, "_exchange", lambda a, b: False)
+    out = tmp_path / "D"
+    for run in (1, 2):
+        with replace_report(out, "compare") as staging:
+            (staging / "summary.json").write_text(json.dumps({"run": run}))
+    assert json.loads((out / "summary.json").read_text()) == {"run": 2}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]

@@ -260,7 +260,8 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
 
     Under a :class:`ReportLock` on ``path``: the staging folder ``.NAME.robowalk-new-PID-RAND`` is created
     and marked; the caller writes every file into it; then :data:`MANIFEST` is written (the run id and
-    each file's SHA-256) and the folder is swapped in — atomically by ``renameat2(RENAME_EXCHANGE)`` on
+    each file's SHA-256), what the user added to the previous report (entries its manifest does not list)
+    is carried over, and the folder is swapped in — atomically by ``renameat2(RENAME_EXCHANGE)`` on
     Linux, else by two renames that :func:`recover_report_dir` completes if a kill falls between them —
     and the previous report is removed. An interrupted run (an exception, Ctrl-C, SIGTERM, SIGKILL)
     therefore leaves ``path`` holding the previous complete report or the new one, never a mix; its
@@ -283,8 +284,9 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
             mark_report_dir(staging, command)
             yield staging
             write_manifest(staging, f"{os.getpid()}-{uuid.uuid4().hex}")
-            _fsync_tree(staging)
             target = out.absolute()
+            _carry_user_files(target, staging)
+            _fsync_tree(staging)
             if target.exists() and _exchange(staging, target):
                 shutil.rmtree(staging, ignore_errors=True)  # now the previous report
             else:
@@ -299,6 +301,35 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
         finally:
             if not done:
                 shutil.rmtree(staging, ignore_errors=True)
+
+
+def _carry_user_files(old: Path, staging: Path) -> None:
+    """Copy into ``staging`` what the user put into the previous report (entries its manifest does not list).
+
+    Only a previous report with a :data:`MANIFEST` says which files are its own; without one (an empty
+    folder, a report of an older version) nothing is carried. Files are hard-linked where possible.
+    """
+    manifest = old / MANIFEST
+    if not manifest.is_file():
+        return
+    try:
+        listed = set(json.loads(manifest.read_text(encoding="utf-8"))["files"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return
+    for item in old.iterdir():
+        name = item.name
+        if name in (MARKER, MANIFEST) or name in listed or any(f.startswith(f"{name}/") for f in listed):
+            continue
+        dest = staging / name
+        if dest.exists() or dest.is_symlink():
+            continue  # the new report has a file of that name: ours wins
+        if item.is_dir() and not item.is_symlink():
+            shutil.copytree(item, dest, symlinks=True)
+        else:
+            try:
+                os.link(item, dest, follow_symlinks=False)
+            except OSError:
+                shutil.copy2(item, dest, follow_symlinks=False)
 
 
 def _fsync_tree(root: Path) -> None:
