@@ -60,13 +60,21 @@ def test_peak_moments_with_plates_do_not_depend_on_the_rate(data_dir, tmp_path, 
             assert np.abs(run.values[:, ankle]).max() < 1.03 * np.abs(native.values[:, ankle]).max()
 
 
-def test_no_flight_frames_appear_at_high_rates(data_dir, tmp_path):
-    """Kinematics-only ground reactions: a walk has no flight phase at any rate (end transients made some)."""
+def test_no_flight_frames_appear_at_high_rates_and_the_peaks_converge(data_dir, tmp_path):
+    """Kinematics-only ground reactions: a walk has no flight phase at any rate (the 15-frame padding's end
+    transients made 41 flight frames at 1000 Hz), and the peaks converge as the rate grows.
+
+    The contact state is resolved to one frame, so at 60 Hz (16.7 ms) the double-support split, and the
+    peaks during it, differ by up to ~12 % from 1000 Hz; from 1000 to 2000 Hz they agree within 0.3 %.
+    """
+    peaks = {}
     for hz in (60, 1000, 2000):
         run = run_inverse_dynamics(data_dir / "subject01.osim", _resampled(data_dir, tmp_path, hz), sagittal=True,
                                    filter="butterworth")
         assert run.estimated is not None
         assert len(run.estimated.flags["flight"]) == 0, f"{hz} Hz"
+        peaks[hz] = _joint_peaks(run)
+    assert np.max(np.abs(peaks[1000] - peaks[2000]) / peaks[2000]) < 0.01
 
 
 def _free_fall(hz: float, duration: float = 1.0) -> tuple[np.ndarray, np.ndarray]:

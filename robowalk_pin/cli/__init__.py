@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from fractions import Fraction
 
 from ._types import _cutoff, _positive_float, _positive_int, _support
@@ -222,8 +223,12 @@ EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
 _COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
 
 
-def _sigterm_as_interrupt() -> None:
-    """Make SIGTERM raise KeyboardInterrupt in the main thread (cleanup then runs as for Ctrl-C)."""
+def _sigterm_as_interrupt() -> Callable[[], None]:
+    """Make SIGTERM raise KeyboardInterrupt in the main thread (cleanup then runs as for Ctrl-C).
+
+    Returns:
+        A function that restores the previous handler.
+    """
     import signal
     import threading
 
@@ -232,6 +237,8 @@ def _sigterm_as_interrupt() -> None:
 
     if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
         signal.signal(signal.SIGTERM, _stop)
+        return lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    return lambda: None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -251,7 +258,7 @@ def main(argv: list[str] | None = None) -> int:
         from ..multibody.kernels import announce_compilation
 
         announce_compilation(True)
-    _sigterm_as_interrupt()
+    restore = _sigterm_as_interrupt()
     try:
         return int(args.func(args))
     except RobowalkError as exc:
@@ -275,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
               file=sys.stderr)
         return EXIT_INTERNAL
+    finally:
+        restore()
 
 
 if __name__ == "__main__":  # pragma: no cover
