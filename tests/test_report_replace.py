@@ -176,3 +176,19 @@ def test_the_two_rename_swap_where_there_is_no_directory_exchange(tmp_path, monk
             (staging / "summary.json").write_text(json.dumps({"run": run}))
     assert json.loads((out / "summary.json").read_text()) == {"run": 2}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]
+
+
+def test_a_symlinked_out_is_replaced_where_it_points_and_the_cwd_is_refused(tmp_path, monkeypatch):
+    from robowalk_pin.errors import OutputDirectoryError
+
+    real = tmp_path / "real"
+    link = tmp_path / "link"
+    link.symlink_to(real, target_is_directory=True)
+    real.mkdir()
+    for run in (1, 2):
+        with replace_report(link, "compare") as staging:
+            (staging / "summary.json").write_text(json.dumps({"run": run}))
+    assert link.is_symlink() and json.loads((real / "summary.json").read_text()) == {"run": 2}
+    monkeypatch.chdir(real)
+    with pytest.raises(OutputDirectoryError, match="current directory"), replace_report(".", "compare"):
+        pass

@@ -107,8 +107,11 @@ MANIFEST = ".robowalk-manifest.json"
 
 
 def lock_path(path: str | os.PathLike[str]) -> Path:
-    """The lock file of the report directory ``path`` (a hidden sibling, so it survives the swap)."""
-    out = Path(path).absolute()
+    """The lock file of the report directory ``path`` (a hidden sibling, so it survives the swap).
+
+    Symbolic links are resolved: two paths to one folder share one lock.
+    """
+    out = Path(path).resolve()
     return out.parent / f".{out.name}{LOCK_SUFFIX}"
 
 
@@ -268,23 +271,27 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
     staging folder is removed at once, or (SIGKILL) by the next writer of ``path``.
 
     Raises:
-        OutputDirectoryError: ``path`` is not new, empty or a report directory (:func:`check_report_dir`).
+        OutputDirectoryError: ``path`` is not new, empty or a report directory (:func:`check_report_dir`),
+            or is (or contains) the current directory.
         ReportLockedError: another live process is writing ``path``.
     """
     out = Path(path)
     check_report_dir(out)
     with ReportLock(out):
-        recover_report_dir(out)
+        recover_report_dir(out.resolve())
         check_report_dir(out)
-        parent = out.absolute().parent
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}{STAGING_INFIX}{os.getpid()}-", dir=parent))
+        target = out.resolve()  # a symlinked --out: the swap happens where it points, the link stays
+        parent = target.parent
+        if Path.cwd().resolve().is_relative_to(target):
+            raise OutputDirectoryError(f"--out {out}: is the current directory or contains it; a report replaces "
+                                       "its folder whole: give a folder outside the current directory")
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}{STAGING_INFIX}{os.getpid()}-", dir=parent))
         done = False
         try:
             os.chmod(staging, _dir_mode(out))  # mkdtemp makes it 0o700
             mark_report_dir(staging, command)
             yield staging
             write_manifest(staging, f"{os.getpid()}-{uuid.uuid4().hex}")
-            target = out.absolute()
             _carry_user_files(target, staging)
             _fsync_tree(staging)
             if target.exists() and _exchange(staging, target):
@@ -292,7 +299,7 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
             else:
                 old = None
                 if target.exists():
-                    old = parent / f".{out.name}{OLD_INFIX}{os.getpid()}-{uuid.uuid4().hex[:8]}"
+                    old = parent / f".{target.name}{OLD_INFIX}{os.getpid()}-{uuid.uuid4().hex[:8]}"
                     os.rename(target, old)
                 os.rename(staging, target)
                 if old is not None:
