@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from fractions import Fraction
 
 from ._types import _cutoff, _positive_float, _positive_int, _support
@@ -203,6 +204,8 @@ def get_parser() -> argparse.ArgumentParser:
     osp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
                      help="hold a non-sagittal coordinate at VALUE [rad or m] (repeatable; default 0)")
     osp.add_argument("--out", default=".", metavar="DIR", help="output directory (default: current)")
+    osp.add_argument("--force", action="store_true", help="replace a <name>.urdf/.toml in --out that robowalk "
+                     "did not write")
     osp.set_defaults(func=_cmd_osim)
 
     ver = sub.add_parser(
@@ -217,6 +220,7 @@ def get_parser() -> argparse.ArgumentParser:
     ver.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
     ver.add_argument("--device", default=None, help="RoboWalk parameters: 'paper' (default) or a .toml file")
     ver.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON to FILE")
+    ver.add_argument("--force", action="store_true", help="with --json: replace a FILE that is not a verify output")
     ver.add_argument("--out", default=None, metavar="DIR",
                      help="write the Fig. 11-style figures (torques overlaid, differences on a log scale) to DIR")
     ver.add_argument("--pdf", action="store_true", help="with --out: PDF figures too")
@@ -236,13 +240,33 @@ EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 13
 _COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
 
 
+def _sigterm_as_interrupt() -> Callable[[], None]:
+    """Make SIGTERM raise KeyboardInterrupt in the main thread (cleanup then runs as for Ctrl-C).
+
+    Returns:
+        A function that restores the previous handler.
+    """
+    import signal
+    import threading
+
+    def _stop(signum, frame):
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _stop)
+        return lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    return lambda: None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``robowalk`` console script; returns the exit code.
 
     Errors are one line on stderr (``robowalk COMMAND: error: ...``), and so are warnings
     (``robowalk COMMAND: warning: ...``, e.g. a :class:`~robowalk_pin.errors.DataWarning`); ``--debug``
     re-raises errors with the full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be
-    read or written, bad usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130.
+    read or written, bad usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130, and so does
+    SIGTERM (it stops like Ctrl-C, so a half-written report is removed and the previous one stays:
+    ``io.report_dir.replace_report``). A second writer of a busy ``--out`` is refused with one line (exit 2).
     """
     from ..errors import RobowalkError, one_line
 
@@ -266,6 +290,7 @@ def main(argv: list[str] | None = None) -> int:
     guard.__enter__()
     warnings.simplefilter("always", DataWarning)  # every run shows (and --strict counts) its input warnings
     warnings.showwarning = one_line_warning  # a warning is one line on stderr, as an error is
+    restore = _sigterm_as_interrupt()
     try:
         code = int(args.func(args))
         if code == 0 and shown and getattr(args, "strict", False):
@@ -294,6 +319,7 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return EXIT_INTERNAL
     finally:
+        restore()
         guard.__exit__(None, None, None)
 
 

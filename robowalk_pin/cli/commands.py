@@ -9,13 +9,28 @@ from __future__ import annotations
 import json
 import sys
 import time
+from pathlib import Path
 
+from ..io.report_dir import check_output_file, check_report_dir, replace_report
 from ..pipeline.trial import TrialOptions, run_comparison
 
 
 def _progress(done: int, total: int) -> None:
     """Frames done of a long trial, on one stderr line."""
     print(f"\rrobowalk: {done}/{total} frames", end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+
+def _shown(files, staging: Path, out: str) -> list[Path]:
+    """Where the files written into the staging folder are once the report is swapped in at ``out``."""
+    return [Path(out) / Path(f).relative_to(staging) for f in files]
+
+
+def _input_files(args) -> list[str]:
+    """Every argument that names an existing file (the command's inputs: gait, model, device, ...)."""
+    import os
+
+    return [v for k, v in vars(args).items() if isinstance(v, str) and k not in ("out", "html", "json", "command")
+            and os.path.isfile(v)]
 
 
 def _compare(args):
@@ -107,18 +122,17 @@ def _table(s: dict) -> str:
 
 def _cmd_compare(args) -> int:
     from ..device.motor import MotorSpec, check_motor
-    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..report.files import write_report
 
     spec = None if args.motor_spec is None else MotorSpec.from_toml(args.motor_spec)  # a bad spec fails first
-    check_report_dir(args.out)  # refuse a foreign --out before computing
-    summary, result = _compare(args)
-    if spec is not None:
-        check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
-        summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
-                                  "lines": check.lines()}
-    out = prepare_report_dir(args.out, "compare")
-    files = write_report(out, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
+    with replace_report(args.out, "compare") as staging:  # refuses a foreign or busy --out before computing
+        summary, result = _compare(args)
+        if spec is not None:
+            check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
+            summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
+                                      "lines": check.lines()}
+        files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf)
+    files = _shown(files, staging, args.out)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -134,17 +148,15 @@ def _cmd_compare(args) -> int:
 
 def _cmd_motor(args) -> int:
     from ..device.motor import MotorSpec, check_motor
-    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..report.motor_figure import plot_motor_check
 
     spec = MotorSpec.example() if args.spec is None else MotorSpec.from_toml(args.spec)
-    check_report_dir(args.out)
-    summary, result = _compare(args)
-    torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
-    check = check_motor(spec, torque, rpm)
-    out = prepare_report_dir(args.out, "motor")
-    figure = out / "motor_check.png"
-    plot_motor_check(spec, torque, rpm, figure, check=check)
+    with replace_report(args.out, "motor") as staging:
+        summary, result = _compare(args)
+        torque, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
+        check = check_motor(spec, torque, rpm)
+        plot_motor_check(spec, torque, rpm, staging / "motor_check.png", check=check)
+    figure = Path(args.out) / "motor_check.png"
     print(f"robowalk motor — {spec.name}: required points from {summary['gait']} "
           f"(support p = {summary['support_fraction']:.3f})")
     for line in check.lines():
@@ -155,8 +167,10 @@ def _cmd_motor(args) -> int:
 
 def _cmd_play(args) -> int:
     from ..device.model import RoboWalk
-    from ..viewer.player import play
+    from ..viewer.player import is_player_html, play
 
+    if args.html:  # never over an input (e.g. --html walk.mot) or a file play did not write
+        check_output_file(args.html, inputs=_input_files(args), ours=is_player_html, option="--html")
     summary, result = _compare(args)
     exo = RoboWalk.load(args.device)
     if args.html:
@@ -187,13 +201,16 @@ def _cmd_play(args) -> int:
 
 
 def _cmd_id(args) -> int:
+    with replace_report(args.out, "id") as staging:
+        return _id(args, staging)
+
+
+def _id(args, out: Path) -> int:
     import numpy as np
 
-    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..io.storage import write_storage
     from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
-    out = check_report_dir(args.out)
     run = run_inverse_dynamics(args.model, args.motion, grf=args.grf, loads=args.loads, sagittal=args.sagittal,
                                lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
                                match_opensim=args.match_opensim, hold=_holds(args.hold))
@@ -203,7 +220,6 @@ def _cmd_id(args) -> int:
     ref, ref_notes = reference_differences(run, args.reference) if args.reference else ({}, [])
     for note in ref_notes:
         print(f"robowalk id: note: {note}", file=sys.stderr)
-    prepare_report_dir(out, "id")
     files = [out / "inverse_dynamics.sto"]
     if run.estimated is not None:
         from ..io.external_loads import write_external_loads
@@ -232,7 +248,7 @@ def _cmd_id(args) -> int:
         rel = sorted(r for _, r in ref.values() if r == r)  # not the nan of an all-zero reference column
         print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
               f"reference's peak (RMS, {len(rel)} columns)")
-    print("wrote: " + ", ".join(str(f) for f in files))
+    print("wrote: " + ", ".join(str(f) for f in _shown(files, out, args.out)))  # once swapped in, on return
     return 0
 
 
@@ -250,10 +266,35 @@ def _holds(items: list[str]) -> dict[str, float] | None:
     return hold or None
 
 
+def _head(path: Path, size: int = 2000) -> str:
+    with open(path, "rb") as fh:
+        return fh.read(size).decode("utf-8", "replace")
+
+
+def _ours_urdf(path: Path) -> bool:
+    """A URDF ``robowalk osim`` wrote (its generator comment)."""
+    return "Generated by robowalk_pin.human.osim_import" in _head(path)
+
+
+def _ours_toml(path: Path) -> bool:
+    """A parameter TOML ``robowalk osim`` wrote (its first line)."""
+    first = _head(path).partition("\n")[0]
+    return first.startswith("# Approximate parameters imported from") and "robowalk_pin.human.osim_import" in first
+
+
+def _ours_verify_json(path: Path) -> bool:
+    """A ``robowalk verify --json`` output (its keys)."""
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    return isinstance(data, dict) and {"rnea_vs_newton_euler_max_abs", "comparisons", "passed"} <= set(data)
+
+
 def _cmd_osim(args) -> int:
     from ..human.osim_import import import_osim
 
     imported = import_osim(args.model, hold=_holds(args.hold))
+    out = Path(args.out)
+    for path, ours in ((out / f"{imported.name}.urdf", _ours_urdf), (out / f"{imported.name}.toml", _ours_toml)):
+        check_output_file(path, inputs=[args.model], ours=ours, force=args.force, option="--out")
     urdf, toml = imported.write(args.out)
     rep = imported.report
     print(f"robowalk osim — {args.model}: {imported.mass:.2f} kg")
@@ -270,12 +311,14 @@ def _cmd_verify(args) -> int:
     from ..device.model import RoboWalk
     from ..human.model import HumanModel
     from ..io.atomic import atomic_write_text
-    from ..io.report_dir import check_report_dir, prepare_report_dir
     from ..verification.verify import run_verification
 
     t0 = time.perf_counter()
     if args.out:
         check_report_dir(args.out)
+    if args.json:
+        check_output_file(args.json, inputs=_input_files(args), ours=_ours_verify_json, force=args.force,
+                          option="--json")
     human = HumanModel.load(args.model)
     if human.params is None:
         from ..errors import ModelFileError
@@ -292,7 +335,8 @@ def _cmd_verify(args) -> int:
     if args.out:
         from ..report.verify_figures import plot_verification
 
-        files = plot_verification(report, prepare_report_dir(args.out, "verify"), pdf=args.pdf)
+        with replace_report(args.out, "verify") as staging:
+            files = _shown(plot_verification(report, staging, pdf=args.pdf), staging, args.out)
         print("figures: " + ", ".join(str(f) for f in files))
     print(f"({time.perf_counter() - t0:.1f} s)")
     return 0 if report.passed else 1

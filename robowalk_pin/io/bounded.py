@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Callable
 from pathlib import Path
 
 __all__ = ["MODEL_LIMIT_BYTES", "TABLE_LIMIT_BYTES", "read_bounded"]
@@ -20,23 +21,29 @@ TABLE_LIMIT_BYTES = 4 * 1024**3
 MODEL_LIMIT_BYTES = 256 * 1024**2
 
 
-def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -> bytes:
+def read_bounded(path: str | os.PathLike[str], limit: int, what: str, refuse: Callable[[str], Exception]) -> bytes:
     """The bytes of the regular file ``path``, refusing anything else or anything over ``limit`` bytes.
+
+    Args:
+        path: the file.
+        limit: the largest size read [bytes].
+        what: what the file should be, for the message (e.g. "data table").
+        refuse: builds the error to raise from the one-line message (the caller's kind of error).
 
     Raises:
         OSError: the file cannot be opened (not found, no permission): the caller words it.
-        ValueError: not a regular file, or larger than ``limit`` (the message is the one line to show).
+        RobowalkError: ``refuse(message)``: not a regular file, or larger than ``limit``.
     """
     p = Path(path)
     st = p.stat()
     if not stat.S_ISREG(st.st_mode):
         kind = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file (a device, pipe or socket)"
-        raise ValueError(f"is {kind}: not read as the {what}")
+        raise refuse(f"is {kind}: not read as the {what}")
     if st.st_size > limit:
-        raise ValueError(f"is {st.st_size / 1024**2:.0f} MiB, more than the {what} can be "
+        raise refuse(f"is {st.st_size / 1024**2:.0f} MiB, more than the {what} can be "
                          f"({limit / 1024**2:.0f} MiB): not read")
     with open(p, "rb") as fh:
         data = fh.read(limit + 1)
     if len(data) > limit:
-        raise ValueError(f"grew past {limit / 1024**2:.0f} MiB while being read: not read as the {what}")
+        raise refuse(f"grew past {limit / 1024**2:.0f} MiB while being read: not read as the {what}")
     return data

@@ -216,11 +216,9 @@ def _read_lines(path: str | os.PathLike[str]) -> tuple[str, list[str]]:
     if p.is_dir():
         raise DataFileError(where, "is a directory, not a data file")
     try:
-        raw = read_bounded(p, TABLE_LIMIT_BYTES, "data table")
+        raw = read_bounded(p, TABLE_LIMIT_BYTES, "data table", lambda msg: DataFileError(where, msg))
     except OSError as exc:
         raise DataFileError(where, f"cannot read file: {exc.strerror or exc}") from None
-    except ValueError as exc:
-        raise DataFileError(where, str(exc)) from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:

@@ -37,15 +37,13 @@ def read_toml(path: str | Path, what: str) -> tuple[dict[str, Any], str]:
     """
     where = str(path)
     try:
-        raw = read_bounded(path, MODEL_LIMIT_BYTES, what)
+        raw = read_bounded(path, MODEL_LIMIT_BYTES, what, lambda msg: ModelFileError(where, None, msg))
         text = raw.decode("utf-8")
     except OSError as exc:
         raise ModelFileError(where, None, f"cannot read {what}: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise ModelFileError(where, None, f"{what} is not UTF-8 text: {exc.reason}", line=line) from None
-    except ValueError as exc:
-        raise ModelFileError(where, None, str(exc)) from None
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:

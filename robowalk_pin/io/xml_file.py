@@ -106,9 +106,7 @@ def read_xml(path: str | Path, what: str) -> XmlDocument:
     """
     where = str(path)
     try:
-        data = read_bounded(path, MODEL_LIMIT_BYTES, what)
+        data = read_bounded(path, MODEL_LIMIT_BYTES, what, lambda msg: ModelFileError(where, None, msg))
     except OSError as exc:
         raise ModelFileError(where, None, f"cannot read the {what}: {exc.strerror or exc}") from None
-    except ValueError as exc:
-        raise ModelFileError(where, None, str(exc)) from None
     return parse_xml(data, where)

@@ -3,8 +3,11 @@
 The report of a trial goes to ``DIR/trials/<name>/`` (names from :func:`trial_names`), each file
 written atomically, then the marker ``batch.json``. A trial counts as *complete* only
 when its marker ``batch.json`` (written last) is valid JSON naming the same trial file (same
-resolved path, size and modification time) and the same comparison options, and the report files
-it lists exist, with a valid summary.json. A re-run skips complete trials (``force=True`` redoes them); a trial
+resolved path and SHA-256 of its content), the same comparison options, the same SHA-256 of every
+input file an option names (the model, the device, and any other option whose value is an existing
+file, e.g. a motor spec or plate file) and the same package version, and the report files it lists
+exist, with a valid summary.json. So editing the model TOML (or the trial, or the device file) and
+re-running recomputes the trials that used it. A re-run skips complete trials (``force=True`` redoes them); a trial
 is recomputed if it was interrupted half-way, its file changed or the options differ. Rerunning a
 trial first removes its marker, so a crash during the rewrite cannot leave a marker vouching for
 mixed files.
@@ -15,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from collections import Counter
 from collections.abc import Iterable, Mapping
 from datetime import UTC, datetime
@@ -32,6 +36,9 @@ __all__ = ["MARKER", "OPTION_KEYS", "TRIAL_SUFFIXES", "find_trials", "flatten", 
 TRIAL_SUFFIXES = (".mot", ".sto", ".csv")
 #: Completion marker of a trial's report directory, written last.
 MARKER = "batch.json"
+#: The temporary files :mod:`robowalk_pin.io.atomic` makes for a report file (``.NAME.XXXXXXXX.tmp`` or
+#: ``.NAME.XXXXXXXX<suffix>``): the only hidden files a re-run of a trial removes.
+_TEMPORARY = re.compile(r"^\.[^/]+\.(csv|json|png|pdf|sto|mot)\.[A-Za-z0-9_]{8}(\.tmp|\.(csv|json|png|pdf|sto|mot))$")
 #: Comparison options a batch accepts: the fields of :class:`TrialOptions` that apply to a gait file.
 OPTION_KEYS = tuple(f for f in TrialOptions.fields() if f not in TrialOptions.BUILT_IN_GAIT)
 _DEFAULTS = TrialOptions()
@@ -82,20 +89,30 @@ def trial_names(trials: Iterable[str | os.PathLike[str]]) -> list[str]:
     """Report directory names (``DIR/trials/<name>``) of the trials: the file stems, made unique.
 
     Trials whose stems clash (``a/walk.csv``, ``b/walk.mot``; compared case-insensitively) get
-    ``<stem>-<8 hex digits of a hash of the resolved path>``, which is stable across runs.
+    ``<stem>-<8 hex digits of a hash of the resolved path>``, which is stable across runs. A name is
+    always one plain folder name inside ``trials/``: characters other than letters, digits, ``-``, ``_``
+    and ``.`` become ``_``, and a leading dot too (so ``..mot``, ``...mot`` or a stem with a path
+    separator can never name ``trials/`` itself, its parent or a hidden folder).
 
     Args:
         trials: trial files.
     """
     paths = [Path(t) for t in trials]
-    counts = Counter(p.stem.casefold() for p in paths)
+    stems = [_safe_name(p.stem or p.name) for p in paths]
+    counts = Counter(n.casefold() for n in stems)
     names = []
-    for p in paths:
-        name = p.stem or p.name
-        if counts[p.stem.casefold()] > 1:
+    for p, name in zip(paths, stems, strict=True):
+        if counts[name.casefold()] > 1:
             name += "-" + hashlib.sha1(str(p.resolve()).encode("utf-8")).hexdigest()[:8]
         names.append(name)
     return names
+
+
+def _safe_name(stem: str) -> str:
+    """``stem`` as one safe folder name (see :func:`trial_names`)."""
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", stem)
+    name = re.sub(r"^\.", "_", name)
+    return name or "_"
 
 
 # --------------------------------------------------------------------------------------------- options
@@ -176,10 +193,36 @@ def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+def _sha256(path: str | os.PathLike[str]) -> str:
+    """SHA-256 of a file's content (read in 1 MiB blocks)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
 def _fingerprint(trial: Path) -> dict[str, Any]:
-    """What identifies a trial file's version: resolved path, size and modification time."""
-    st = trial.stat()
-    return {"trial": str(trial.resolve()), "size": st.st_size, "mtime_ns": st.st_mtime_ns}
+    """What identifies a trial file's version: its resolved path and the SHA-256 of its content."""
+    return {"trial": str(trial.resolve()), "sha256": _sha256(trial)}
+
+
+def input_digests(options: Mapping[str, Any]) -> dict[str, str]:
+    """SHA-256 of every file an option names (``model``, ``device``, ...), and the package version.
+
+    An option counts as a file when its value is a string naming an existing file ('paper' and numbers
+    do not); a file that cannot be read gets ``"unreadable"`` (the trial then fails on it anyway).
+    """
+    from .._version import __version__
+
+    out = {"robowalk_pin": __version__}
+    for key, value in sorted(options.items()):
+        if isinstance(value, str) and value != "paper" and os.path.isfile(value):
+            try:
+                out[key] = _sha256(value)
+            except OSError:
+                out[key] = "unreadable"
+    return out
 
 
 def _read_json(path: Path) -> Any:
@@ -198,6 +241,8 @@ def _load_complete(trial: Path, out_dir: Path, options: dict[str, Any]) -> dict 
     except OSError:
         return None
     if not isinstance(marker, dict) or marker.get("source") != current or marker.get("options") != options:
+        return None
+    if marker.get("inputs") != input_digests(trial_options(options, trial)):  # the model, device, ... file changed
         return None
     files = marker.get("files")
     if not isinstance(files, list) or "summary.json" not in files:
@@ -250,12 +295,15 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
     except FileNotFoundError:
         pass
     for stale in out_dir.glob(".*") if out_dir.is_dir() else ():  # temporary files of a run killed mid-write
-        if stale.is_file():
+        if stale.is_file() and _TEMPORARY.match(stale.name):  # only ours: never a file the user put there
             stale.unlink(missing_ok=True)
     source = _fingerprint(trial) if trial.exists() else None
-    summary, result = run_comparison(TrialOptions(**trial_options(opts, trial)), trial)
+    opts = trial_options(opts, trial)  # '{trial}' in the plate file names
+    inputs = input_digests(opts)  # before the run: a file edited during it makes the marker stale
+    summary, result = run_comparison(TrialOptions(**opts), trial)
     files = write_report(out_dir, summary, result)
-    content = {"source": source, "options": opts, "files": [Path(f).relative_to(out_dir).as_posix() for f in files],
+    content = {"source": source, "options": opts, "inputs": inputs,
+               "files": [Path(f).relative_to(out_dir).as_posix() for f in files],
                "robowalk_pin": __version__, "finished": datetime.now(UTC).isoformat(timespec="seconds")}
     atomic_write_text(marker, json.dumps(content, indent=2) + "\n")
     return {"trial": str(trial), **flatten(summary)}
