@@ -5,18 +5,66 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-__all__ = ["write_report"]
+__all__ = ["stride_rows", "write_report"]
+
+STRIDE_COLUMNS = ("side", "quantity", "unit", "percent", "strides", "without_mean", "without_sd", "with_mean",
+                  "with_sd")
 
 
-def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False) -> list[Path]:
+def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, int]]:
+    """The rows of ``strides.csv``: each side's curves over its own strides, 0–100 %, mean and SD.
+
+    Per side (r, l), normalised to that foot's initial contacts (:mod:`robowalk_pin.motion.strides`): the hip,
+    knee and ankle moments [N·m; N·m/kg with ``per_kg``], the foot's vertical ground reaction (the floor
+    reaction with the device) and felt load [N; % of body weight], and the knee joint force |F| [N; % BW],
+    without and with the device.
+
+    Returns:
+        ``(rows, strides per side)``; each row follows ``STRIDE_COLUMNS``.
+    """
+    import numpy as np
+
+    from ..motion.strides import side_strides, stride_mean_sd, strides_resampled
+
+    wo, wi = result.without, result.with_device
+    mass, weight = result.human_mass, result.body_weight
+    moment = (1.0 / mass, "N·m/kg") if per_kg else (1.0, "N·m")
+    force = (100.0 / weight, "% BW") if per_kg else (1.0, "N")
+    forces = result.joint_forces()
+    rows, counts = [], {}
+    pct = np.arange(101)
+    for k, side in enumerate("rl"):
+        strides = side_strides(wo.contact[:, k])
+        counts[side] = len(strides)
+        if not strides:
+            continue
+        curves = {}
+        for joint in ("hip", "knee", "ankle"):
+            j = wo.joint_names.index(f"{joint}_{side}")
+            curves[f"{joint}_moment"] = (moment, wo.tau[:, j], wi.tau[:, j])
+        curves["vertical_ground_reaction"] = (force, wo.wrenches[:, k, 1], wi.wrenches[:, k, 1])
+        curves["vertical_felt_load"] = (force, wo.wrenches[:, k, 1], result.felt_load[:, k, 1])
+        if forces is not None:
+            c = forces["without"].column(f"knee_{side}")
+            curves["knee_joint_force"] = (force, forces["without"].magnitude[:, c], forces["with"].magnitude[:, c])
+        for name, ((scale, unit), a, b) in curves.items():
+            ma, sa = stride_mean_sd(strides_resampled(result.time, a * scale, strides))
+            mb, sb = stride_mean_sd(strides_resampled(result.time, b * scale, strides))
+            rows += [(side, name, unit, int(p), len(strides), ma[p], sa[p], mb[p], sb[p]) for p in pct]
+    return rows, counts
+
+
+def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False,
+                 per_kg: bool = False) -> list[Path]:
     """The report, each file written atomically, ``summary.json`` last (its presence marks a complete report).
 
     Files: joint_torques.csv (without/with), device.csv (rollers, motor), ground_reactions.csv (foot
     wrenches, CoP, felt load), felt_load.csv (the single-support felt-load reduction of the stance foot
     and its parts, NaN off single support: ``reduction = support + swing_leg_weight + swing_leg_inertia``),
     joint_forces.csv (hip/knee/ankle reaction forces, world x/z, along the segment and |F|, without/with;
-    :mod:`robowalk_pin.dynamics.joint_forces`), the figures of :mod:`robowalk_pin.report.figures` if
-    ``figures``, summary.json.
+    :mod:`robowalk_pin.dynamics.joint_forces`), strides.csv (each side's curves over its own strides, 0–100 %,
+    mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``), the figures of
+    :mod:`robowalk_pin.report.figures` if ``figures``, summary.json (with ``strides``: strides per side).
     """
     import numpy as np
 
@@ -65,6 +113,12 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
                 jdata += [f.world[:, c, 0], f.world[:, c, 1], f.axial[:, c], f.magnitude[:, c]]
         files.insert(4, out / "joint_forces.csv")
         write_csv(files[4], jcols, wo.time, np.column_stack(jdata))
+    rows, counts = stride_rows(result, per_kg)
+    summary["strides"] = {**counts, "per_kg": per_kg}
+    files.insert(-1, out / "strides.csv")
+    lines = [",".join(STRIDE_COLUMNS)] + [",".join(str(v) if isinstance(v, str | int) else repr(float(v)) for v in r)
+                                          for r in rows]
+    atomic_write_text(files[-2], "\n".join(lines) + "\n")
     if figures:
         from .figures import write_report_figures
 
