@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import copy
 import functools
 from pathlib import Path
 
@@ -25,7 +26,7 @@ from ..multibody.loading import load_pinocchio_model
 from ..multibody.tree import TreeKinematics
 from .kinematics import ExoPose, leg_ik
 from .params import RoboWalkParams
-from .urdf import DEVICE_JOINTS, WORN_DEVICE_JOINTS, human_robowalk_urdf, robowalk_urdf
+from .urdf import DEVICE_JOINTS, WORN_DEVICE_JOINTS, human_robowalk_urdf, patch_device_geometry, robowalk_urdf
 
 __all__ = [
     "RoboWalk", "WornModel", "exo_ik", "human_anchors",
@@ -83,6 +84,21 @@ class RoboWalk:
             return cls.from_toml(spec)
         raise ModelFileError(str(spec), None, "unsupported device file; give 'paper' or a .toml parameter file")
 
+    def with_geometry(self, params: RoboWalkParams) -> RoboWalk:
+        """The device ``params`` on a copy of this device's model, its geometry patched in (no URDF is built).
+
+        ``params`` must have this device's masses (the tree and its bodies are the same; lengths, angles,
+        roller, motor and transmission positions may differ): :func:`~robowalk_pin.device.urdf.patch_device_geometry`.
+        """
+        new = copy.copy(self)
+        new.__dict__.pop("tree", None)
+        new.params, new.source = params, f"RoboWalkParams '{params.name}'"
+        new.model = pin.Model(self.model)
+        patch_device_geometry(new.model, params, worn=False)
+        new.data = new.model.createData()
+        new.mass = float(sum(inertia.mass for inertia in new.model.inertias))
+        return new
+
     def leg_v_slice(self, side: str) -> slice:
         """Velocity indices of one leg's five joints (rail, knee, ankle, motor, coupler)."""
         start = self.v_index[f"rail_{side}"]
@@ -129,6 +145,20 @@ class WornModel:
             return _worn_kinematics(self._source, self.exo.params).for_model(self.model)
         except TypeError:  # parameters that cannot be hashed
             return TreeKinematics(self.model)
+
+    def with_device(self, exo: RoboWalk) -> WornModel:
+        """The same human wearing ``exo`` (same masses and tree), its geometry patched into a copy of this model.
+
+        No URDF is built (:func:`~robowalk_pin.device.urdf.patch_device_geometry`); the gravity is kept.
+        """
+        new = copy.copy(self)
+        new.exo = exo
+        new.model = pin.Model(self.model)
+        patch_device_geometry(new.model, exo.params, worn=True)
+        new.data = new.model.createData()
+        new.total_mass = float(sum(inertia.mass for inertia in new.model.inertias))
+        new.__dict__["tree"] = TreeKinematics(new.model)
+        return new
 
     def full_state(self, q_h: np.ndarray, q_d: np.ndarray) -> np.ndarray:
         """Concatenate human (…, 10) and device (…, 8) coordinates."""

@@ -38,7 +38,7 @@ from .params import TUBE_RADIUS, RoboWalkParams
 
 __all__ = [
     "ROBOWALK_URDF", "HUMAN_ROBOWALK_URDF", "DEVICE_JOINTS", "WORN_DEVICE_JOINTS", "robowalk_urdf",
-    "human_robowalk_urdf", "write_robowalk_urdfs", "body_inertias",
+    "human_robowalk_urdf", "write_robowalk_urdfs", "body_inertias", "patch_device_geometry",
 ]
 
 ROBOWALK_URDF = URDF_DIR / "robowalk.urdf"
@@ -274,6 +274,61 @@ def human_robowalk_urdf(human: HumanParams | str | None = None, exo: RoboWalkPar
         _frame_at(robot, f"b_tip_{side}", f"exo_link_b_{side}", (0.0, exo.coupler_length))
         _leg_visuals(exo, links, places, 0.0, side)
     return _finish(robot, "human_robowalk_urdf from HumanParams and RoboWalkParams")
+
+
+def patch_device_geometry(model, exo: RoboWalkParams, worn: bool) -> None:
+    """Write ``exo``'s geometry into a Pinocchio model built from :func:`robowalk_urdf` (``worn=False``) or
+    :func:`human_robowalk_urdf` (``worn=True``) of a device with the same masses and tree, in place.
+
+    The numbers are those the two emitters write: per side the placements of the joints ``exo_knee``,
+    ``exo_ankle``, ``motor``, ``coupler``; the inertias of the upper and lower frames and links a, b
+    (:func:`body_inertias`, re-expressed in the joint frames); and the frames of the rollers, point c and the
+    tip of b. A design search evaluates thousands of geometries on one tree without writing and parsing a
+    URDF for each (tests check the patched model against the one built from the URDF).
+    """  # noqa: D205
+    import pinocchio as pin
+
+    bodies = body_inertias(exo)
+    L1 = exo.lower_length
+    if worn:
+        ident = _Placement()
+        upper, lower = ident, ident
+        knee, knee_pitch, motor, motor_pitch = np.array([0.0, L1]), 0.0, exo.motor_point, 0.0
+        ankle = None  # the robot ankle on the shoe (ankle_offset) is not a design variable
+    else:
+        beta0 = rail_reference_pitch(exo)
+        knee0 = -rotate(beta0, exo.arc_center_in_upper)
+        upper, lower = _Placement(knee0, beta0), _Placement((0.0, -L1))
+        knee, knee_pitch, motor, motor_pitch = knee0, beta0, upper.point(exo.motor_point), beta0
+        ankle = np.array([0.0, -L1])
+    links = (("upper", upper, "exo_knee" if worn else "rail"), ("lower", lower, "exo_ankle" if worn else "exo_knee"),
+             ("link_a", _Placement(), "motor"), ("link_b", _Placement(), "coupler"))
+
+    def place(name: str, xz, pitch: float = 0.0) -> None:
+        jid = model.getJointId(name)
+        y = float(model.jointPlacements[jid].translation[1])
+        model.jointPlacements[jid] = pin.SE3(rotation_y(pitch), np.array([xz[0], y, xz[1]], dtype=float))
+
+    def frame(name: str, xz) -> None:
+        for fname in (name, f"{name}_joint"):
+            fid = model.getFrameId(fname)
+            model.frames[fid].placement = pin.SE3(np.eye(3), np.array([xz[0], 0.0, xz[1]], dtype=float))
+
+    for side in "rl":
+        place(f"exo_knee_{side}", knee, knee_pitch)
+        if ankle is not None:
+            place(f"exo_ankle_{side}", ankle)
+        place(f"motor_{side}", motor, motor_pitch)
+        place(f"coupler_{side}", (0.0, exo.crank_length))
+        for body, placement, joint in links:
+            mass, com, inertia = bodies[body]
+            com_p, inertia_p = placement.inertia(com, inertia)
+            model.inertias[model.getJointId(f"{joint}_{side}")] = pin.Inertia(
+                mass, com_p, 0.5 * (inertia_p + inertia_p.T))
+        for k, p in enumerate(exo.roller_points):
+            frame(f"roller{k + 1}_{side}", upper.point(p))
+        frame(f"point_c_{side}", lower.point(exo.lever_point))
+        frame(f"b_tip_{side}", (0.0, exo.coupler_length))
 
 
 def _finish(robot: ET.Element, generator: str) -> str:
