@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import json
 import math
 
 import numpy as np
@@ -49,3 +47,91 @@ def test_patched_geometry_equals_the_model_built_from_the_urdf(human):
         assert _model_difference(WornModel(human, built).model, worn.with_device(patched).model) < 1e-15
     # the template is untouched
     assert _model_difference(base.model, RoboWalk.paper().model) == 0.0
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    """The built-in gait with the paper's device: (summary, result) of run_comparison."""
+    from robowalk_pin.pipeline.trial import run_comparison
+
+    return run_comparison()
+
+
+@pytest.fixture(scope="module")
+def trial(default_run):
+    _, r = default_run
+    idx, side = r.ssp_frames()
+    g = r.without.gait
+    return DesignTrial(r.human, g.q, g.v, g.a, g.time, r.seat.target, r.without.contact, idx, side,
+                       r.without.wrenches[idx, side, 1])
+
+
+def _check_against_compare(evaluation, summary):
+    m = summary["motor"]
+    assert evaluation.metrics["peak_torque"] == pytest.approx(m["peak_torque_Nm"], rel=1e-9)
+    assert evaluation.metrics["rms_torque"] == pytest.approx(m["rms_torque_Nm"], rel=1e-9)
+    assert evaluation.metrics["peak_power"] == pytest.approx(m["peak_power_W"], rel=1e-9)
+    assert evaluation.metrics["energy"] == pytest.approx(m["energy_per_cycle_J"]["positive"], rel=1e-9)
+    assert evaluation.metrics["peak_speed_rpm"] == pytest.approx(m["peak_speed_rpm"], rel=1e-9)
+    assert evaluation.metrics["on_peak_torque"] == pytest.approx(m["on"]["peak_torque_Nm"], rel=1e-9)
+    assert evaluation.metrics["on_peak_speed_rpm"] == pytest.approx(m["on"]["peak_speed_rpm"], rel=1e-9)
+    # the felt-load reduction from the device alone (Newton on the human) is compare's, from the human's ID
+    assert evaluation.metrics["felt_load_reduction_ssp"] == pytest.approx(summary["felt_load_reduction_ssp"],
+                                                                          rel=1e-9)
+    assert evaluation.metrics["felt_load_reduction_of_weight"] == pytest.approx(
+        summary["felt_load_reduction_ssp_of_weight"], rel=1e-9)
+
+
+def test_one_candidate_is_the_device_part_of_compare(default_run, trial):
+    summary, _ = default_run
+    ev = evaluate_design(rw.RoboWalkParams(), trial, derive=False)
+    assert ev.error is None and ev.feasible
+    _check_against_compare(ev, summary)
+    assert ev.seconds < 1.0
+
+
+def test_a_changed_design_matches_compare_with_that_device(trial, tmp_path):
+    from robowalk_pin.pipeline.trial import TrialOptions, run_comparison
+
+    p = rw.RoboWalkParams().replace(roller_1_distance=0.25, roller_2_distance=0.35, crank_length=0.05,
+                                    lever_length=0.07, motor_distance=0.45)
+    ev = evaluate_design(p, trial)  # the coupler is derived
+    assert ev.error is None, ev.error
+    assert ev.params.coupler_length != p.coupler_length
+    ev.params.to_toml(tmp_path / "d.toml")
+    summary, result = run_comparison(TrialOptions(device=str(tmp_path / "d.toml")))
+    _check_against_compare(ev, summary)
+    mu = np.degrees(np.concatenate([leg.transmission_angle for leg in result.pose.legs]))
+    assert ev.constraints["transmission_angle"] == pytest.approx(min(mu.min() - 40.0, 140.0 - mu.max()), abs=1e-9)
+
+
+def test_the_derived_coupler_reproduces_the_default(trial):
+    ev = evaluate_design(rw.RoboWalkParams(), trial)
+    assert ev.params.coupler_length == pytest.approx(0.523, abs=1e-3)  # crank ⟂ coupler at the median knee angle
+
+
+def test_an_unreachable_design_is_infeasible_with_graded_margins(trial):
+    ev = evaluate_design(rw.RoboWalkParams().replace(roller_1_distance=0.05, roller_2_distance=0.10), trial)
+    assert not ev.feasible and ev.error is not None and "UnreachablePoseError" in ev.error
+    assert ev.constraints["reach"] < 0 and math.isnan(ev.metrics["peak_torque"])
+    assert ev.violation() > 0
+
+
+def test_bounds_file(tmp_path):
+    f = tmp_path / "b.toml"
+    f.write_text("[variables]\nroller_1_distance = [0.2, 0.3]\narc_radius = 0.25\n"
+                 "[constraints]\nmax_speed_rpm = 20\ntransmission_angle_deg = [30, 150]\n")
+    space = DesignSpace.from_toml(f)
+    assert space.bounds["roller_1_distance"] == (0.2, 0.3) and space.fixed["arc_radius"] == 0.25
+    assert "lower_length" in space.fixed and "crank_length" in space.bounds  # the defaults fill the rest
+    assert space.limits.max_speed_rpm == 20 and space.limits.transmission_angle_deg == (30.0, 150.0)
+    assert DesignSpace.from_dict({"variables": dict(space.bounds) | dict(space.fixed),
+                                  "constraints": {}}).bounds == space.bounds
+    f.write_text("[variables]\nroller_9 = [0.2, 0.3]\n")
+    with pytest.raises(rw.ModelFileError, match="roller_9"):
+        DesignSpace.from_toml(f)
+    f.write_text("[constraints]\nshank_clearance_m = -1\n")
+    with pytest.raises(rw.ParameterError, match="shank_clearance_m"):
+        DesignSpace.from_toml(f)
+    with pytest.raises(rw.ParameterError):
+        DesignLimits(transmission_angle_deg=(100, 50))

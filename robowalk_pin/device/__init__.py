@@ -1,5 +1,16 @@
 """RoboWalk: parameters, URDFs, the closed chain (pose and rates), the seat-force module, the motor check."""
 
+from .design_space import (
+    DEFAULT_BOUNDS,
+    OBJECTIVES,
+    VARIABLES,
+    DesignEvaluation,
+    DesignLimits,
+    DesignSpace,
+    DesignTrial,
+    derive_coupler,
+    evaluate_design,
+)
 from .kernels import intersect, leg_pose, pose_constants, wrap
 from .kinematics import (
     ExoPose,
@@ -31,13 +42,19 @@ from .urdf import (
     WORN_DEVICE_JOINTS,
     body_inertias,
     human_robowalk_urdf,
+    patch_device_geometry,
     robowalk_urdf,
     write_robowalk_urdfs,
 )
 
 __all__ = [
+    "DEFAULT_BOUNDS",
     "DEVICE_JOINTS",
     "DSP_SPLITS",
+    "DesignEvaluation",
+    "DesignLimits",
+    "DesignSpace",
+    "DesignTrial",
     "DeviceMotion",
     "EXAMPLE_MOTOR_SPEC",
     "ExoPose",
@@ -46,18 +63,22 @@ __all__ = [
     "MotorCheck",
     "MotorLimitedStrategy",
     "MotorSpec",
+    "OBJECTIVES",
     "PaperStrategy",
     "ROBOWALK_URDF",
     "RoboWalk",
     "RoboWalkParams",
     "SeatForceResult",
+    "VARIABLES",
     "WORN_DEVICE_JOINTS",
     "WornModel",
     "body_inertias",
     "check_motor",
     "circle_intersection",
+    "derive_coupler",
     "device_motion",
     "device_state",
+    "evaluate_design",
     "exo_ik",
     "human_anchors",
     "human_robowalk_urdf",
@@ -68,6 +89,7 @@ __all__ = [
     "loop_jacobian",
     "loop_residual",
     "paper_equations_residual",
+    "patch_device_geometry",
     "pose_constants",
     "rail_reference_pitch",
     "required_points",
