@@ -99,6 +99,9 @@ from .motion import (
 # -- multibody: the Pinocchio layer (building blocks: TreeKinematics; loading)
 from .multibody import TreeKinematics, load_pinocchio_model, validate_urdf
 
+# -- pipeline: one trial end to end, the design search (user tier: design_search)
+from .pipeline import design_search
+
 # -- report: figures (user tier)
 from .report import plot_motor_check
 
@@ -192,4 +195,6 @@ __all__ = [
     "newton_residuals",
     # report
     "plot_motor_check",
+    # pipeline
+    "design_search",
 ]

@@ -13,6 +13,7 @@ from .batch_trial import (
     trial_names,
     trial_options,
 )
+from .design import DEFAULT_MAX_EVALS, DesignResult, design_search
 from .inverse_run import InverseDynamicsRun, plates_window, reference_differences, run_inverse_dynamics
 from .trial import (
     FORMULATION_TOLERANCE,
@@ -28,6 +29,8 @@ from .trial import (
 
 __all__ = [
     "BatchResult",
+    "DEFAULT_MAX_EVALS",
+    "DesignResult",
     "ERROR_COLUMNS",
     "FORMULATION_TOLERANCE",
     "InverseDynamicsRun",
@@ -40,6 +43,7 @@ __all__ = [
     "TRIAL_SUFFIXES",
     "TrialOptions",
     "dask_executor",
+    "design_search",
     "find_trials",
     "flatten",
     "is_complete",

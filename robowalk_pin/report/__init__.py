@@ -1,5 +1,6 @@
 """Report files and figures (matplotlib lives only here)."""
 
+from .design_figure import plot_design_pareto
 from .figures import (
     REPORT_FIGURES,
     cycle_percent,
@@ -48,6 +49,7 @@ __all__ = [
     "gait_cycles",
     "joint_force_axes",
     "new_figure",
+    "plot_design_pareto",
     "plot_felt_load",
     "plot_joint_forces",
     "plot_joint_torques",
