@@ -15,6 +15,7 @@ from fractions import Fraction
 from ._types import _cutoff, _positive_float, _positive_int, _support
 from .batch import add_arguments as add_batch_arguments
 from .commands import _cmd_compare, _cmd_id, _cmd_motor, _cmd_osim, _cmd_play, _cmd_verify
+from .design import add_arguments as add_design_arguments
 
 __all__ = ["get_parser", "main"]
 
@@ -133,6 +134,18 @@ def get_parser() -> argparse.ArgumentParser:
     )
     add_batch_arguments(bat)
 
+    dsg = sub.add_parser(
+        "design",
+        help="search the device geometry and transmission that minimise a motor objective: DIR/best.toml",
+        description="Search the roller positions and angle, arc radius, crank and lever lengths and motor position "
+        "(bounds from --bounds) with differential evolution for the smallest motor --objective on the trial, under "
+        "constraints on every frame (reach margin, rollers on the rail, transmission angle, knee clear of the shank, "
+        "the motor envelope of --motor-spec). Writes best.toml (use as compare --device), candidates.csv, design.json "
+        "and pareto.png into --out. Exit 1 if no feasible design was found or the best fails a self-check.",
+    )
+    _add_trial_arguments(dsg)
+    add_design_arguments(dsg)
+
     ply = sub.add_parser(
         "play",
         help="play the gait (human and RoboWalk, force arrows) in meshcat, live or as an HTML file",
@@ -226,7 +239,7 @@ EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 2, 3, 130
 
 
 #: Commands whose work runs the compiled kernels.
-_COMPUTING = ("compare", "motor", "play", "id", "verify", "batch")
+_COMPUTING = ("compare", "motor", "play", "id", "verify", "batch", "design")
 
 
 def main(argv: list[str] | None = None) -> int:
