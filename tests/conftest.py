@@ -25,3 +25,24 @@ def data_dir() -> Path:
         if not path.exists():
             pytest.skip(f"reference data not found at {path} (../shared/data)")
     return SUBJECT01
+
+
+def pytest_addoption(parser):
+    """``--run-slow``: also run the tests marked ``slow`` (long campaigns; CI skips them)."""
+    parser.addoption("--run-slow", action="store_true", default=False,
+                     help="also run the tests marked slow (long campaigns, minutes each)")
+
+
+def pytest_configure(config):
+    """Register the ``slow`` marker."""
+    config.addinivalue_line("markers", "slow: a long campaign (minutes); skipped unless pytest --run-slow")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Skip the ``slow`` tests unless ``--run-slow`` is given (CI runs plain ``pytest -q``)."""
+    if config.getoption("--run-slow"):
+        return
+    skip = pytest.mark.skip(reason="slow campaign: run with pytest --run-slow")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import json
 import math
 
 import numpy as np
@@ -135,3 +137,111 @@ def test_bounds_file(tmp_path):
         DesignSpace.from_toml(f)
     with pytest.raises(rw.ParameterError):
         DesignLimits(transmission_angle_deg=(100, 50))
+
+
+def _reported_constraints_hold_in_compare(space_limits, params, constraints, result, summary):
+    """Recompute each constraint's margin from compare's own pose and check the reported margin and status."""
+    human = result.human
+    shank = human.frame_positions(result.without.gait.q, ("shank_r", "foot_r", "shank_l", "foot_l"))[:, :, [0, 2]]
+    L1, d = params.lower_length, params.knee_to_arc_center
+    reach, rail, mu, clear = [], [], [], []
+    for k, leg in enumerate(result.pose.legs):
+        D = np.linalg.norm(result.pose.arc_center - leg.ankle, axis=1)
+        reach.append(np.minimum(L1 + d - D, D - abs(L1 - d)).min() - space_limits.reach_margin_m)
+        rail.append(params.arc_radius * (params.rail_half_span - np.abs(leg.rail_position).max())
+                    - space_limits.rail_margin_m)
+        m = np.degrees(leg.transmission_angle)
+        lo, hi = space_limits.transmission_angle_deg
+        mu.append(np.minimum(m - lo, hi - m).min())
+        a, b = shank[:, 2 * k], shank[:, 2 * k + 1]
+        t = np.clip(np.sum((leg.knee - a) * (b - a), axis=1) / np.sum((b - a) ** 2, axis=1), 0.0, 1.0)
+        clear.append(np.linalg.norm(leg.knee - (a + t[:, None] * (b - a)), axis=1).min()
+                     - space_limits.shank_clearance_m)
+    expected = {"reach": min(reach), "rail": min(rail), "transmission_angle": min(mu), "shank_clearance": min(clear),
+                "transmission_closes": 0.0, "conditioned": -float(summary["flags"]["device_ill_conditioned"])}
+    if space_limits.max_speed_rpm is not None:
+        expected["max_speed"] = space_limits.max_speed_rpm - summary["motor"]["peak_speed_rpm"]
+    for name, c in constraints.items():
+        if name in expected:
+            assert c["margin"] == pytest.approx(expected[name], abs=1e-7), name
+        assert c["status"] in ("active", "satisfied", "violated"), name
+        assert (c["status"] == "violated") == (c["margin"] < 0), name
+    assert set(expected) <= set(constraints)
+
+
+def test_design_cli_best_toml_reproduces_through_compare(tmp_path, capsys):
+    """robowalk design → best.toml → robowalk compare --device best.toml: the objective, the self-checks and
+    every constraint as reported."""
+    from robowalk_pin.cli import main
+    from robowalk_pin.device.design_space import DesignLimits
+    from robowalk_pin.pipeline.trial import TrialOptions, run_comparison
+
+    out = tmp_path / "design"
+    assert main(["design", "--max-evals", "120", "--jobs", "2", "--seed", "3", "--objective", "peak_torque",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "ms per candidate" in text and "self-checks of the best design" in text
+    for name in ("best.toml", "candidates.csv", "design.json", "pareto.png"):
+        assert (out / name).is_file(), name
+    design = json.loads((out / "design.json").read_text())
+    assert design["evaluations"] <= 120 and design["found_feasible"]
+    assert design["seconds_per_candidate"] < 0.5
+    rows = list(csv.DictReader((out / "candidates.csv").open()))
+    assert len(rows) == design["evaluations"]
+    best = design["best"]["objective"]
+    feasible = [float(r["peak_torque"]) for r in rows if r["feasible"] == "True"]
+    assert min(feasible) == pytest.approx(best, rel=1e-12)
+    assert design["best"]["objective"] < design["default"]["objective"]  # the search improved on the default
+
+    assert main(["compare", "--device", str(out / "best.toml"), "--json", "--no-figures",
+                 "--out", str(tmp_path / "cmp")]) == 0
+    summary = json.loads(capsys.readouterr().out.split("\nreport:")[0])
+    assert all(summary["checks_passed"].values())
+    assert summary["motor"]["peak_torque_Nm"] == pytest.approx(best, rel=1e-9)
+    table = {row["quantity"]: row for row in design["table"]}
+    assert table["peak motor torque [N·m]"]["best"] == pytest.approx(best, rel=1e-9)
+    assert table["peak motor torque [N·m]"]["default"] == pytest.approx(82.509, abs=0.01)
+
+    params = rw.RoboWalkParams.from_toml(out / "best.toml")
+    summary2, result = run_comparison(TrialOptions(device=str(out / "best.toml")))
+    _reported_constraints_hold_in_compare(DesignLimits(), params, design["best"]["constraints"], result, summary2)
+
+
+def test_the_search_is_reproducible_and_honours_a_motor_spec(tmp_path):
+    """The same seed gives the same candidates; with a motor spec its margin is check_motor's on the best design."""
+    from robowalk_pin.pipeline.design import design_search
+    from robowalk_pin.pipeline.trial import TrialOptions, run_comparison
+
+    spec = rw.MotorSpec.example()
+    runs = [design_search(max_evals=60, seed=5, jobs=1, compare=False, motor_spec=spec) for _ in range(2)]
+    first, second = ([r["peak_torque"] for r in run.records] for run in runs)
+    np.testing.assert_array_equal(first, second)
+    assert runs[0].best == runs[1].best
+    res = runs[0]
+    assert "motor_envelope" in res.constraints
+    res.best.to_toml(tmp_path / "b.toml")
+    _, result = run_comparison(TrialOptions(device=str(tmp_path / "b.toml")))
+    check = rw.check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
+    margin = max(-10.0, min(check.torque_margin, check.speed_margin, check.thermal_margin))
+    assert res.constraints["motor_envelope"]["margin"] == pytest.approx(margin, abs=1e-9)
+    assert res.feasible == (check.passed and all(c["margin"] >= 0 for c in res.constraints.values()))
+
+
+def test_design_search_refuses_bad_arguments():
+    from robowalk_pin.pipeline.design import design_search
+
+    with pytest.raises(rw.ParameterError, match="objective"):
+        design_search(objective="mass")
+    with pytest.raises(rw.ParameterError, match="jobs"):
+        design_search(jobs=0)
+
+
+@pytest.mark.slow
+def test_a_full_campaign_on_two_cores_ends_in_minutes(tmp_path):
+    """The default budget on 2 cores: minutes, a feasible design below the default's peak torque."""
+    from robowalk_pin.pipeline.design import design_search
+
+    res = design_search(jobs=2, seed=0, out=tmp_path / "campaign")
+    assert res.search_seconds < 600
+    assert res.feasible and res.best_summary is not None and all(res.best_summary["checks_passed"].values())
+    assert res.best_record["peak_torque"] < 0.5 * res.default_record["peak_torque"]
