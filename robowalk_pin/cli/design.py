@@ -51,15 +51,19 @@ def _cmd_design(args) -> int:
     jobs = args.jobs or _default_jobs()
     result = design_search(args.gait, TrialOptions.from_mapping(args), objective=args.objective,
                            motor_spec=args.motor_spec, bounds=args.bounds, jobs=jobs, max_evals=args.max_evals,
-                           seed=args.seed, out=args.out, figures=not args.no_figures, progress=_progress)
+                           seed=args.seed, out=args.out, figures=not args.no_figures, pdf=args.pdf,
+                           progress=_progress)
     print(file=sys.stderr)
     d = result.as_dict()
     lines = [f"robowalk design — objective {result.objective}, seed {result.seed}: {result.evaluations} candidates "
              f"({d['feasible_evaluations']} feasible) in {result.search_seconds:.1f} s on {jobs} process(es), "
              f"{1000 * result.seconds_per_candidate:.1f} ms per candidate",
              "", f"{'variable':<20}{'default':>10}{'best':>10}"]
+    bounds = d["space"]["bounds"]
     for name, value in d["best"]["variables"].items():
-        lines.append(f"{name:<20}{_fmt(d['default']['variables'][name]):>10}{_fmt(value):>10}")
+        at = d["best"]["at_bounds"].get(name)
+        note = f"  at its {at} bound {bounds[name][0 if at == 'lower' else 1]:g}" if at else ""
+        lines.append(f"{name:<20}{_fmt(d['default']['variables'][name]):>10}{_fmt(value):>10}{note}")
     lines += ["", "constraints at the best design (margin: >= 0 holds):"]
     for name, c in result.constraints.items():
         lines.append(f"  {name:<20}{c['margin']:>+12.4g} {c['unit']:<7}{c['status']}")

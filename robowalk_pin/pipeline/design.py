@@ -47,7 +47,7 @@ __all__ = [
 DEFAULT_MAX_EVALS = 12_000
 
 #: A constraint whose margin is within this fraction of its penalty scale is reported ``active``.
-ACTIVE_FRACTION = 0.05
+ACTIVE_FRACTION = 0.1
 
 #: Constraints that hold or not (their margin is 0 when they hold): never reported ``active``.
 BINARY_CONSTRAINTS = ("transmission_closes", "conditioned")
@@ -221,6 +221,17 @@ class DesignResult:
         """A feasible design was found."""
         return bool(self.best_record.get("feasible"))
 
+    def at_bounds(self, fraction: float = 0.01) -> dict[str, str]:
+        """The best design's free variables within ``fraction`` of their range of a bound: name → "lower"/"upper"."""
+        out = {}
+        for name, (lo, hi) in self.space.bounds.items():
+            x = self.best_record[name]
+            if x <= lo + fraction * (hi - lo):
+                out[name] = "lower"
+            elif x >= hi - fraction * (hi - lo):
+                out[name] = "upper"
+        return out
+
     def as_dict(self) -> dict[str, Any]:
         """design.json's content."""
         variables = list(self.space.names) + ["coupler_length"]
@@ -236,6 +247,7 @@ class DesignResult:
                         "objective": self.default_record.get(self.objective),
                         "feasible": bool(self.default_record.get("feasible"))},
             "best": {"variables": {k: self.best_record.get(k) for k in variables},
+                     "at_bounds": self.at_bounds(),
                      "objective": self.best_record.get(self.objective), "constraints": self.constraints,
                      "metrics": {k: self.best_record.get(k) for k in _METRICS}},
             "table": self.table,
@@ -283,6 +295,7 @@ def _budget(max_evals: int, n: int) -> tuple[int, int]:
 def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, objective: str = "peak_torque",
                   motor_spec=None, bounds=None, jobs: int = 1, max_evals: int = DEFAULT_MAX_EVALS, seed: int = 0,
                   out: str | os.PathLike[str] | None = None, compare: bool = True, figures: bool = True,
+                  pdf: bool = False,
                   progress: Callable[[int, int, float | None], None] | None = None) -> DesignResult:
     """Search the device geometry and transmission that minimise a motor objective (module docstring).
 
@@ -302,6 +315,7 @@ def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, o
         out: the output directory (None: nothing written).
         compare: re-run the full comparison with the base and the best device (the table).
         figures: write ``pareto.png``.
+        pdf: with ``figures``, also ``pareto.pdf``.
         progress: called as ``progress(evaluated, max_evals, best feasible objective or None)`` after each generation.
 
     Returns:
@@ -422,8 +436,9 @@ def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, o
         if figures:
             from ..report.design_figure import plot_design_pareto
 
-            result.files.append(plot_design_pareto(records, directory / "pareto.png", default=default_record,
-                                                   best=best_record, objective=objective))
+            for suffix in (".png", ".pdf") if pdf else (".png",):
+                result.files.append(plot_design_pareto(records, directory / f"pareto{suffix}", default=default_record,
+                                                       best=best_record, objective=objective))
         atomic_write_text(directory / "design.json", json.dumps(_jsonable(result.as_dict()), indent=2) + "\n")
         result.files.append(directory / "design.json")
     return result
