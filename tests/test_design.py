@@ -245,3 +245,15 @@ def test_a_full_campaign_on_two_cores_ends_in_minutes(tmp_path):
     assert res.search_seconds < 600
     assert res.feasible and res.best_summary is not None and all(res.best_summary["checks_passed"].values())
     assert res.best_record["peak_torque"] < 0.5 * res.default_record["peak_torque"]
+
+
+def test_without_a_feasible_design_the_least_infeasible_is_reported(tmp_path):
+    from robowalk_pin.pipeline.design import design_search
+
+    space = DesignSpace.default(limits=DesignLimits(max_torque_Nm=1.0))  # no device carries p W with 1 N·m
+    res = design_search(bounds=space, max_evals=45, jobs=1, seed=2, out=tmp_path / "d", figures=False)
+    assert not res.feasible and res.best_record["error"] is None
+    assert res.constraints["max_torque"]["status"] == "violated"
+    assert (tmp_path / "d" / "best.toml").is_file() and res.best_summary is not None
+    design = json.loads((tmp_path / "d" / "design.json").read_text())
+    assert design["found_feasible"] is False and design["feasible_evaluations"] == 0

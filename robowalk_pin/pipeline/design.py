@@ -400,11 +400,15 @@ def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, o
         _WORKER.clear()
     search_seconds = time.perf_counter() - t0
     fits = np.array([_fitness(r, objective) for r in records])
-    i_best = int(np.argmin(fits))
+    ran = np.array([r["error"] is None for r in records])  # without a feasible design: the least infeasible that ran
+    i_best = int(np.argmin(np.where(ran, fits, np.inf))) if ran.any() else int(np.argmin(fits))
     first = np.array([[r[k] for k in space.names] for r in records[:m * n]])  # x0 is in the first population
     default_record = records[int(np.argmin(np.abs(first - x0).max(axis=1)))]
     best_record = records[i_best]
-    best_params = space.candidate({k: best_record[k] for k in space.names})
+    try:
+        best_params = space.candidate({k: best_record[k] for k in space.names})
+    except ParameterError:  # not even a valid device was tried: keep the base
+        best_params, best_record = base, default_record
     if space.derived_coupler and math.isfinite(best_record["coupler_length"]):
         best_params = best_params.replace(coupler_length=best_record["coupler_length"])
     best_params = best_params.replace(name=f"robowalk design: {objective} (seed {seed})")
@@ -417,7 +421,9 @@ def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, o
     if directory is not None:
         best_params.to_toml(directory / "best.toml")
         result.files.append(directory / "best.toml")
-    if compare:
+    if compare and best_record["error"] is not None:  # the best cannot follow the gait: no comparison to run
+        result.default_summary = summary0
+    elif compare:
         result.default_summary = summary0
         if directory is not None:
             result.best_summary = run_comparison(options.replace(device=str(directory / "best.toml")), gait)[0]
