@@ -77,6 +77,11 @@ def plot_design_pareto(records: Sequence[Mapping[str, Any]], path: str | Path, d
             ax.scatter([p[0]], [p[1]], marker=marker, s=160 if marker == "*" else 70, facecolors="none" if
                        marker == "s" else "tab:red", edgecolors="tab:red", linewidths=1.5, zorder=4,
                        label=f"{name}: {p[1]:.1f} N·m, {p[0]:.1f} rpm, {100 * p[2]:.1f} % W")
+    marks = [p for p in (_point(default), _point(best)) if p is not None]
+    shown = np.vstack([feas[:, :2], np.array(marks).reshape(-1, 3)[:, :2]]) if feas.size or marks else infeas[:, :2]
+    if shown.size:  # the feasible designs' range: near-singular infeasible ones reach 10⁶ N·m
+        ax.set_xlim(0.0, 1.1 * float(np.percentile(shown[:, 0], 99.5)) + 1.0)
+        ax.set_ylim(0.0, 1.1 * float(np.percentile(shown[:, 1], 99.5)) + 1.0)
     style_axes(ax, ylabel="peak ON motor torque [N·m]", xlabel="peak ON motor speed [rpm]")
     ax.set_title("RoboWalk design candidates" + (f" (objective: {objective})" if objective else ""), fontsize=11)
     ax.legend(fontsize=8, loc="upper right")
