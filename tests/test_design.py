@@ -257,3 +257,21 @@ def test_without_a_feasible_design_the_least_infeasible_is_reported(tmp_path):
     assert (tmp_path / "d" / "best.toml").is_file() and res.best_summary is not None
     design = json.loads((tmp_path / "d" / "design.json").read_text())
     assert design["found_feasible"] is False and design["feasible_evaluations"] == 0
+
+
+def test_design_on_a_lab_trial_with_its_plates(data_dir):
+    """With --grf/--loads the human's part is the measured one; the best design's figures are compare's."""
+    from robowalk_pin.pipeline.design import design_search
+    from robowalk_pin.pipeline.trial import TrialOptions
+
+    options = TrialOptions(model=str(data_dir / "subject01.osim"), grf=str(data_dir / "subject01_walk_grf.mot"),
+                           loads=str(data_dir / "subject01_walk_grf.xml"))
+    res = design_search(str(data_dir / "subject01_walk_IK.mot"), options, max_evals=45, jobs=1, seed=1, figures=False)
+    best, summary = res.best_record, res.best_summary
+    assert res.feasible and all(summary["checks_passed"].values())
+    assert summary["ground_reactions"].startswith("measured")
+    assert best["peak_torque"] == pytest.approx(summary["motor"]["peak_torque_Nm"], rel=1e-9)
+    assert best["felt_load_reduction_of_weight"] == pytest.approx(summary["felt_load_reduction_ssp_of_weight"],
+                                                                  rel=1e-9)
+    assert res.default_record["peak_torque"] == pytest.approx(res.default_summary["motor"]["peak_torque_Nm"],
+                                                              rel=1e-9)

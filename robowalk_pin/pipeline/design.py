@@ -187,7 +187,8 @@ class DesignResult:
         objective: the objective minimised (:data:`~robowalk_pin.device.design_space.OBJECTIVES`).
         space: the design space searched.
         best: the best feasible design's parameters (the base device if none was feasible).
-        best_record, default_record: their candidates.csv rows.
+        best_record: its candidates.csv row.
+        default_record: the base device's (with its own coupler), in the same layout.
         records: every evaluated candidate (candidates.csv), in evaluation order.
         evaluations: number of candidates evaluated.
         search_seconds: the search's wall time [s] (the two full comparisons excluded).
@@ -326,7 +327,7 @@ def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, o
     """
     from scipy.optimize import differential_evolution
 
-    from ..device.design_space import OBJECTIVES, DesignSpace, DesignTrial
+    from ..device.design_space import OBJECTIVES, DesignSpace, DesignTrial, evaluate_design
     from ..device.motor import MotorSpec
     from ..io.report_dir import check_report_dir, mark_report_dir
     from .trial import TrialOptions, run_comparison
@@ -402,8 +403,9 @@ def design_search(gait: str | os.PathLike[str] | None = None, options=None, *, o
     fits = np.array([_fitness(r, objective) for r in records])
     ran = np.array([r["error"] is None for r in records])  # without a feasible design: the least infeasible that ran
     i_best = int(np.argmin(np.where(ran, fits, np.inf))) if ran.any() else int(np.argmin(fits))
-    first = np.array([[r[k] for k in space.names] for r in records[:m * n]])  # x0 is in the first population
-    default_record = records[int(np.argmin(np.abs(first - x0).max(axis=1)))]
+    # the base device itself (its own coupler; the search's first population holds it with the derived one)
+    default_record = _record(space, x0, evaluate_design(base, DesignTrial(result0.human, **arrays), space.limits, spec,
+                                                        derive=False))
     best_record = records[i_best]
     try:
         best_params = space.candidate({k: best_record[k] for k in space.names})
