@@ -275,3 +275,15 @@ def test_design_on_a_lab_trial_with_its_plates(data_dir):
                                                                   rel=1e-9)
     assert res.default_record["peak_torque"] == pytest.approx(res.default_summary["motor"]["peak_torque_Nm"],
                                                               rel=1e-9)
+
+
+def test_the_shipped_bounds_files_read():
+    from pathlib import Path
+
+    files = sorted((Path(__file__).resolve().parents[1] / "examples" / "design_bounds").glob("*.toml"))
+    assert len(files) == 4
+    for f in files:
+        space = DesignSpace.from_toml(f)
+        assert space.limits.max_speed_rpm == 20.0
+        lo, hi = space.lower_upper()
+        assert np.all(lo < hi)
