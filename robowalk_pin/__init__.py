@@ -90,11 +90,13 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
         prepare_gait,
     )
     from .multibody import TreeKinematics, load_pinocchio_model, validate_urdf
+    from .pipeline import design_search
     from .report import plot_motor_check
     from .verification import newton_residuals
 
 #: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
 _EXPORTS = {
+    "design_search": ".pipeline",
     "COORDINATES": ".conventions",
     "JOINT_COORDINATES": ".conventions",
     "OPENSIM_COORDINATES": ".conventions",
@@ -260,6 +262,8 @@ __all__ = [
     "newton_residuals",
     # report
     "plot_motor_check",
+    # pipeline
+    "design_search",
 ]
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

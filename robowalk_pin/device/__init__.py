@@ -5,6 +5,17 @@ from typing import TYPE_CHECKING
 from .._lazy import lazy_exports
 
 if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names load at first use
+    from .design_space import (
+        DEFAULT_BOUNDS,
+        OBJECTIVES,
+        VARIABLES,
+        DesignEvaluation,
+        DesignLimits,
+        DesignSpace,
+        DesignTrial,
+        derive_coupler,
+        evaluate_design,
+    )
     from .kernels import leg_pose, pose_constants
     from .kinematics import (
         ExoPose,
@@ -36,12 +47,23 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
         WORN_DEVICE_JOINTS,
         body_inertias,
         human_robowalk_urdf,
+        patch_device_geometry,
         robowalk_urdf,
         write_robowalk_urdfs,
     )
 
 #: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
 _EXPORTS = {
+    "patch_device_geometry": ".urdf",
+    "DEFAULT_BOUNDS": ".design_space",
+    "OBJECTIVES": ".design_space",
+    "VARIABLES": ".design_space",
+    "DesignEvaluation": ".design_space",
+    "DesignLimits": ".design_space",
+    "DesignSpace": ".design_space",
+    "DesignTrial": ".design_space",
+    "derive_coupler": ".design_space",
+    "evaluate_design": ".design_space",
     "leg_pose": ".kernels",
     "pose_constants": ".kernels",
     "ExoPose": ".kinematics",
@@ -86,8 +108,13 @@ _EXPORTS = {
 }
 
 __all__ = [
+    "DEFAULT_BOUNDS",
     "DEVICE_JOINTS",
     "DSP_SPLITS",
+    "DesignEvaluation",
+    "DesignLimits",
+    "DesignSpace",
+    "DesignTrial",
     "DeviceMotion",
     "EXAMPLE_MOTOR_SPEC",
     "ExoPose",
@@ -96,18 +123,22 @@ __all__ = [
     "MotorCheck",
     "MotorLimitedStrategy",
     "MotorSpec",
+    "OBJECTIVES",
     "PaperStrategy",
     "ROBOWALK_URDF",
     "RoboWalk",
     "RoboWalkParams",
     "SeatForceResult",
+    "VARIABLES",
     "WORN_DEVICE_JOINTS",
     "WornModel",
     "body_inertias",
     "check_motor",
     "circle_intersection",
+    "derive_coupler",
     "device_motion",
     "device_state",
+    "evaluate_design",
     "exo_ik",
     "human_anchors",
     "human_robowalk_urdf",
@@ -117,6 +148,7 @@ __all__ = [
     "loop_jacobian",
     "loop_residual",
     "paper_equations_residual",
+    "patch_device_geometry",
     "pose_constants",
     "rail_reference_pitch",
     "required_points",

@@ -18,6 +18,7 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
         trial_names,
         trial_options,
     )
+    from .design import DEFAULT_MAX_EVALS, DesignResult, design_search
     from .inverse_run import InverseDynamicsRun, plates_window, reference_differences, run_inverse_dynamics
     from .trial import (
         FORMULATION_TOLERANCE,
@@ -33,6 +34,9 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
 
 #: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
 _EXPORTS = {
+    "DEFAULT_MAX_EVALS": ".design",
+    "DesignResult": ".design",
+    "design_search": ".design",
     "ERROR_COLUMNS": ".batch",
     "BatchResult": ".batch",
     "dask_executor": ".batch",
@@ -64,6 +68,8 @@ _EXPORTS = {
 
 __all__ = [
     "BatchResult",
+    "DEFAULT_MAX_EVALS",
+    "DesignResult",
     "ERROR_COLUMNS",
     "FORMULATION_TOLERANCE",
     "InverseDynamicsRun",
@@ -76,6 +82,7 @@ __all__ = [
     "TRIAL_SUFFIXES",
     "TrialOptions",
     "dask_executor",
+    "design_search",
     "find_trials",
     "flatten",
     "is_complete",

@@ -5,6 +5,7 @@ from typing import TYPE_CHECKING
 from .._lazy import lazy_exports
 
 if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names load at first use
+    from .design_figure import plot_design_pareto
     from .figures import (
         REPORT_FIGURES,
         cycle_percent,
@@ -38,6 +39,7 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
 
 #: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
 _EXPORTS = {
+    "plot_design_pareto": ".design_figure",
     "REPORT_FIGURES": ".figures",
     "cycle_percent": ".cycles",
     "gait_cycles": ".cycles",
@@ -84,6 +86,7 @@ __all__ = [
     "gait_cycles",
     "joint_force_axes",
     "new_figure",
+    "plot_design_pareto",
     "plot_felt_load",
     "plot_joint_forces",
     "plot_joint_torques",
