@@ -36,8 +36,13 @@ import numpy as np
 __all__ = [
     "COORDINATES", "BASE_COORDINATES", "JOINT_COORDINATES", "AXIS_SIGN", "OpenSimCoordinate", "OPENSIM_COORDINATES",
     "OPENSIM_FOOT_BODIES", "OPENSIM_SIGN", "OS_TO_OURS", "SIDES", "CONTACT_POINTS", "SOLE_FRAMES", "GRAVITY",
-    "rotate", "rotation_y", "angle_of",
+    "rotate", "rotation_y", "angle_of", "PLATE_UNLOADED_N",
 ]
+
+#: Below this force magnitude [N] a force-plate sample loads nothing: its centre of pressure is undefined
+#: (plate software writes NaN, or a CoP computed from a near-zero force) and is filled from the nearest loaded
+#: sample (:mod:`robowalk_pin.io.plate_wrenches`, :mod:`robowalk_pin.io.c3d_plates`).
+PLATE_UNLOADED_N = 20.0
 
 #: The 10 generalised coordinates in the paper's eq. 1 order.
 COORDINATES: tuple[str, ...] = (

@@ -108,7 +108,7 @@ class ForcePlateData:
 
 
 def read_force_plates(path: str | os.PathLike[str]) -> ForcePlateData:
-    """Read a force-plate file (OpenSim ``.mot``/``.sto``) with any number of plates.
+    """Read a force-plate file (OpenSim ``.mot``/``.sto``, or a ``.c3d``: :mod:`robowalk_pin.io.c3d_plates`).
 
     Args:
         path: the file.
@@ -121,6 +121,10 @@ def read_force_plates(path: str | os.PathLike[str]) -> ForcePlateData:
             :func:`robowalk_pin.io.storage.read_storage`).
 
     """
+    if str(path).lower().endswith(".c3d"):
+        from .c3d_plates import read_c3d_table
+
+        return ForcePlateData(read_c3d_table(path))
     return ForcePlateData(read_storage(path))
 
 

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ..conventions import PLATE_UNLOADED_N
 from ..errors import GaitDataError, ModelFileError
 from .external_loads import GROUND, ExternalForce, ExternalLoads
 from .force_plates import ForcePlateData
@@ -97,8 +98,8 @@ def _check_ground_force(force: ExternalForce, index: int, where: str) -> str:
 
 #: Below this force magnitude [N] a plate sample loads nothing, so a missing (NaN) centre of pressure or
 #: torque there is harmless (plate software writes NaN for the CoP in swing): it is filled from the nearest
-#: valid sample. Above it a NaN is an error.
-UNLOADED_N = 20.0
+#: valid sample. Above it a NaN is an error (:data:`robowalk_pin.conventions.PLATE_UNLOADED_N`).
+UNLOADED_N = PLATE_UNLOADED_N
 
 
 def _fill_nearest(x: np.ndarray, bad: np.ndarray) -> np.ndarray:
