@@ -45,16 +45,15 @@ SWAPPED_FRACTION = 0.5
 _POINTS = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l", "sole_r", "sole_l")
 
 
-def plate_force_warnings(weight: float, loads: dict[str, tuple[np.ndarray, np.ndarray]], source: str) -> list[str]:
+def plate_force_warnings(weight: float, vertical: np.ndarray, source: str) -> list[str]:
     """The gates that need no kinematics: something is applied, and the mean vertical force against ``weight`` [N].
 
     Args:
         weight: the model's body weight m g [N].
-        loads: our foot body → (points (N, 2), wrenches (N, 3)).
+        vertical: (N,) the total vertical force the loads apply [N] (all bodies; a 3-D model's too).
         source: the plate file, named in each line.
     """
-    feet = {b: v for b, v in loads.items() if b in ("foot_r", "foot_l")}
-    fz = sum(np.nan_to_num(np.asarray(w, dtype=float)[:, 1]) for _, w in feet.values()) if feet else np.zeros(1)
+    fz = np.nan_to_num(np.asarray(vertical, dtype=float).ravel()) if np.size(vertical) else np.zeros(1)
     if not np.any(np.abs(fz) > 0.0):
         return [f"{source}: the loads apply no vertical force to either foot (an empty or mismatched loads file?)"]
     ratio = float(np.mean(fz)) / weight
@@ -77,8 +76,9 @@ def plate_warnings(human: HumanModel, gait: Gait, loads: dict[str, tuple[np.ndar
             (:func:`~robowalk_pin.io.plate_wrenches.body_wrenches`).
         source: the plate file, named in each line.
     """
-    out = plate_force_warnings(human.weight, loads, source)
     feet = {b: v for b, v in loads.items() if b in ("foot_r", "foot_l")}
+    total = sum((np.asarray(w, dtype=float)[:, 1] for _, w in feet.values()), np.zeros(gait.n_frames))
+    out = plate_force_warnings(human.weight, total, source)
     if not gait.has_base_translation or (out and "no vertical force" in out[0]):
         return out
     P = human.frame_positions(gait.q, _POINTS)

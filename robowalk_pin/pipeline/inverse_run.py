@@ -168,12 +168,14 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         m = OsimMotion.from_table(table, tree, cutoff_hz=lowpass, filter=filter, start=lo, end=hi)
         notes += list(m.notes)
         from ..dynamics.plate_checks import plate_force_warnings
-        from ..io.plate_wrenches import body_wrenches
 
-        weight = tree.kinematics.total_mass * float(np.linalg.norm(tree.model.gravity.linear))
-        _warn(plate_force_warnings(weight, body_wrenches(external, plates, m.time, OPENSIM_FOOT_BODIES), str(grf)),
-              notes)
-        tau = osim_inverse_dynamics(tree, m, ground_wrenches(external, plates, m.time), match_opensim=match_opensim)
+        gravity = np.asarray(tree.model.gravity.linear, dtype=float)
+        weight = tree.kinematics.total_mass * float(np.linalg.norm(gravity))
+        loads_3d = ground_wrenches(external, plates, m.time)
+        up = -gravity / np.linalg.norm(gravity)  # the file's vertical (OpenSim: +y)
+        vertical = sum((w[:, :3] @ up for w in loads_3d.values()), np.zeros(m.time.size))
+        _warn(plate_force_warnings(weight, vertical, str(grf)), notes)
+        tau = osim_inverse_dynamics(tree, m, loads_3d, match_opensim=match_opensim)
         mode = (f"full 3-D model, {len(tree.coordinates)} coordinates, measured ground reactions "
                 f"({Path(grf).name}, {Path(loads).name})"
                 + (", CustomJoint rates as Simbody's" if match_opensim else ""))
