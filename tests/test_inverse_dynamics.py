@@ -8,7 +8,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.dynamics.contact_solve import B_MATRIX
-from robowalk_pin.motion.phases import support_intervals, transition_share
+from robowalk_pin.motion.phases import dsp_plan, support_intervals, transition_share
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 ROWS = [0, 2, 4]
@@ -99,9 +99,11 @@ def test_ssp_equals_independent_least_squares(human, gait, results):
         np.testing.assert_allclose(r.tau[i, :3], 0.0, atol=1e-9)
 
 
-def test_dsp_min_norm_is_the_minimum_norm_solution(human, gait, results):
+def test_dsp_min_norm_is_the_weighted_minimum_norm_solution(human, gait, results):
+    """min_norm: minimum of ‖τ‖² + Σ‖F_k‖²/ε_k, ε_k = s_k / max(s) (1 − τ on the trailing foot, τ on the leading)."""
     r = results["min_norm"]
-    frames = np.flatnonzero(r.phase == rw.Phase.DSP)[::5]
+    trailing, progress, _ = dsp_plan(r.time, r.phase)
+    frames = np.flatnonzero((r.phase == rw.Phase.DSP) & (trailing >= 0))[::5]
     assert frames.size > 5
     rng = np.random.default_rng(3)
     for i in frames:
@@ -109,11 +111,34 @@ def test_dsp_min_norm_is_the_minimum_norm_solution(human, gait, results):
         A = np.hstack([B_MATRIX, Jr.T, Jl.T])
         x = np.concatenate([r.tau[i, 3:], r.wrenches[i, 0], r.wrenches[i, 1]])
         assert np.abs(A @ x - b).max() <= 1e-9
-        x_ref, *_ = np.linalg.lstsq(A, b, rcond=None)  # numpy's min-norm solution of a wide system
-        np.testing.assert_allclose(x, x_ref, atol=1e-8)
-        null = np.linalg.svd(A)[2][10:]  # any other solution adds a null-space vector: larger norm
-        other = x + null.T @ rng.normal(size=3)
-        assert np.linalg.norm(other) > np.linalg.norm(x)
+        s_trail = 1.0 - progress[i]
+        s = (s_trail, 1.0 - s_trail) if trailing[i] == 0 else (1.0 - s_trail, s_trail)
+        eps = np.array(s) / max(s)
+        w = np.sqrt(np.concatenate([np.ones(7), np.full(3, eps[0]), np.full(3, eps[1])]))
+        y, *_ = np.linalg.lstsq(A * w, b, rcond=None)  # numpy's min-norm solution of the scaled wide system
+        np.testing.assert_allclose(x, w * y, atol=1e-8)
+        null = np.linalg.svd(A * w)[2][10:]  # any other solution adds a null-space vector: larger weighted norm
+        other = y + null.T @ rng.normal(size=3)
+        assert np.linalg.norm(other) > np.linalg.norm(y)
+    # at mid double support (equal weights) it is the paper's plain minimum norm x = Aᵀ(AAᵀ)⁻¹b
+    known = np.flatnonzero((r.phase == rw.Phase.DSP) & (trailing >= 0))
+    mid = int(known[np.argmin(np.abs(progress[known] - 0.5))])
+    b, Jr, Jl = _b_and_jacobians(human, gait.q[mid], gait.v[mid], gait.a[mid])
+    Fr, Fl = rw.solve_min_norm(b, Jr, Jl)
+    assert abs(progress[mid] - 0.5) < 0.05
+    np.testing.assert_allclose(r.wrenches[mid, 0], Fr, rtol=0.2, atol=5.0)
+
+
+def test_dsp_hand_over_is_continuous(human, gait, results):
+    """Every method hands the load over continuously: the arriving/leaving foot starts/ends near zero."""
+    for method, r in results.items():
+        for a, b in support_intervals(r.phase, rw.Phase.DSP):
+            if a == 0 or b >= r.time.size:
+                continue
+            trail = 0 if r.phase[a - 1] == rw.Phase.SSP_RIGHT else 1
+            total = r.wrenches[a, :, 1].sum()
+            assert r.wrenches[a, 1 - trail, 1] < 0.15 * total, method  # the leading foot just arrived
+            assert r.wrenches[b - 1, trail, 1] < 0.15 * total, method  # the trailing foot is about to leave
 
 
 def test_paper_eq17_is_not_a_pseudo_inverse(human, gait, results):

@@ -18,12 +18,22 @@ total external load: ``b_base = J_r,baseᵀ F_r + J_l,baseᵀ F_l``; the other s
   - :func:`solve_min_norm` — the minimum-norm solution ``x = Aᵀ(AAᵀ)⁻¹b`` of ``A = [B Jᵀ_r Jᵀ_l]``
     (the paper's eq. 17 writes ``A(AᵀA)⁻¹``, which is not a pseudo-inverse of a wide matrix; it
     mixes N and N·m, kept for reproduction);
-  - :func:`solve_smooth_batch` — the trailing foot carries a share ``s`` of the total vertical force
-    that falls from 1 to 0 over the double-support interval (linearly by default). The lighter foot
-    gets its share at its lowest contact point (heel at strike, toe at push-off) with its force
-    pointing at the centre of mass; the heavier foot carries the rest of force and moment;
+  - :func:`solve_shared_batch` — the trailing foot carries a share ``s`` of the total vertical force
+    that falls from 1 to 0 over the double-support interval (linearly by default), the leading foot
+    ``1 − s``. Each foot's force points from a nominal centre of pressure (trailing toe, leading
+    heel) at the centre of mass, the rest of ΣFx shared in proportion ``s``; the moment the base
+    still needs goes to the feet in proportion to ``F_z²`` (each CoP moves from its nominal point by
+    ``λ F_z``). Every wrench is a continuous function of ``s``, and a foot whose share is zero
+    carries nothing: the hand-over at heel strike and toe off is continuous.
+    (:func:`solve_smooth_batch` is the older one-foot-prescribed form, kept for callers.)
   - :class:`TorqueQP` — minimum Σ τ_j² subject to the base equations, Fz ≥ 0, friction cone
-    ``|Fx| ≤ μ Fz`` and centre of pressure between heel and toe, solved with ``proxsuite``.
+    ``|Fx| ≤ μ Fz``, centre of pressure between heel and toe and an optional cap ``Fz ≤ F_max``
+    (the hand-over ramp of :func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`), solved with
+    ``proxsuite``.
+
+The minimum-norm solve takes per-foot weights too: ``x = W Aᵀ(A W Aᵀ)⁻¹ b`` with
+``W = diag(I₇, ε_r I₃, ε_l I₃)`` minimises ``‖τ‖² + Σ_k ‖F_k‖²/ε_k``; ε = 1 is the paper's form and
+``ε_k → 0`` hands the whole load continuously to the other foot.
 """
 
 from __future__ import annotations
@@ -33,7 +43,8 @@ import numpy as np
 from ..multibody.kernels import batch_solve
 
 __all__ = [
-    "B_MATRIX", "solve_min_norm", "solve_single_batch", "solve_min_norm_batch", "solve_smooth_batch", "TorqueQP",
+    "B_MATRIX", "solve_min_norm", "solve_single_batch", "solve_min_norm_batch", "solve_smooth_batch",
+    "solve_shared_batch", "TorqueQP",
     "wrench_for_cop", "cop_from_wrench",
 ]
 
@@ -65,12 +76,56 @@ def solve_single_batch(b: np.ndarray, J: np.ndarray) -> np.ndarray:
     return batch_solve(_T(J[:, :, :3]), b[:, :3])
 
 
-def solve_min_norm_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`solve_min_norm` over M frames: x = Aᵀ(AAᵀ)⁻¹b per frame → (F_r, F_l), each (M, 3)."""
+def solve_min_norm_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray,
+                         weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`solve_min_norm` over M frames: x = W Aᵀ(A W Aᵀ)⁻¹b per frame → (F_r, F_l), each (M, 3).
+
+    ``weights`` (M, 2): per-foot ε_k of ``W = diag(I₇, ε_r I₃, ε_l I₃)`` (x then minimises
+    ``‖τ‖² + Σ_k ‖F_k‖²/ε_k``); None: ε = 1, the plain minimum norm x = Aᵀ(AAᵀ)⁻¹b.
+    """
     m = b.shape[0]
     A = np.concatenate([np.broadcast_to(B_MATRIX, (m, 10, 7)), _T(Jr), _T(Jl)], axis=2)
-    x = np.einsum("mji,mj->mi", A, batch_solve(A @ _T(A), b))
+    w = np.ones((m, 13))
+    if weights is not None:
+        w[:, 7:10], w[:, 10:13] = weights[:, :1], weights[:, 1:2]
+    Aw = A * w[:, None, :]
+    x = w * np.einsum("mji,mj->mi", A, batch_solve(Aw @ _T(A), b))
     return x[:, 7:10], x[:, 10:13]
+
+
+def solve_shared_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, share: np.ndarray, nominal_cop: np.ndarray,
+                       soles: np.ndarray, com: np.ndarray, ground: float) -> tuple[np.ndarray, np.ndarray]:
+    """DSP over M frames with the right foot's share ``s`` of ΣFz given: continuous in ``s`` (module docstring).
+
+    With ``s_r = s``, ``s_l = 1 − s``, ΣF = (b₀, b₁) (the base rows), the CoM (x_G, z_G) and nominal
+    centres of pressure c̄_k:
+
+    * ``F_z,k = s_k b₁``;
+    * ``F_x,k = f_k + s_k (b₀ − Σ f)``, ``f_k = F_z,k (x_G − c̄_k)/(z_G − ground)`` (pointing at the CoM);
+    * ``M_y,k = (p_x,k − c̄_k) F_z,k − (p_z,k − ground) F_x,k + r F_z,k² / Σ F_z²``, where ``r`` is what the
+      base's pitch row still needs (each CoP moves from c̄_k by ``−r F_z,k / Σ F_z²``).
+
+    Args:
+        b: (M, 10) RNEA generalised forces (less known loads).
+        Jr: (M, 3, 10) sagittal Jacobian of the right sole point.
+        Jl: (M, 3, 10) ... of the left.
+        share: (M,) s, the right foot's share of ΣFz.
+        nominal_cop: (M, 2) c̄ of the right/left foot [m].
+        soles: (M, 2, 2) sole points (x, z) [m].
+        com: (M, 2) centre of mass (x, z) [m].
+        ground: ground height [m].
+
+    Returns:
+        (F_r, F_l), each (M, 3).
+    """
+    s = np.stack([share, 1.0 - share], axis=1)
+    fz = s * b[:, 1:2]
+    f = fz * (com[:, None, 0] - nominal_cop) / (com[:, None, 1] - ground)
+    fx = f + s * (b[:, 0] - f.sum(axis=1))[:, None]
+    F = wrench_for_cop(fx, fz, nominal_cop, soles, ground)
+    rest = b[:, :3] - np.einsum("mij,mi->mj", Jr[:, :, :3], F[:, 0]) - np.einsum("mij,mi->mj", Jl[:, :, :3], F[:, 1])
+    F[:, :, 2] += fz**2 / np.sum(fz**2, axis=1, keepdims=True) * rest[:, 2:3]
+    return F[:, 0], F[:, 1]
 
 
 def solve_smooth_batch(b: np.ndarray, J_trail: np.ndarray, J_lead: np.ndarray, share: np.ndarray,
@@ -117,7 +172,8 @@ class TorqueQP:
 
     * ``J_r,baseᵀ F_r + J_l,baseᵀ F_l = b_base`` (3 equalities),
     * per foot: ``Fz ≥ fz_min``, ``|Fx| ≤ μ Fz``, and the centre of pressure
-      ``c = p_x − (My + (p_z − g) Fx)/Fz`` within [heel_x, toe_x]: linear in F once multiplied by Fz.
+      ``c = p_x − (My + (p_z − g) Fx)/Fz`` within [heel_x, toe_x]: linear in F once multiplied by Fz;
+    * optionally per foot ``Fz ≤ F_max`` (``fz_max`` of :meth:`solve`).
 
     The equalities are then re-imposed exactly by solving the left foot from the right one
     (the QP's tolerance is ~1e-9, the Newton check wants round-off).
@@ -129,24 +185,24 @@ class TorqueQP:
     """
 
     def __init__(self, friction: float = 0.6, regularization: float = 1e-6, fz_min: float = 0.0):
-        """Create the proxsuite solver (6 variables, 3 equalities, 10 inequalities)."""
+        """Create the proxsuite solver (6 variables, 3 equalities, 12 inequalities)."""
         import proxsuite
 
         self.friction = float(friction)
         self.regularization = float(regularization)
         self.fz_min = float(fz_min)
         self._proxsuite = proxsuite
-        self._qp = proxsuite.proxqp.dense.QP(6, 3, 10)
+        self._qp = proxsuite.proxqp.dense.QP(6, 3, 12)
         self._qp.settings.eps_abs = 1e-9
         self._qp.settings.eps_rel = 0.0
         self._qp.settings.max_iter = 1000
         self._initialised = False
-        self._C = np.zeros((10, 6))
-        self._l = np.full(10, -1e20)
-        self._u = np.zeros(10)
+        self._C = np.zeros((12, 6))
+        self._l = np.full(12, -1e20)
+        self._u = np.zeros(12)
 
     def solve(self, b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, feet: tuple[tuple[np.ndarray, float, float], ...],
-              ground: float = 0.0) -> tuple[np.ndarray, np.ndarray, bool]:
+              ground: float = 0.0, fz_max: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray, bool]:
         """Solve one frame.
 
         Args:
@@ -155,6 +211,7 @@ class TorqueQP:
             Jl: (3, 10) sagittal Jacobian of the left sole point.
             feet: per foot (right, left): (sole point (x, z), heel_x, toe_x) on the ground.
             ground: ground height [m].
+            fz_max: upper bounds of the right/left vertical force [N] (None: unbounded).
 
         Returns:
             (F_r, F_l, ok): ``ok`` is False when the QP did not converge or is infeasible.
@@ -178,6 +235,8 @@ class TorqueQP:
             C[r + 3, o], C[r + 3, o + 1], C[r + 3, o + 2] = -pz, px - toe_x, -1.0
             C[r + 4, o], C[r + 4, o + 1], C[r + 4, o + 2] = pz, heel_x - px, 1.0
             up[r + 1: r + 5] = 0.0
+            C[10 + k, o + 1] = 1.0  # Fz ≤ fz_max
+            up[10 + k] = 1e20 if fz_max is None else float(fz_max[k])
         if not self._initialised:
             self._qp.init(H, g, A_eq, b[:3], C, lo, up)
             self._initialised = True

@@ -5,6 +5,17 @@ Per frame: ``b = rnea(q, q̇, q̈) = M q̈ + h`` and the sagittal rows of the so
 :mod:`robowalk_pin.dynamics.contact_solve` according to the support phase. The result holds joint torques
 (eq. 13 order), each foot's contact wrench at its sole point, the ground reaction force and the
 centre of pressure on the ground, and the phase per frame.
+
+Double support is solved so that every wrench, CoP and joint moment is continuous across it, the
+hand-over at heel strike and toe off included (a foot that is about to leave or has just arrived
+carries nothing). With the progress τ ∈ [0, 1] of a double support and the trailing foot's share
+``s(τ)`` (:func:`~robowalk_pin.motion.phases.transition_share`):
+
+* ``smooth``: :func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch` with shares ``s``, ``1 − s``;
+* ``min_norm``: the weighted minimum norm with ``ε_k = s_k / max(s_r, s_l)`` (linear s) — the paper's
+  plain minimum norm at mid double support, the single-support solution at its ends;
+* ``qp``: the torque QP with ``F_z,k ≤ min(1, s_k/h) ΣF_z`` (linear s, h = :data:`QP_HANDOVER`); where it is
+  infeasible, the ``smooth`` distribution (flag ``qp_fallback``).
 """
 
 from __future__ import annotations
@@ -28,10 +39,9 @@ from ..motion.preparation import FOOT_OFF_GROUND_M, detect_contacts, ground_heig
 from .contact_solve import (
     TorqueQP,
     cop_from_wrench,
-    solve_min_norm,
     solve_min_norm_batch,
+    solve_shared_batch,
     solve_single_batch,
-    solve_smooth_batch,
 )
 from .terms import HumanTerms, human_terms
 
@@ -41,6 +51,8 @@ __all__ = [
 
 #: Double-support distributions accepted by :func:`inverse_dynamics`.
 DSP_METHODS = ("smooth", "min_norm", "qp")
+#: Fraction of a double support over which the QP's cap on a foot's vertical force ramps (module docstring).
+QP_HANDOVER = 1.0
 
 
 @dataclass(frozen=True)
@@ -215,14 +227,23 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         F[idx, k] = solve_single_batch(b[idx], J[idx, k])
     double = phase == Phase.DSP
     if dsp == "min_norm":
-        _min_norm(b, J, F, np.flatnonzero(double))
+        known = double & (trailing >= 0)
+        _min_norm(b, J, F, np.flatnonzero(double & ~known))
+        idx = np.flatnonzero(known)
+        s = _shares(trailing[idx], progress[idx])
+        _min_norm(b, J, F, idx, s / s.max(axis=1, keepdims=True))
     elif dsp == "smooth":
         unknown = np.flatnonzero(double & (trailing < 0))
         flags["dsp_unknown_trailing"] = unknown
         _min_norm(b, J, F, unknown)
         _smooth(b, terms, F, np.flatnonzero(double & (trailing >= 0)), trailing, progress, transition, ground)
     else:
-        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), TorqueQP(friction=friction), ground)
+        cap = np.full((n, 2), np.inf)
+        known = double & (trailing >= 0)
+        _min_norm(b, J, F, np.flatnonzero(double & ~known))
+        _smooth(b, terms, F, np.flatnonzero(known), trailing, progress, "linear", ground)  # where the QP fails
+        cap[known] = np.minimum(1.0, _shares(trailing[known], progress[known]) / QP_HANDOVER) * b[known, 1:2]
+        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), TorqueQP(friction=friction), ground, cap)
     if prescribed is not None:
         prescribed = np.asarray(prescribed, dtype=float)
         if prescribed.shape != (n, 2, 3):
@@ -252,45 +273,51 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
     )
 
 
-def _min_norm(b: np.ndarray, J: np.ndarray, F: np.ndarray, idx: np.ndarray) -> None:
+def _shares(trailing: np.ndarray, progress: np.ndarray, transition: str = "linear") -> np.ndarray:
+    """(M, 2) share of ΣF_z of the right/left foot: s(τ) on the trailing foot, 1 − s on the other."""
+    s = transition_share(progress, transition)
+    return np.where((trailing == 0)[:, None], np.stack([s, 1 - s], axis=1), np.stack([1 - s, s], axis=1))
+
+
+def _min_norm(b: np.ndarray, J: np.ndarray, F: np.ndarray, idx: np.ndarray, weights: np.ndarray | None = None) -> None:
     if idx.size:
-        F[idx, 0], F[idx, 1] = solve_min_norm_batch(b[idx], J[idx, 0], J[idx, 1])
+        F[idx, 0], F[idx, 1] = solve_min_norm_batch(b[idx], J[idx, 0], J[idx, 1], weights)
 
 
 def _smooth(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: np.ndarray,
             progress: np.ndarray, transition: str, ground: float) -> None:
-    """The smooth transition (:func:`~robowalk_pin.dynamics.contact_solve.solve_smooth_batch`) on the frames ``idx``.
+    """The smooth transition (:func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch`) on the frames ``idx``.
 
-    The lighter foot k (share s_k ≤ ½) gets its share of the vertical load at its lowest contact
-    point c (heel at strike, toe at push-off), its force pointing at the centre of mass
-    (``F_x = s_k ΣF_z (x_com − c_x)/(z_com − ground)``, the inverted-pendulum picture of walking);
-    the heavier foot takes the rest of the load and moment (a CoP of a light foot is ill-defined).
+    The trailing foot carries ``s(τ)`` of ΣF_z with its nominal CoP at its toe, the leading foot the
+    rest with its nominal CoP at its heel; each force points at the centre of mass (the
+    inverted-pendulum picture of walking), and the moment the base still needs moves each CoP in
+    proportion to that foot's load, so a light foot's CoP stays at its nominal point.
     """
     if not idx.size:
         return
-    share = transition_share(progress[idx], transition)
-    trail = trailing[idx]
-    k = np.where(share < 0.5, trail, 1 - trail)
-    s_k = np.where(k == trail, share, 1.0 - share)
-    rows = np.arange(idx.size)
-    points = terms.heel_toe[idx, k]  # (M, heel/toe, x/z)
-    cx = points[rows, np.argmin(points[..., 1], axis=1), 0]
-    com = terms.com[idx]
-    fx = s_k * b[idx, 1] * (com[:, 0] - cx) / (com[:, 2] - ground)
-    Fk, Fo = solve_smooth_batch(b[idx], terms.J[idx, k], terms.J[idx, 1 - k], s_k, terms.soles[idx, k], cx, ground,
-                                fx)
-    F[idx, k] = Fk
-    F[idx, 1 - k] = Fo
+    s = _shares(trailing[idx], progress[idx], transition)
+    heel_toe = terms.heel_toe[idx]  # (M, foot, heel/toe, x/z)
+    lead_is_left = (trailing[idx] == 0)
+    nominal = np.where(lead_is_left[:, None], np.stack([heel_toe[:, 0, 1, 0], heel_toe[:, 1, 0, 0]], axis=1),
+                       np.stack([heel_toe[:, 0, 0, 0], heel_toe[:, 1, 1, 0]], axis=1))
+    com = terms.com[idx][:, [0, 2]]
+    F[idx, 0], F[idx, 1] = solve_shared_batch(b[idx], terms.J[idx, 0], terms.J[idx, 1], s[:, 0], nominal,
+                                              terms.soles[idx], com, ground)
 
 
-def _qp(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, qp: TorqueQP, ground: float) -> list[int]:
-    """The torque QP frame by frame on ``idx``; frames where it fails fall back to min-norm (returned)."""
+def _qp(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, qp: TorqueQP, ground: float,
+        cap: np.ndarray) -> list[int]:
+    """The torque QP frame by frame on ``idx``; frames where it fails keep the wrenches already in ``F`` (returned).
+
+    ``cap``: (N, 2) upper bound of each foot's F_z (inf: none).
+    """
     fallback = []
     for i in idx:
         feet = tuple((terms.soles[i, k], terms.heel_toe[i, k, 0, 0], terms.heel_toe[i, k, 1, 0]) for k in range(2))
-        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground)
-        if not ok:
+        fz_max = (float(min(cap[i, 0], 1e20)), float(min(cap[i, 1], 1e20)))
+        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground, fz_max)
+        if not ok:  # keep the smooth distribution already in F (min-norm where the trailing foot is unknown)
             fallback.append(int(i))
-            Fr, Fl = solve_min_norm(b[i], terms.J[i, 0], terms.J[i, 1])
+            continue
         F[i, 0], F[i, 1] = Fr, Fl
     return fallback
