@@ -17,27 +17,42 @@ gets the joint angles by inverse kinematics of each leg:
   length in single support and moves from the trailing forefoot to the leading foot in double
   support (S. Kajita et al., IEEE/RSJ IROS 2001). The ground reaction the motion needs therefore
   stays under the feet.
-* **Pelvis**: mean anterior tilt 10° with a 4° arc twice per stride (M. P. Kadaba,
-  H. K. Ramakrishnan, M. E. Wootten, *J. Orthop. Res.* 8 (1990) 383–392). Height: a sinusoid twice
-  per stride, highest at 25 % and 75 %, set so that the leading knee is flexed 5° at initial
-  contact and the stance knee 5° at 25 % (Perry) — its excursion follows from the leg geometry;
-  the loading-response knee flexion emerges.
+* **Pelvis**: anterior tilt with a 4° arc twice per stride (M. P. Kadaba, H. K. Ramakrishnan,
+  M. E. Wootten, *J. Orthop. Res.* 8 (1990) 383–392); mean 5°, the low end of Kadaba's range, so that
+  the thigh's late-stance extension (~10–12° behind vertical, D. A. Winter, *Biomechanics and Motor
+  Control of Human Movement*, 4th ed., Wiley 2009, ch. 4) reads as hip extension. Height: a
+  sinusoid twice per stride, highest at mid single support (31 %), whose peak-to-peak excursion is
+  the centre-of-mass excursion measured by M. S. Orendurff et al., *J. Rehabil. Res. Dev.* 41 (2004)
+  829–834 (2.7 cm at 0.7 m/s rising 2.3 cm per m/s; scaled by leg length / 0.9 m); its mean is the
+  highest that keeps the stance knee flexed at least 4° at contact and 5° at the peak (Perry), and
+  it is lowered smoothly where a heel-down leg could not reach. The loading-response knee flexion
+  follows from it.
+* **Knee**: a periodic C² spline through Perry's and Winter's normal knee flexion (3° at contact,
+  17° at 13 %, 4° at 38 %, 9° at 50 %, 38° at toe off, 61° at 73 %, 32° at 87 %). The stance knee
+  up to heel rise follows from the pelvis (above); in the forefoot rocker a cubic Hermite takes the
+  knee from its heel-rise value to the spline's toe-off value and slope, and the foot's pitch is
+  solved so that the leg reaches; in swing the knee is the spline.
 * **Feet**: the foot is 25° toe-up at initial contact and rotates about the heel to flat (heel
-  rocker), stays flat, then rotates about the toe (forefoot rocker) as far as the leg needs for a
-  knee that flexes smoothly from its mid-stance value to 45° at toe off (Perry: ~40°). The swing foot
-  ankle follows a quintic path from its toe-off pose to the next contact pose that matches
-  position, velocity and acceleration at both ends, lifted 2 cm at mid swing; the swing ankle
-  returns from its toe-off angle to neutral by 80 % (Perry) and on to its contact value.
+  rocker), stays flat, then rotates about the toe (forefoot rocker). The swing ankle's x follows a
+  quintic from its toe-off pose to the next contact pose (position, velocity and acceleration
+  matched at both ends) and its height follows from the hip and the planned knee; the swing ankle
+  angle returns to neutral (or keeps a dorsiflexed toe-off angle) by 68 % and dorsiflexes on to its
+  contact value, so the toe clears the ground.
 * **Trunk**: ~4° forward lean with ±1° oscillation.
+* **Speed only**: given the speed alone, cadence and step keep the default walk ratio step/cadence
+  (constant across speeds: Y. Sekiya, H. Nagasaki, *Gait Posture* 7 (1998) 225–227), so
+  cadence = √(60 v · 105 / 0.55) steps/min.
 
 Speed, cadence and step length are linked by speed = step length × cadence / 60; give any two.
 Every signal is finally represented by its Fourier series up to ``harmonics``, so q, q̇, q̈ are
 exact derivatives of one smooth periodic trajectory. The tests check the resulting joint angles
 against normative ranges and the kinematic closure (no slip, both feet down in double support).
 
-Known limitations: with the knee driving push-off, the ankle is still ~5° dorsiflexed at toe off
-where measured walking shows 15–20° of plantarflexion, the swing knee peaks near 73° (60–65°
-measured), and peak joint moments exceed measured ones (the plan is kinematic, not dynamic).
+Known limitations (measured by ``tests/test_normal_gait_bands.py``): joint angles, hip extension,
+swing knee and the vertical ground reaction are within normative bands at 0.8–1.4 m/s, but above
+~1 m/s the stance knee stays flexed (29° in loading response at 1.1 m/s), the centre of pressure
+runs to the toe only in the last 5 % of single support, and the peak ankle moment (2.4 N·m/kg at
+1.1 m/s) and hip moments exceed measured walking; the ankle is still dorsiflexed at toe off.
 """
 
 from __future__ import annotations
@@ -45,7 +60,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..conventions import COORDINATES, rotate
 from ..errors import GaitDataError
@@ -73,16 +88,18 @@ class GaitPlan:
     heel_rise = 0.34
     toe_off = STANCE_FRACTION
     contact_pitch = -25.0  # foot pitch at initial contact (toe up)
-    knee_at_contact = 5.0
+    #: knee flexion (cycle fraction, degrees) of the whole cycle (Perry & Burnfield; Winter 2009)
+    knee_knots = ((0.0, 3.0), (0.13, 17.0), (0.38, 4.0), (0.50, 9.0), (0.62, 38.0), (0.73, 61.0), (0.87, 32.0))
+    knee_at_contact = 4.0  # the stance knee's least flexion at contact and at the pelvis peak (Perry: 5°)
     knee_mid_stance = 5.0
-    knee_at_toe_off = 45.0
-    height_peak = 0.25  # cycle fraction of the highest pelvis
-    cop_start = 0.25  # CoP at the start of single support, fraction of the foot length from the heel
-    cop_end = 0.90  # ... at its end (push-off over the toes)
-    pelvis_tilt_mean = 10.0
+    height_peak = 0.31  # cycle fraction of the highest pelvis (mid single support)
+    excursion_at_07 = 0.027  # vertical CoM excursion [m] at 0.7 m/s, and its rise per m/s (Orendurff 2004)
+    excursion_slope = 0.023
+    cop_start = 0.20  # CoP at the start of single support, fraction of the foot length from the heel
+    cop_end = 0.75  # ... at its end (push-off over the forefoot)
+    pelvis_tilt_mean = 5.0
     pelvis_tilt_amplitude = 2.0
-    swing_lift = 0.02
-    ankle_neutral_at = 0.80  # cycle fraction at which the swing ankle is back at neutral
+    ankle_neutral_at = 0.68  # cycle fraction at which the swing ankle is back at neutral
     trunk_lean = 4.0
     trunk_amplitude = 1.0
 
@@ -198,107 +215,34 @@ def _heel_phase_foot(phi: np.ndarray, g: _Geometry, plan: type[GaitPlan]):
     return ax, az, beta, heel_phase
 
 
-def _right_foot(phi, hip_x, hip_z, step: float, period: float, g: _Geometry, plan: type[GaitPlan]):
-    """Ankle (x, z) and pitch β of the right foot over the cycle grid, heel contact at x = 0.
+def _knee_plan(phi: np.ndarray, plan: type[GaitPlan]) -> np.ndarray:
+    """Planned knee flexion κ(φ) [rad]: the periodic cubic spline (C²) through ``plan.knee_knots``."""
+    p, k = (np.array(v, dtype=float) for v in zip(*plan.knee_knots, strict=True))
+    spline = CubicSpline(np.append(p, 1.0), np.radians(np.append(k, k[0])), bc_type="periodic")
+    return spline(phi)
 
-    Heel rocker and foot flat are prescribed; in the forefoot rocker the pitch is solved so that
-    the knee follows a PCHIP from its value at heel rise to ``knee_at_toe_off``; the swing is a
-    quintic between the toe-off and the next contact poses.
+
+def _pelvis_height(phi: np.ndarray, hx: np.ndarray, speed: float, step: float, g: _Geometry,
+                   plan: type[GaitPlan]) -> np.ndarray:
+    """Hip height: ``z̄ + (e/2) cos 4π(φ − φ_max)``, lowered smoothly where a heel-down leg cannot reach.
+
+    The excursion e(v) = e₀ + e′ (v − 0.7 m/s) of the centre of mass (Orendurff et al. 2004, scaled by
+    leg length / 0.9 m), highest at ``plan.height_peak``; z̄ is the highest value for which the leading
+    knee is flexed at least ``knee_at_contact`` at initial contact and the stance knee at least
+    ``knee_mid_stance`` at the peak (:func:`_within_reach` then keeps every heel-down leg in reach).
     """
-    n = phi.size
-    dphi = 1.0 / n
-    ax, az, beta, heel_phase = _heel_phase_foot(phi, g, plan)
-    # forefoot rocker: knee from its heel-rise value to the toe-off value
-    i_hr = int(np.searchsorted(phi, plan.heel_rise, side="right")) - 1
-    p1, p2, _ = _leg_ik(hip_x[i_hr], hip_z[i_hr], ax[i_hr], az[i_hr], g.thigh, g.shank)
-    knee_hr = float(p2 - p1)
-    toe = (phi > plan.heel_rise) & (phi <= plan.toe_off)
-    knee = PchipInterpolator([plan.heel_rise, plan.heel_rise + dphi, plan.toe_off],
-                             [knee_hr, knee_hr, math.radians(plan.knee_at_toe_off)])(phi[toe])
-    D = g.reach(knee)
-    lo, hi = np.zeros(toe.sum()), np.full(toe.sum(), math.radians(85.0))
-
-    toe_x = float(g.toe[0] - g.heel[0])  # toe contact x (heel contact at 0)
-    for _ in range(60):  # bisection: the ankle rises (and so the hip distance falls) as β grows
-        mid = 0.5 * (lo + hi)
-        x, z = g.ankle_on_toe(toe_x, mid)
-        far = np.hypot(x - hip_x[toe], z - hip_z[toe]) > D
-        lo, hi = np.where(far, mid, lo), np.where(far, hi, mid)
-    beta[toe] = 0.5 * (lo + hi)
-    x, z = g.ankle_on_toe(toe_x, beta[toe])
-    # where even the flat foot leaves the hip closer than the planned knee allows, the foot stays
-    # flat (β = 0) and the knee flexes more: the heel rises only once the leg needs it
-    miss = np.hypot(x - hip_x[toe], z - hip_z[toe]) - D
-    if np.any(miss > 1e-6) or np.any((miss < -1e-6) & (beta[toe] > 1e-6)):
-        raise GaitDataError(f"step length {step} m cannot be planned: the trailing foot cannot roll far enough "
-                            "over its toe to keep the leg on the ground")
-    ax[toe], az[toe] = x, z
-    # swing: quintic from the toe-off pose (one-sided differences) to the next contact pose
-    i_to = int(np.flatnonzero(toe)[-1])
-    dt = dphi * period
-    span_t = (1.0 - phi[i_to]) * period
-    s = (phi[i_to + 1:] - phi[i_to]) / (1.0 - phi[i_to])
-    for arr, shift in ((ax, 2 * step), (az, 0.0)):
-        p0 = arr[i_to]
-        v0 = (3 * arr[i_to] - 4 * arr[i_to - 1] + arr[i_to - 2]) / (2 * dt)
-        a0 = (2 * arr[i_to] - 5 * arr[i_to - 1] + 4 * arr[i_to - 2] - arr[i_to - 3]) / dt**2
-        p1 = arr[0] + shift
-        v1 = (-3 * arr[0] + 4 * arr[1] - arr[2]) / (2 * dt)
-        a1 = (2 * arr[0] - 5 * arr[1] + 4 * arr[2] - arr[3]) / dt**2
-        arr[i_to + 1:] = _quintic(p0, v0, a0, p1, v1, a1, span_t, s)
-    az[i_to + 1:] += plan.swing_lift * 64.0 * s**3 * (1.0 - s) ** 3
-    beta[i_to + 1:] = np.nan  # the swing foot's pitch follows from its ankle angle (see _assemble)
-    return ax, az, beta
-
-
-def _soft_reach(hx, hz, ax, az, legs: float, swing: np.ndarray, limit: float = 0.9995, width: float = 2e-4):
-    """Pull a swing ankle that the planned path takes beyond reach back, smoothly, below ``limit``.
-
-    The reach r = |A − H| / (L1 + L2) becomes r − w·softplus((r − limit)/w) (≤ ``limit``, and
-    within 2e-5 of r for r ≤ 0.999, so the terminal-swing pose still meets the contact pose).
-    """
-    dx, dz = ax - hx, az - hz
-    r = np.hypot(dx, dz) / legs
-    r_new = r - width * np.logaddexp(0.0, (r - limit) / width)
-    scale = np.where(swing, r_new / r, 1.0)
-    return hx + dx * scale, hz + dz * scale
-
-
-def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
-    """Joint coordinates over one cycle (x_p absolute) on the uniform grid, the legs' reach, the mean speed."""
-    g = _Geometry(human)
-    phi = np.arange(_SAMPLES) / _SAMPLES
-    stride = 2 * step
-    theta = np.radians(plan.pelvis_tilt_mean + plan.pelvis_tilt_amplitude * np.cos(4 * math.pi * (phi - 0.40)))
-    ox, oz = _rot(theta, *g.hip)
-    cop = _cop_plan(phi, step, g, plan)
-    # pelvis height: a sinusoid twice per stride, highest at plan.height_peak (and half a cycle later)
-    peak = plan.height_peak
-    wave = np.cos(4 * math.pi * (phi - peak))
-    i_mid = int(round(peak * _SAMPLES))
-    offset = np.zeros_like(phi)  # CoM x − pelvis x (from the posture; fixed-point passes)
-    height = 0.9 * (g.thigh + g.shank)
-    for _ in range(4):
-        xp = _lipm_com(phi, cop, stride, period, height, human.gravity) - offset
-        hx = xp + ox
-        # at contact: leading knee at knee_at_contact; at the peak: stance knee at knee_mid_stance
-        a0x, a0z = g.ankle_on_heel(0.0, math.radians(plan.contact_pitch))
-        amx, amz = g.ankle_on_heel(0.0, 0.0)
-        d0 = g.reach(math.radians(plan.knee_at_contact))
-        dm = g.reach(math.radians(plan.knee_mid_stance))
-        if abs(hx[0] - a0x) >= d0 or abs(hx[i_mid] - amx) >= dm:
-            raise GaitDataError(f"step length {step} m is out of reach of this model's legs")
-        z_low = a0z + math.sqrt(d0**2 - (hx[0] - a0x) ** 2)
-        z_high = amz + math.sqrt(dm**2 - (hx[i_mid] - amx) ** 2)
-        # z(0) = z_low, z(peak) = z_high for z = z̄ + A·wave
-        amplitude = (z_high - z_low) / (1.0 - wave[0])
-        hz = z_high - amplitude + amplitude * wave
-        hz = _within_reach(g, phi, hx, hz, step, plan)
-        q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, step, period, plan)
-        com = np.array([human.com(qi)[0] for qi in q])
-        offset = com[:, 0] - xp
-        height = float(np.mean(com[:, 2]))
-    return q, reach, stride / period
+    legs = (g.thigh + g.shank) / 0.9
+    excursion = legs * (plan.excursion_at_07 + plan.excursion_slope * (speed - 0.7))
+    wave = 0.5 * excursion * np.cos(4 * math.pi * (phi - plan.height_peak))
+    i_mid = int(round(plan.height_peak * phi.size))
+    a0x, a0z = g.ankle_on_heel(0.0, math.radians(plan.contact_pitch))
+    amx, amz = g.ankle_on_heel(0.0, 0.0)
+    d0, dm = g.reach(math.radians(plan.knee_at_contact)), g.reach(math.radians(plan.knee_mid_stance))
+    if abs(hx[0] - a0x) >= d0 or abs(hx[i_mid] - amx) >= dm:
+        raise GaitDataError(f"step length {step} m is out of reach of this model's legs")
+    z_low = a0z + math.sqrt(d0**2 - (hx[0] - a0x) ** 2) - wave[0]
+    z_high = amz + math.sqrt(dm**2 - (hx[i_mid] - amx) ** 2) - wave[i_mid]
+    return _within_reach(g, phi, hx, min(z_low, z_high) + wave, step, plan)
 
 
 def _within_reach(g: _Geometry, phi, hx, hz, step: float, plan: type[GaitPlan], limit: float = 0.9995,
@@ -322,7 +266,83 @@ def _within_reach(g: _Geometry, phi, hx, hz, step: float, plan: type[GaitPlan], 
     return out
 
 
-def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, step, period, plan):
+def _right_foot(phi, hip_x, hip_z, knee, step: float, period: float, g: _Geometry, plan: type[GaitPlan]):
+    """Ankle (x, z) and pitch β of the right foot over the cycle grid, heel contact at x = 0.
+
+    Heel rocker and foot flat are prescribed; in the forefoot rocker the pitch is solved (bisection)
+    so that the leg reaches the hip with the planned knee κ, |A − H| = D(κ) (the foot stays flat
+    where even a flat foot leaves the hip closer); in swing the ankle x is a quintic between the
+    toe-off and the next contact poses (position, velocity and acceleration matched) and the ankle
+    height follows from the planned knee, ``z_A = z_H − √(D(κ)² − (x_A − x_H)²)``.
+    """
+    n = phi.size
+    dphi = 1.0 / n
+    ax, az, beta, _heel = _heel_phase_foot(phi, g, plan)
+    toe = (phi > plan.heel_rise) & (phi <= plan.toe_off)
+    # forefoot rocker: the knee from its value at heel rise (it follows from the pelvis) to the plan
+    i_hr = int(np.searchsorted(phi, plan.heel_rise, side="right")) - 1
+    p1, p2, _ = _leg_ik(hip_x[i_hr], hip_z[i_hr], ax[i_hr], az[i_hr], g.thigh, g.shank)
+    k_to = float(_knee_plan(np.array([plan.toe_off]), plan)[0])
+    slope_to = float((_knee_plan(np.array([plan.toe_off + dphi]), plan)[0] - k_to) / dphi)
+    knee = knee.copy()
+    knee[toe] = CubicHermiteSpline([plan.heel_rise, plan.toe_off], [float(p2 - p1), k_to],
+                                   [0.0, slope_to])(phi[toe])
+    D = g.reach(knee)
+    lo, hi = np.zeros(toe.sum()), np.full(toe.sum(), math.radians(85.0))
+    toe_x = float(g.toe[0] - g.heel[0])  # toe contact x (heel contact at 0)
+    for _ in range(60):  # bisection: the ankle rises (and so the hip distance falls) as β grows
+        mid = 0.5 * (lo + hi)
+        x, z = g.ankle_on_toe(toe_x, mid)
+        far = np.hypot(x - hip_x[toe], z - hip_z[toe]) > D[toe]
+        lo, hi = np.where(far, mid, lo), np.where(far, hi, mid)
+    beta[toe] = 0.5 * (lo + hi)
+    x, z = g.ankle_on_toe(toe_x, beta[toe])
+    if np.any(np.hypot(x - hip_x[toe], z - hip_z[toe]) - D[toe] > 1e-6):
+        raise GaitDataError(f"step length {step} m cannot be planned: the trailing foot cannot roll far enough "
+                            "over its toe to keep the leg on the ground")
+    ax[toe], az[toe] = x, z
+    i_to = int(np.flatnonzero(toe)[-1])
+    dt = dphi * period
+    span_t = (1.0 - phi[i_to]) * period
+    s = (phi[i_to + 1:] - phi[i_to]) / (1.0 - phi[i_to])
+    p0 = ax[i_to]
+    v0 = (3 * ax[i_to] - 4 * ax[i_to - 1] + ax[i_to - 2]) / (2 * dt)
+    a0 = (2 * ax[i_to] - 5 * ax[i_to - 1] + 4 * ax[i_to - 2] - ax[i_to - 3]) / dt**2
+    p1 = ax[0] + 2 * step
+    v1 = (-3 * ax[0] + 4 * ax[1] - ax[2]) / (2 * dt)
+    a1 = (2 * ax[0] - 5 * ax[1] + 4 * ax[2] - ax[3]) / dt**2
+    ax[i_to + 1:] = _quintic(p0, v0, a0, p1, v1, a1, span_t, s)
+    dx = ax[i_to + 1:] - hip_x[i_to + 1:]
+    sw = D[i_to + 1:]
+    if np.any(np.abs(dx) >= sw):
+        raise GaitDataError(f"step length {step} m is too long for this model's legs to swing through")
+    az[i_to + 1:] = hip_z[i_to + 1:] - np.sqrt(sw**2 - dx**2)
+    beta[i_to + 1:] = np.nan  # the swing foot's pitch follows from its ankle angle (see _assemble)
+    return ax, az, beta
+
+
+def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
+    """Joint coordinates over one cycle (x_p absolute) on the uniform grid, the legs' reach, the mean speed."""
+    g = _Geometry(human)
+    phi = np.arange(_SAMPLES) / _SAMPLES
+    stride = 2 * step
+    theta = np.radians(plan.pelvis_tilt_mean + plan.pelvis_tilt_amplitude * np.cos(4 * math.pi * (phi - 0.40)))
+    ox, oz = _rot(theta, *g.hip)
+    cop = _cop_plan(phi, step, g, plan)
+    knee = _knee_plan(phi, plan)
+    offset = np.zeros_like(phi)  # CoM x − pelvis x (from the posture; fixed-point passes)
+    height = 0.9 * (g.thigh + g.shank)
+    for _ in range(4):
+        xp = _lipm_com(phi, cop, stride, period, height, human.gravity) - offset
+        hz = _pelvis_height(phi, xp + ox, stride / period, step, g, plan)
+        q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, knee, step, period, plan)
+        com = np.array([human.com(qi)[0] for qi in q])
+        offset = com[:, 0] - xp
+        height = float(np.mean(com[:, 2]))
+    return q, reach, stride / period
+
+
+def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, knee, step, period, plan):
     """(q with x_p absolute, reach) from the pelvis plan and leg inverse kinematics."""
     hx = xp + ox
     stride = 2 * step
@@ -332,16 +352,13 @@ def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, step, period, plan):
     q[:, 2] = theta
     trunk = np.radians(plan.trunk_lean + plan.trunk_amplitude * np.cos(4 * math.pi * (phi - 0.10)))
     q[:, 3] = trunk - theta
-    ax_r, az_r, beta_r = _right_foot(phi, hx, hz, step, period, g, plan)
+    ax_r, az_r, beta_r = _right_foot(phi, hx, hz, knee, step, period, g, plan)
     half = phi.size // 2
     # the left foot is the right foot half a cycle later and one step ahead (half-period symmetry)
     ax_l = np.roll(ax_r, half) + step - np.where(phi < 0.5, stride, 0.0)
     az_l, beta_l = np.roll(az_r, half), np.roll(beta_r, half)
     reach = np.zeros((phi.size, 2))
-    swing_r = phi > plan.toe_off
-    for k, (side, ax, az, beta, swing) in enumerate((("r", ax_r, az_r, beta_r, swing_r),
-                                                     ("l", ax_l, az_l, beta_l, np.roll(swing_r, half)))):
-        ax, az = _soft_reach(hx, hz, ax, az, g.thigh + g.shank, swing)
+    for k, (side, ax, az, beta) in enumerate((("r", ax_r, az_r, beta_r), ("l", ax_l, az_l, beta_l))):
         p1, p2, reach[:, k] = _leg_ik(hx, hz, ax, az, g.thigh, g.shank)
         ankle = p2 - beta
         q[:, COORDINATES.index(f"hip_{side}")] = theta - p1
@@ -362,7 +379,9 @@ def _swing_ankle(ph: np.ndarray, ankle: np.ndarray, plan: type[GaitPlan]) -> np.
     i0 = int(np.flatnonzero(~swing & (p <= plan.toe_off))[-1])
     d0 = (a[i0] - a[i0 - 1]) / (p[i0] - p[i0 - 1])
     d1 = (a[1] - a[0]) / (p[1] - p[0])
-    spline = CubicHermiteSpline([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], 0.0, a[0]], [d0, 0.0, d1])
+    mid = max(0.0, float(a[i0]))  # neutral, or the toe-off angle if that is dorsiflexed: the toe must not drop
+    d_mid = (a[0] - mid) / (1.0 - plan.ankle_neutral_at)  # it keeps dorsiflexing towards the contact angle
+    spline = CubicHermiteSpline([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], mid, a[0]], [d0, d_mid, d1])
     a[swing] = spline(p[swing])
     out = np.empty_like(a)
     out[order] = a
@@ -396,7 +415,9 @@ def _resolve(speed, cadence, step_length) -> tuple[float, float, float]:
     if given == 0:
         cadence, step_length = DEFAULT_CADENCE, DEFAULT_STEP
     elif given == 1:
-        if cadence is None:
+        if speed is not None:  # the walk ratio step/cadence stays constant across speeds (Sekiya & Nagasaki)
+            cadence = math.sqrt(60.0 * speed * DEFAULT_CADENCE / DEFAULT_STEP)
+        elif cadence is None:
             cadence = DEFAULT_CADENCE
         if step_length is None and speed is None:
             step_length = DEFAULT_STEP

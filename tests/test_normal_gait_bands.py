@@ -1,0 +1,164 @@
+"""The built-in gait against normative bands of adult walking (issue 18), at three speeds.
+
+Every figure is measured from the gait and its inverse dynamics with the paper's subject, on the
+right leg over the strides whose double supports are both inside the trial, in the repository's
+signs (:mod:`robowalk_pin.conventions`): τ_hip > 0 flexor, τ_knee > 0 flexor (OpenSim's
+``knee_angle_r_moment`` is −τ_knee, so subject01's early-stance extensor moment is τ_knee < 0),
+τ_ankle > 0 dorsiflexor (plantarflexor < 0). Bands (Winter 2009 ch. 5; Perry & Burnfield 2010):
+
+==========================================  ==========================================
+peak ankle plantarflexor moment             1.2–1.8 N·m/kg, at 40–55 % of the cycle
+knee moment in the first 15 % of stance     extensor, peak 0.2–0.9 N·m/kg
+hip moment                                  extensor early (0–30 %), flexor late (30–62 %),
+                                            each 0.3–1.2 N·m/kg
+hip angle                                   extension ≥ 5° in late stance, flexion 20–40° at heel strike
+knee angle                                  5–25° flexion in loading response (0–12 %), 50–70° peak in swing
+vertical ground reaction                    peaks 1.0–1.3 BW, mid-stance trough 0.6–0.9 BW
+continuity (every DSP method)               no joint moment step > 0.15 N·m/kg between 10 ms frames,
+                                            no CoP step > 2 cm (each foot while it carries ≥ 2 % BW)
+==========================================  ==========================================
+
+Run with ``-s`` to print the table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import robowalk_pin as rw
+from robowalk_pin.conventions import COORDINATES
+
+SPEEDS = (0.8, 1.1, 1.4)
+J = {name: COORDINATES.index(name) for name in COORDINATES}
+BANDS = {
+    "ankle_pf_peak": (1.2, 1.8), "ankle_pf_at": (0.40, 0.55), "knee_ext_early": (0.2, 0.9),
+    "hip_ext_early": (0.3, 1.2), "hip_flex_late": (0.3, 1.2), "hip_ext_angle": (5.0, 90.0),
+    "hip_flex_hs": (20.0, 40.0), "knee_lr": (5.0, 25.0), "knee_swing": (50.0, 70.0),
+    "grf_peak1": (1.0, 1.3), "grf_peak2": (1.0, 1.3), "grf_trough": (0.6, 0.9),
+    "max_dtau": (0.0, 0.15), "max_dcop_cm": (0.0, 2.0), "dsp_dtau": (0.0, 0.15), "dsp_dcop_cm": (0.0, 2.0),
+}
+UNITS = {"ankle_pf_peak": "N·m/kg", "ankle_pf_at": "cycle", "knee_ext_early": "N·m/kg", "hip_ext_early": "N·m/kg",
+         "hip_flex_late": "N·m/kg", "hip_ext_angle": "deg", "hip_flex_hs": "deg", "knee_lr": "deg",
+         "knee_swing": "deg", "grf_peak1": "BW", "grf_peak2": "BW", "grf_trough": "BW", "max_dtau": "N·m/kg",
+         "max_dcop_cm": "cm", "dsp_dtau": "N·m/kg", "dsp_dcop_cm": "cm"}
+
+
+def _continuity(res, mass: float, weight: float, inner: np.ndarray) -> tuple[float, float]:
+    """Largest joint-moment step [N·m/kg] and CoP step [cm] between consecutive frames in ``inner``."""
+    pair = inner[:-1] & inner[1:]
+    dtau = np.abs(np.diff(res.joint_torques, axis=0))[pair].max() / mass
+    loaded = res.wrenches[:, :, 1] >= 0.02 * weight
+    ok = (loaded[:-1] & loaded[1:]) & pair[:, None]
+    dcop = np.abs(np.diff(res.cop, axis=0))[ok]
+    return float(dtau), float(100.0 * dcop.max())
+
+
+def measure(human: rw.HumanModel, speed: float, dsp: str = "smooth") -> dict[str, float]:
+    """The band quantities of the built-in gait at ``speed`` (right leg, strides inside the trial)."""
+    gait = rw.normal_gait(human, speed=speed, cycles=4)
+    res = rw.inverse_dynamics(human, gait, dsp=dsp)
+    mass, weight = human.total_mass, human.weight
+    t = gait.time
+    hs = np.array(gait.events.heel_strike["r"])
+    period = float(np.mean(np.diff(hs)))
+    inner = (t > t[0] + 0.3 * period) & (t < t[-1] - 0.3 * period)  # skip the DSPs cut by the trial's ends
+    out: dict[str, list[float]] = {k: [] for k in BANDS}
+    tau_a, tau_k, tau_h = (res.torque(f"{j}_r") / mass for j in ("ankle", "knee", "hip"))
+    hip, knee = np.degrees(gait.q[:, J["hip_r"]]), np.degrees(gait.q[:, J["knee_r"]])
+    fz = res.wrenches[:, 0, 1] / weight
+    for t0 in hs[:-1]:
+        ph = (t - t0) / period
+
+        def win(a: float, b: float, ph=ph) -> np.ndarray:
+            return (ph >= a) & (ph <= b)
+
+        stance = win(0.0, 0.62)
+        i = np.flatnonzero(stance)[np.argmin(tau_a[stance])]
+        out["ankle_pf_peak"].append(-tau_a[i])
+        out["ankle_pf_at"].append(ph[i])
+        out["knee_ext_early"].append(-tau_k[win(0.0, 0.15 * 0.62)].min())
+        out["hip_ext_early"].append(-tau_h[win(0.0, 0.30)].min())
+        out["hip_flex_late"].append(tau_h[win(0.30, 0.62)].max())
+        out["hip_ext_angle"].append(-hip[win(0.30, 0.62)].min())
+        out["hip_flex_hs"].append(float(np.interp(t0, t, hip)))
+        out["knee_lr"].append(knee[win(0.0, 0.12)].max())
+        out["knee_swing"].append(knee[win(0.62, 1.0)].max())
+        first, second = win(0.0, 0.30), win(0.30, 0.62)
+        i1 = np.flatnonzero(first)[np.argmax(fz[first])]
+        i2 = np.flatnonzero(second)[np.argmax(fz[second])]
+        out["grf_peak1"].append(fz[i1])
+        out["grf_peak2"].append(fz[i2])
+        out["grf_trough"].append(fz[i1:i2 + 1].min())
+    dtau, dcop = _continuity(res, mass, weight, inner)
+    dsp = res.phase == rw.Phase.DSP
+    near = inner & (dsp | np.roll(dsp, 1) | np.roll(dsp, -1))  # double support and the frames handing over
+    summary = {k: float(np.mean(v)) for k, v in out.items() if v}
+    summary["max_dtau"], summary["max_dcop_cm"] = dtau, dcop
+    summary["dsp_dtau"], summary["dsp_dcop_cm"] = _continuity(res, mass, weight, near)
+    return summary
+
+
+def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
+    keys = list(rows)
+    head = f"{'quantity':<16}{'unit':<8}{'band':<12}" + "".join(f"{f'{s} m/s {d}':>17}" for s, d in keys)
+    lines = [head]
+    for name, (lo, hi) in BANDS.items():
+        cells = []
+        for key in keys:
+            v = rows[key].get(name)
+            cells.append(f"{'':>17}" if v is None else f"{v:>15.2f} {'✓' if lo <= v <= hi else '✗'}")
+        band = f"{lo:g}–{hi:g}" if hi < 90 else f"≥ {lo:g}"
+        lines.append(f"{name:<16}{UNITS[name]:<8}{band:<12}" + "".join(cells))
+    return "\n".join(lines)
+
+
+#: (speed, quantity) the built-in gait does not meet yet (issue 18, open): each is a strict xfail, so
+#: the test fails as soon as one of them comes inside its band (then remove it from this list).
+KNOWN_OUTSIDE = {
+    (0.8, "knee_ext_early"), (0.8, "max_dtau"), (0.8, "dsp_dtau"),
+    (1.1, "ankle_pf_peak"), (1.1, "hip_ext_early"), (1.1, "knee_lr"), (1.1, "max_dtau"), (1.1, "max_dcop_cm"),
+    (1.1, "dsp_dtau"), (1.1, "dsp_dcop_cm"),
+    (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "hip_flex_late"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
+    (1.4, "max_dtau"), (1.4, "max_dcop_cm"), (1.4, "dsp_dtau"), (1.4, "dsp_dcop_cm"),
+}
+
+
+@pytest.fixture(scope="module")
+def measured(human) -> dict[tuple[float, str], dict[str, float]]:
+    rows = {(s, "smooth"): measure(human, s) for s in SPEEDS}
+    print("\n" + _table(rows))
+    return rows
+
+
+def _cases():
+    for speed in SPEEDS:
+        for name in BANDS:
+            marks = [pytest.mark.xfail(strict=True, reason="outside its band (issue 18)")] \
+                if (speed, name) in KNOWN_OUTSIDE else []
+            yield pytest.param(speed, name, marks=marks, id=f"{speed}-{name}")
+
+
+@pytest.mark.parametrize(("speed", "name"), list(_cases()))
+def test_built_in_gait_within_band(measured, speed, name):
+    value = measured[(speed, "smooth")][name]
+    lo, hi = BANDS[name]
+    assert lo <= value <= hi, f"{speed} m/s: {name} = {value:.3f} {UNITS[name]}, band {lo}–{hi}"
+
+
+@pytest.mark.xfail(strict=True, reason="min_norm and qp still step > 0.15 N·m/kg or 2 cm in double support (issue 18)")
+@pytest.mark.parametrize("dsp", ["min_norm", "qp"])
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_double_support_continuous_for_every_method(human, speed, dsp):
+    row = measure(human, speed, dsp)
+    print(f"\n{speed} m/s {dsp}: joint moment step {row['dsp_dtau']:.3f} N·m/kg, CoP step {row['dsp_dcop_cm']:.2f} cm")
+    assert row["dsp_dtau"] <= BANDS["dsp_dtau"][1]
+    assert row["dsp_dcop_cm"] <= BANDS["dsp_dcop_cm"][1]
+
+
+if __name__ == "__main__":  # a quick look: python tests/test_normal_gait_bands.py
+    import sys
+
+    h = rw.HumanModel.paper()
+    methods = sys.argv[1:] or ["smooth"]
+    print(_table({(s, d): measure(h, s, d) for d in methods for s in SPEEDS}))
