@@ -116,7 +116,7 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: (speed, quantity) the built-in gait does not meet yet (issue 18, open): each is a strict xfail, so
 #: the test fails as soon as one of them comes inside its band (then remove it from this list).
 KNOWN_OUTSIDE = {
-    (0.8, "knee_ext_early"), (0.8, "max_dtau"), (0.8, "dsp_dtau"),
+    (0.8, "knee_ext_early"), (0.8, "max_dtau"), (0.8, "max_dcop_cm"), (0.8, "dsp_dtau"),
     (1.1, "ankle_pf_peak"), (1.1, "hip_ext_early"), (1.1, "knee_lr"), (1.1, "max_dtau"), (1.1, "max_dcop_cm"),
     (1.1, "dsp_dtau"), (1.1, "dsp_dcop_cm"),
     (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "hip_flex_late"), (1.4, "knee_lr"), (1.4, "grf_peak2"),

@@ -12,11 +12,11 @@ gets the joint angles by inverse kinematics of each leg:
   rocker), heel rise at 34 % (start of the forefoot rocker), toe off at 62 % — so each
   double-support transition lasts 12 % of the cycle (left toe off at 12 %, left initial contact
   at 50 %). The stance foot never slips; both feet are on the ground throughout double support.
-* **Forward motion**: the centre of mass follows the linear inverted pendulum
-  ẍ = (g/z₀)(x − p) driven by a centre of pressure p that rolls from 25 % to 90 % of the foot
-  length in single support and moves from the trailing forefoot to the leading foot in double
-  support (S. Kajita et al., IEEE/RSJ IROS 2001). The ground reaction the motion needs therefore
-  stays under the feet.
+* **Forward motion**: the centre of mass follows the inverted pendulum ẍ = ((g + z̈)/z)(x − p)
+  (the linear inverted pendulum of S. Kajita et al., IEEE/RSJ IROS 2001, with the planned CoM
+  height z(t)) driven by a centre of pressure p that rolls from 20 % to 75 % of the foot length in
+  single support and moves from the trailing forefoot to the leading foot in double support. The
+  ground reaction the motion needs therefore stays under the feet.
 * **Pelvis**: anterior tilt with a 4° arc twice per stride (M. P. Kadaba, H. K. Ramakrishnan,
   M. E. Wootten, *J. Orthop. Res.* 8 (1990) 383–392); mean 5°, the low end of Kadaba's range, so that
   the thigh's late-stance extension (~10–12° behind vertical, D. A. Winter, *Biomechanics and Motor
@@ -28,16 +28,17 @@ gets the joint angles by inverse kinematics of each leg:
   it is lowered smoothly where a heel-down leg could not reach. The loading-response knee flexion
   follows from it.
 * **Knee**: a periodic C² spline through Perry's and Winter's normal knee flexion (3° at contact,
-  17° at 13 %, 4° at 38 %, 9° at 50 %, 38° at toe off, 61° at 73 %, 32° at 87 %). The stance knee
+  17° at 13 %, 4° at 38 %, 9° at 50 %, 38° at toe off, 61° at 73 %, 30° at 87 %). The stance knee
   up to heel rise follows from the pelvis (above); in the forefoot rocker a cubic Hermite takes the
   knee from its heel-rise value to the spline's toe-off value and slope, and the foot's pitch is
   solved so that the leg reaches; in swing the knee is the spline.
 * **Feet**: the foot is 25° toe-up at initial contact and rotates about the heel to flat (heel
   rocker), stays flat, then rotates about the toe (forefoot rocker). The swing ankle's x follows a
   quintic from its toe-off pose to the next contact pose (position, velocity and acceleration
-  matched at both ends) and its height follows from the hip and the planned knee; the swing ankle
+  matched at both ends) and its height follows from the hip and the planned knee (shifted smoothly to
+  the stance knee of the next contact, and lifted 2 cm at mid swing); the swing ankle
   angle returns to neutral (or keeps a dorsiflexed toe-off angle) by 68 % and dorsiflexes on to its
-  contact value, so the toe clears the ground.
+  contact value, arriving at zero rate, so the toe clears the ground and the heel lands.
 * **Trunk**: ~4° forward lean with ±1° oscillation.
 * **Speed only**: given the speed alone, cadence and step keep the default walk ratio step/cadence
   (constant across speeds: Y. Sekiya, H. Nagasaki, *Gait Posture* 7 (1998) 225–227), so
@@ -48,11 +49,12 @@ Every signal is finally represented by its Fourier series up to ``harmonics``, s
 exact derivatives of one smooth periodic trajectory. The tests check the resulting joint angles
 against normative ranges and the kinematic closure (no slip, both feet down in double support).
 
-Known limitations (measured by ``tests/test_normal_gait_bands.py``): joint angles, hip extension,
-swing knee and the vertical ground reaction are within normative bands at 0.8–1.4 m/s, but above
-~1 m/s the stance knee stays flexed (29° in loading response at 1.1 m/s), the centre of pressure
-runs to the toe only in the last 5 % of single support, and the peak ankle moment (2.4 N·m/kg at
-1.1 m/s) and hip moments exceed measured walking; the ankle is still dorsiflexed at toe off.
+Known limitations (measured by ``tests/test_normal_gait_bands.py``, paper subject): joint angles,
+hip extension, swing knee and the vertical ground reaction are within normative bands at
+0.8–1.4 m/s (except the second GRF peak, 1.42 BW at 1.4 m/s), but above ~1 m/s the stance knee
+stays flexed (30° in loading response at 1.1 m/s), the CoP races to the toe in the last 5 % of
+single support, and the peak ankle moment (2.2 N·m/kg at 1.1 m/s) and the hip moments exceed
+measured walking; the ankle is still dorsiflexed at toe off.
 """
 
 from __future__ import annotations
@@ -89,7 +91,7 @@ class GaitPlan:
     toe_off = STANCE_FRACTION
     contact_pitch = -25.0  # foot pitch at initial contact (toe up)
     #: knee flexion (cycle fraction, degrees) of the whole cycle (Perry & Burnfield; Winter 2009)
-    knee_knots = ((0.0, 3.0), (0.13, 17.0), (0.38, 4.0), (0.50, 9.0), (0.62, 38.0), (0.73, 61.0), (0.87, 32.0))
+    knee_knots = ((0.0, 3.0), (0.13, 17.0), (0.38, 4.0), (0.50, 9.0), (0.62, 38.0), (0.73, 61.0), (0.87, 30.0))
     knee_at_contact = 4.0  # the stance knee's least flexion at contact and at the pelvis peak (Perry: 5°)
     knee_mid_stance = 5.0
     height_peak = 0.31  # cycle fraction of the highest pelvis (mid single support)
@@ -99,6 +101,7 @@ class GaitPlan:
     cop_end = 0.75  # ... at its end (push-off over the forefoot)
     pelvis_tilt_mean = 5.0
     pelvis_tilt_amplitude = 2.0
+    swing_lift = 0.02  # extra ankle lift at mid swing [m] (more knee flexion than the spline where needed)
     ankle_neutral_at = 0.68  # cycle fraction at which the swing ankle is back at neutral
     trunk_lean = 4.0
     trunk_amplitude = 1.0
@@ -181,18 +184,23 @@ def _cop_plan(phi: np.ndarray, step: float, g: _Geometry, plan: type[GaitPlan]) 
     return np.interp(phi, knots, values)
 
 
-def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, height: float,
+def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, height: np.ndarray,
               gravity: float) -> np.ndarray:
-    """CoM x of the linear inverted pendulum ẍ = (g/z₀)(x − p) for the periodic CoP p (one cycle).
+    """CoM x of the inverted pendulum ẍ = ((g + z̈)/z)(x − p) for the periodic CoP p (one cycle).
 
-    With x = stride·φ + x̃ and p = stride·φ + p̃, per harmonic k (Ω_k = 2πk/T, ω² = g/z₀):
-    X̃_k = ω² P̃_k / (ω² + Ω_k²) — the CoM is the CoP low-passed by the pendulum.
+    With the CoM height z(φ) (one cycle), x = stride·φ + x̃ and p = stride·φ + p̃, x̃ solves the periodic
+    finite-difference system (x̃ᵢ₊₁ − 2x̃ᵢ + x̃ᵢ₋₁)/Δt² − wᵢ (x̃ᵢ − p̃ᵢ) = 0, wᵢ = (g + z̈ᵢ)/zᵢ (z̈ from the
+    Fourier series of z): the CoM whose ground reaction points through the planned CoP.
     """
-    P = np.fft.rfft(cop - stride * phi)
-    k = np.arange(P.size)
-    omega2 = gravity / height
-    X = omega2 / (omega2 + (2 * math.pi * k / period) ** 2) * P
-    return stride * phi + np.fft.irfft(X, n=phi.size)
+    n = phi.size
+    dt = period / n
+    Z = np.fft.rfft(height)
+    k = np.arange(Z.size)
+    zdd = np.fft.irfft(-((2 * math.pi * k / period) ** 2) * Z, n=n)
+    w = (gravity + zdd) / height
+    A = (np.roll(np.eye(n), 1, axis=1) + np.roll(np.eye(n), -1, axis=1) - 2 * np.eye(n)) / dt**2 - np.diag(w)
+    xt = np.linalg.solve(A, -w * (cop - stride * phi))
+    return stride * phi + xt
 
 
 def _quintic(p0, v0, a0, p1, v1, a1, T, s):
@@ -313,10 +321,13 @@ def _right_foot(phi, hip_x, hip_z, knee, step: float, period: float, g: _Geometr
     a1 = (2 * ax[0] - 5 * ax[1] + 4 * ax[2] - ax[3]) / dt**2
     ax[i_to + 1:] = _quintic(p0, v0, a0, p1, v1, a1, span_t, s)
     dx = ax[i_to + 1:] - hip_x[i_to + 1:]
-    sw = D[i_to + 1:]
+    # the spline's knee, shifted smoothly (C²) to the stance knee at the next contact so the swing lands on it
+    p1, p2, _ = _leg_ik(hip_x[0], hip_z[0], ax[0], az[0], g.thigh, g.shank)
+    shift = float(p2 - p1) - float(knee[0])
+    sw = g.reach(knee[i_to + 1:] + shift * s**3 * (10 - 15 * s + 6 * s**2))
     if np.any(np.abs(dx) >= sw):
         raise GaitDataError(f"step length {step} m is too long for this model's legs to swing through")
-    az[i_to + 1:] = hip_z[i_to + 1:] - np.sqrt(sw**2 - dx**2)
+    az[i_to + 1:] = hip_z[i_to + 1:] - np.sqrt(sw**2 - dx**2) + plan.swing_lift * 64.0 * s**3 * (1.0 - s) ** 3
     beta[i_to + 1:] = np.nan  # the swing foot's pitch follows from its ankle angle (see _assemble)
     return ax, az, beta
 
@@ -331,14 +342,14 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
     cop = _cop_plan(phi, step, g, plan)
     knee = _knee_plan(phi, plan)
     offset = np.zeros_like(phi)  # CoM x − pelvis x (from the posture; fixed-point passes)
-    height = 0.9 * (g.thigh + g.shank)
+    height = np.full(phi.size, 0.9 * (g.thigh + g.shank))
     for _ in range(4):
         xp = _lipm_com(phi, cop, stride, period, height, human.gravity) - offset
         hz = _pelvis_height(phi, xp + ox, stride / period, step, g, plan)
         q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, knee, step, period, plan)
         com = np.array([human.com(qi)[0] for qi in q])
         offset = com[:, 0] - xp
-        height = float(np.mean(com[:, 2]))
+        height = com[:, 2]
     return q, reach, stride / period
 
 
@@ -378,10 +389,11 @@ def _swing_ankle(ph: np.ndarray, ankle: np.ndarray, plan: type[GaitPlan]) -> np.
     swing = np.isnan(a)
     i0 = int(np.flatnonzero(~swing & (p <= plan.toe_off))[-1])
     d0 = (a[i0] - a[i0 - 1]) / (p[i0] - p[i0 - 1])
-    d1 = (a[1] - a[0]) / (p[1] - p[0])
     mid = max(0.0, float(a[i0]))  # neutral, or the toe-off angle if that is dorsiflexed: the toe must not drop
     d_mid = (a[0] - mid) / (1.0 - plan.ankle_neutral_at)  # it keeps dorsiflexing towards the contact angle
-    spline = CubicHermiteSpline([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], mid, a[0]], [d0, d_mid, d1])
+    # arriving at the contact angle with zero rate (the heel rocker's plantarflexion starts at contact):
+    # with d1 the spline would overshoot into a dorsiflexion that puts the heel through the ground
+    spline = CubicHermiteSpline([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], mid, a[0]], [d0, d_mid, 0.0])
     a[swing] = spline(p[swing])
     out = np.empty_like(a)
     out[order] = a
