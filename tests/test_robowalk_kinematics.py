@@ -263,7 +263,7 @@ def test_unreachable_pose_lists_frames_and_shortfall(human, gait, params, gap):
     E, ank, _ = _anchors(human, params, gait.q)
     D = np.linalg.norm(E - ank[0], axis=1)  # right leg: it is checked first
     # circles of radius L1 about O and d about E meet iff |L1 − d| <= D <= L1 + d
-    reach = 0.85 if gap > 0 else 0.80
+    reach = float(np.quantile(D, 0.8 if gap > 0 else 0.2))  # a reach some frames of the gait exceed (or miss)
     bad_params = params.replace(lower_length=reach - d if gap > 0 else reach + d)
     expected = np.flatnonzero(D > reach + 1e-12) if gap > 0 else np.flatnonzero(D < reach - 1e-12)
     assert 0 < expected.size < D.size

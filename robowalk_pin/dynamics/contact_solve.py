@@ -167,8 +167,9 @@ def wrench_for_cop(fx: np.ndarray, fz: np.ndarray, cop_x: np.ndarray, point: np.
 class TorqueQP:
     """DSP distribution by a small QP (proxsuite), reused across frames.
 
-    Variables x = (F_r, F_l) (6). Minimise ``‖τ(x)‖² + ε‖x‖²`` with ``τ(x) = b_j − A_j x``
-    (the 7 joint torques) subject to
+    Variables x = (F_r, F_l) (6). Minimise ``‖τ(x)‖² + ε‖x‖² + ρ‖x − x_ref‖²`` with ``τ(x) = b_j − A_j x``
+    (the 7 joint torques; ``x_ref`` an optional reference distribution, e.g. the smooth one, which keeps
+    the solution from jumping between frames when a bound becomes active) subject to
 
     * ``J_r,baseᵀ F_r + J_l,baseᵀ F_l = b_base`` (3 equalities),
     * per foot: ``Fz ≥ fz_min``, ``|Fx| ≤ μ Fz``, and the centre of pressure
@@ -182,15 +183,18 @@ class TorqueQP:
         friction: Coulomb coefficient μ of the cone.
         regularization: ε, relative weight of the wrench norm [N·m²/N²].
         fz_min: lower bound of each vertical force [N].
+        smoothing: ρ, weight of the distance to the reference ``x_ref`` of :meth:`solve` [N·m²/N²].
     """
 
-    def __init__(self, friction: float = 0.6, regularization: float = 1e-6, fz_min: float = 0.0):
+    def __init__(self, friction: float = 0.6, regularization: float = 1e-6, fz_min: float = 0.0,
+                 smoothing: float = 0.0):
         """Create the proxsuite solver (6 variables, 3 equalities, 12 inequalities)."""
         import proxsuite
 
         self.friction = float(friction)
         self.regularization = float(regularization)
         self.fz_min = float(fz_min)
+        self.smoothing = float(smoothing)
         self._proxsuite = proxsuite
         self._qp = proxsuite.proxqp.dense.QP(6, 3, 12)
         self._qp.settings.eps_abs = 1e-9
@@ -202,7 +206,8 @@ class TorqueQP:
         self._u = np.zeros(12)
 
     def solve(self, b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, feet: tuple[tuple[np.ndarray, float, float], ...],
-              ground: float = 0.0, fz_max: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray, bool]:
+              ground: float = 0.0, fz_max: tuple[float, float] | None = None,
+              reference: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, bool]:
         """Solve one frame.
 
         Args:
@@ -212,6 +217,7 @@ class TorqueQP:
             feet: per foot (right, left): (sole point (x, z), heel_x, toe_x) on the ground.
             ground: ground height [m].
             fz_max: upper bounds of the right/left vertical force [N] (None: unbounded).
+            reference: (6,) x_ref = (F_r, F_l) of the ρ term (None: no such term).
 
         Returns:
             (F_r, F_l, ok): ``ok`` is False when the QP did not converge or is infeasible.
@@ -220,6 +226,9 @@ class TorqueQP:
         b_j = b[3:]
         H = 2.0 * (A_j.T @ A_j + self.regularization * np.eye(6))
         g = -2.0 * A_j.T @ b_j
+        if reference is not None and self.smoothing > 0.0:
+            H += 2.0 * self.smoothing * np.eye(6)
+            g -= 2.0 * self.smoothing * np.asarray(reference, dtype=float)
         A_eq = np.hstack([Jr[:, :3].T, Jl[:, :3].T])
         C, lo, up = self._C, self._l, self._u
         C[:] = 0.0

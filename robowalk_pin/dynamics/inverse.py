@@ -14,8 +14,9 @@ carries nothing). With the progress τ ∈ [0, 1] of a double support and the tr
 * ``smooth``: :func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch` with shares ``s``, ``1 − s``;
 * ``min_norm``: the weighted minimum norm with ``ε_k = s_k / max(s_r, s_l)`` (linear s) — the paper's
   plain minimum norm at mid double support, the single-support solution at its ends;
-* ``qp``: the torque QP with ``F_z,k ≤ min(1, s_k/h) ΣF_z`` (linear s, h = :data:`QP_HANDOVER`); where it is
-  infeasible, the ``smooth`` distribution (flag ``qp_fallback``).
+* ``qp``: the torque QP with ``F_z,k ≤ min(1, s_k/h) ΣF_z`` (linear s, h = :data:`QP_HANDOVER`) and a
+  weight :data:`QP_SMOOTHING` on its distance to the ``smooth`` distribution; where it is infeasible, the
+  ``smooth`` distribution (flag ``qp_fallback``).
 """
 
 from __future__ import annotations
@@ -53,6 +54,8 @@ __all__ = [
 DSP_METHODS = ("smooth", "min_norm", "qp")
 #: Fraction of a double support over which the QP's cap on a foot's vertical force ramps (module docstring).
 QP_HANDOVER = 1.0
+#: Weight ρ of the QP's distance to the smooth distribution [N·m²/N²] (:class:`TorqueQP`).
+QP_SMOOTHING = 3.0
 
 
 @dataclass(frozen=True)
@@ -243,7 +246,9 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         _min_norm(b, J, F, np.flatnonzero(double & ~known))
         _smooth(b, terms, F, np.flatnonzero(known), trailing, progress, "linear", ground)  # where the QP fails
         cap[known] = np.minimum(1.0, _shares(trailing[known], progress[known]) / QP_HANDOVER) * b[known, 1:2]
-        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), TorqueQP(friction=friction), ground, cap)
+        qp = TorqueQP(friction=friction, smoothing=QP_SMOOTHING)
+        lead = np.where(trailing >= 0, 1 - trailing, -1)
+        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), qp, ground, cap, lead)
     if prescribed is not None:
         prescribed = np.asarray(prescribed, dtype=float)
         if prescribed.shape != (n, 2, 3):
@@ -305,17 +310,31 @@ def _smooth(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, tr
                                               terms.soles[idx], com, ground)
 
 
+def _cop_range(heel_toe_x: np.ndarray, ramp: float, k: int, lead: int) -> tuple[float, float]:
+    """CoP interval of foot k in the QP: [heel, toe], narrowed to the heel (arriving foot) or the toe (leaving foot).
+
+    The interval's length is ``min(1, ramp)`` × the foot's: a foot that has just landed carries its load
+    on the heel, one about to leave on the toe (``ramp = cap/ΣF_z``; inf outside a planned double support).
+    """
+    heel, toe = float(heel_toe_x[0]), float(heel_toe_x[1])
+    r = min(1.0, float(ramp)) if np.isfinite(ramp) else 1.0
+    if lead < 0:
+        return heel, toe
+    return (heel, heel + r * (toe - heel)) if k == lead else (toe - r * (toe - heel), toe)
+
+
 def _qp(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, qp: TorqueQP, ground: float,
-        cap: np.ndarray) -> list[int]:
+        cap: np.ndarray, lead: np.ndarray) -> list[int]:
     """The torque QP frame by frame on ``idx``; frames where it fails keep the wrenches already in ``F`` (returned).
 
-    ``cap``: (N, 2) upper bound of each foot's F_z (inf: none).
+    ``cap``: (N, 2) upper bound of each foot's F_z (inf: none); ``lead``: (N,) the leading foot (−1: unknown).
     """
     fallback = []
     for i in idx:
-        feet = tuple((terms.soles[i, k], terms.heel_toe[i, k, 0, 0], terms.heel_toe[i, k, 1, 0]) for k in range(2))
+        feet = tuple((terms.soles[i, k], *_cop_range(terms.heel_toe[i, k, :, 0], cap[i, k] / b[i, 1], k, lead[i]))
+                     for k in range(2))
         fz_max = (float(min(cap[i, 0], 1e20)), float(min(cap[i, 1], 1e20)))
-        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground, fz_max)
+        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground, fz_max, F[i].reshape(6))
         if not ok:  # keep the smooth distribution already in F (min-norm where the trailing foot is unknown)
             fallback.append(int(i))
             continue

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..device.model import RoboWalk
+from ..device.model import RoboWalk, exo_ik
 from ..human.model import HumanModel
 from ..motion.gait import Gait
 from ..motion.preparation import detect_contacts, ground_height, prepare_gait
@@ -173,6 +173,11 @@ def compare_long(human: HumanModel, exo: RoboWalk | None, gait: Gait, *, chunk_f
         try:
             r = compare(human, exo, gait.slice(lo, hi), contact=contact[lo:hi], ground=ground, **options)
         except UnreachablePoseError as exc:
+            # the chunk's padding may hold only part of the unreachable frames: name them all, as compare does
+            try:
+                exo_ik(exo, human, gait.q)
+            except UnreachablePoseError as whole:
+                raise UnreachablePoseError(whole.reason, frames=whole.frames, shortfall=whole.shortfall) from None
             frames = [f + lo for f in exc.frames]
             raise UnreachablePoseError(exc.reason, frames=frames, shortfall=exc.shortfall) from None
         assembly.add(r, slice(a - lo, b - lo), hi - lo, a)

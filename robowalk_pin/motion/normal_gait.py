@@ -62,6 +62,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..conventions import COORDINATES, rotate
@@ -97,6 +98,7 @@ class GaitPlan:
     height_peak = 0.31  # cycle fraction of the highest pelvis (mid single support)
     excursion_at_07 = 0.027  # vertical CoM excursion [m] at 0.7 m/s, and its rise per m/s (Orendurff 2004)
     excursion_slope = 0.023
+    height_shape = 0.0
     cop_start = 0.20  # CoP at the start of single support, fraction of the foot length from the heel
     cop_end = 0.75  # ... at its end (push-off over the forefoot)
     pelvis_tilt_mean = 5.0
@@ -104,6 +106,8 @@ class GaitPlan:
     swing_lift = 0.02  # extra ankle lift at mid swing [m] (more knee flexion than the spline where needed)
     ankle_neutral_at = 0.68  # cycle fraction at which the swing ankle is back at neutral
     trunk_lean = 4.0
+    passes = 10  # fixed-point passes of the pendulum, posture and CoP correction
+    cop_gain = 0.7  # share of the CoP error corrected per pass
     trunk_amplitude = 1.0
 
 
@@ -241,7 +245,9 @@ def _pelvis_height(phi: np.ndarray, hx: np.ndarray, speed: float, step: float, g
     """
     legs = (g.thigh + g.shank) / 0.9
     excursion = legs * (plan.excursion_at_07 + plan.excursion_slope * (speed - 0.7))
-    wave = 0.5 * excursion * np.cos(4 * math.pi * (phi - plan.height_peak))
+    u = 4 * math.pi * (phi - plan.height_peak)
+    shape = np.cos(u) + plan.height_shape * np.cos(2 * u)
+    wave = excursion * shape / np.ptp(shape)
     i_mid = int(round(plan.height_peak * phi.size))
     a0x, a0z = g.ankle_on_heel(0.0, math.radians(plan.contact_pitch))
     amx, amz = g.ankle_on_heel(0.0, 0.0)
@@ -332,7 +338,7 @@ def _right_foot(phi, hip_x, hip_z, knee, step: float, period: float, g: _Geometr
     return ax, az, beta
 
 
-def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
+def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], harmonics: int = 10):
     """Joint coordinates over one cycle (x_p absolute) on the uniform grid, the legs' reach, the mean speed."""
     g = _Geometry(human)
     phi = np.arange(_SAMPLES) / _SAMPLES
@@ -343,14 +349,39 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan]):
     knee = _knee_plan(phi, plan)
     offset = np.zeros_like(phi)  # CoM x − pelvis x (from the posture; fixed-point passes)
     height = np.full(phi.size, 0.9 * (g.thigh + g.shank))
-    for _ in range(4):
-        xp = _lipm_com(phi, cop, stride, period, height, human.gravity) - offset
+    drive = cop.copy()  # the pendulum's CoP, corrected until the whole body's CoP is the planned one
+    for _ in range(plan.passes):
+        xp = _lipm_com(phi, drive, stride, period, height, human.gravity) - offset
         hz = _pelvis_height(phi, xp + ox, stride / period, step, g, plan)
         q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, knee, step, period, plan)
         com = np.array([human.com(qi)[0] for qi in q])
         offset = com[:, 0] - xp
         height = com[:, 2]
+        drive = drive + plan.cop_gain * (cop - _whole_body_cop(human, q, stride / period, period, harmonics))
     return q, reach, stride / period
+
+
+def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: float, harmonics: int) -> np.ndarray:
+    """Centre of pressure x on z = 0 of the ground reaction one cycle of motion needs (all feet together).
+
+    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the Fourier series of the periodic part, as the gait will
+    have them) the base rows are the total ground wrench about the pelvis origin (x_p, z_p):
+    ``c = x_p − (b₂ + z_p b₀)/b₁``.
+    """
+    n = q.shape[0]
+    line = speed * period * np.arange(n) / n
+    qp = q.copy()
+    qp[:, 0] -= line
+    Q = np.fft.rfft(qp, axis=0)
+    Q[harmonics + 1:] = 0.0
+    q = np.fft.irfft(Q, n=n, axis=0)
+    q[:, 0] += line
+    w = 2j * math.pi * np.arange(Q.shape[0]) / period
+    v = np.fft.irfft(w[:, None] * Q, n=n, axis=0)
+    a = np.fft.irfft((w**2)[:, None] * Q, n=n, axis=0)
+    v[:, 0] += speed
+    b = np.array([pin.rnea(human.model, human.data, q[i], v[i], a[i])[:3] for i in range(n)])
+    return q[:, 0] - (b[:, 2] + q[:, 1] * b[:, 0]) / b[:, 1]
 
 
 def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, knee, step, period, plan):
@@ -480,7 +511,7 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
         raise GaitDataError("cycles must be in [1, 1000], rate_hz in [10, 10000], harmonics in [1, 40]")
     cycles = int(cycles)
     period = 120.0 / cadence  # one stride = two steps [s]
-    q_cyc, reach, vel = _cycle(human, step_length, period, GaitPlan)
+    q_cyc, reach, vel = _cycle(human, step_length, period, GaitPlan, harmonics)
     q_cyc[:, 0] -= vel * period * np.arange(_SAMPLES) / _SAMPLES  # periodic part of x_p
     if np.max(reach) > 1.0:
         worst = float(np.max(reach))
