@@ -116,12 +116,13 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: (speed, quantity) the built-in gait does not meet yet (issue 18, open): each is a strict xfail, so
 #: the test fails as soon as one of them comes inside its band (then remove it from this list).
 KNOWN_OUTSIDE = {
-    (0.8, "knee_ext_early"), (0.8, "max_dtau"), (0.8, "max_dcop_cm"), (0.8, "dsp_dtau"),
-    (1.1, "ankle_pf_peak"), (1.1, "hip_ext_early"), (1.1, "knee_lr"), (1.1, "max_dtau"), (1.1, "max_dcop_cm"),
-    (1.1, "dsp_dtau"), (1.1, "dsp_dcop_cm"),
+    (0.8, "max_dtau"), (0.8, "dsp_dtau"),
+    (1.1, "ankle_pf_peak"), (1.1, "hip_ext_early"), (1.1, "knee_lr"), (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "hip_flex_late"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
     (1.4, "max_dtau"), (1.4, "max_dcop_cm"), (1.4, "dsp_dtau"), (1.4, "dsp_dcop_cm"),
 }
+#: (speed, method) whose double support still steps by more than the continuity bands (strict xfails).
+KNOWN_JUMPY = {(0.8, "min_norm"), (1.1, "min_norm"), (1.4, "min_norm"), (1.1, "qp"), (1.4, "qp")}
 
 
 @pytest.fixture(scope="module")
@@ -146,9 +147,15 @@ def test_built_in_gait_within_band(measured, speed, name):
     assert lo <= value <= hi, f"{speed} m/s: {name} = {value:.3f} {UNITS[name]}, band {lo}–{hi}"
 
 
-@pytest.mark.xfail(strict=True, reason="min_norm and qp still step > 0.15 N·m/kg or 2 cm in double support (issue 18)")
-@pytest.mark.parametrize("dsp", ["min_norm", "qp"])
-@pytest.mark.parametrize("speed", SPEEDS)
+def _dsp_cases():
+    for speed in SPEEDS:
+        for dsp in ("min_norm", "qp"):
+            marks = [pytest.mark.xfail(strict=True, reason="steps > 0.15 N·m/kg or 2 cm in DSP (issue 18)")] \
+                if (speed, dsp) in KNOWN_JUMPY else []
+            yield pytest.param(speed, dsp, marks=marks, id=f"{speed}-{dsp}")
+
+
+@pytest.mark.parametrize(("speed", "dsp"), list(_dsp_cases()))
 def test_double_support_continuous_for_every_method(human, speed, dsp):
     row = measure(human, speed, dsp)
     print(f"\n{speed} m/s {dsp}: joint moment step {row['dsp_dtau']:.3f} N·m/kg, CoP step {row['dsp_dcop_cm']:.2f} cm")

@@ -100,12 +100,12 @@ class GaitPlan:
     excursion_slope = 0.023
     height_shape = 0.0
     cop_start = 0.20  # CoP at the start of single support, fraction of the foot length from the heel
-    cop_end = 0.75  # ... at its end (push-off over the forefoot)
+    cop_end = 0.73  # ... at its end (push-off over the forefoot)
     pelvis_tilt_mean = 5.0
     pelvis_tilt_amplitude = 2.0
     swing_lift = 0.02  # extra ankle lift at mid swing [m] (more knee flexion than the spline where needed)
     ankle_neutral_at = 0.68  # cycle fraction at which the swing ankle is back at neutral
-    trunk_lean = 4.0
+    trunk_lean = 1.0
     passes = 10  # fixed-point passes of the pendulum, posture and CoP correction
     cop_gain = 0.7  # share of the CoP error corrected per pass
     trunk_amplitude = 1.0
