@@ -14,9 +14,11 @@ gets the joint angles by inverse kinematics of each leg:
   at 50 %). The stance foot never slips; both feet are on the ground throughout double support.
 * **Forward motion**: the centre of mass follows the inverted pendulum ẍ = ((g + z̈)/z)(x − p)
   (the linear inverted pendulum of S. Kajita et al., IEEE/RSJ IROS 2001, with the planned CoM
-  height z(t)) driven by a centre of pressure p that rolls from 20 % to 75 % of the foot length in
+  height z(t)) driven by a centre of pressure that rolls from 20 % to 73 % of the foot length in
   single support and moves from the trailing forefoot to the leading foot in double support. The
-  ground reaction the motion needs therefore stays under the feet.
+  pendulum's CoP is then corrected, pass by pass, until the CoP of the whole multibody motion (RNEA
+  on the Fourier-truncated kinematics: swinging legs, trunk and all) is the planned one, so the
+  ground reaction the motion needs stays under the feet and rolls over them as planned.
 * **Pelvis**: anterior tilt with a 4° arc twice per stride (M. P. Kadaba, H. K. Ramakrishnan,
   M. E. Wootten, *J. Orthop. Res.* 8 (1990) 383–392); mean 5°, the low end of Kadaba's range, so that
   the thigh's late-stance extension (~10–12° behind vertical, D. A. Winter, *Biomechanics and Motor
@@ -39,7 +41,7 @@ gets the joint angles by inverse kinematics of each leg:
   the stance knee of the next contact, and lifted 2 cm at mid swing); the swing ankle
   angle returns to neutral (or keeps a dorsiflexed toe-off angle) by 68 % and dorsiflexes on to its
   contact value, arriving at zero rate, so the toe clears the ground and the heel lands.
-* **Trunk**: ~4° forward lean with ±1° oscillation.
+* **Trunk**: ~1° forward lean with ±1° oscillation (Perry: erect trunk).
 * **Speed only**: given the speed alone, cadence and step keep the default walk ratio step/cadence
   (constant across speeds: Y. Sekiya, H. Nagasaki, *Gait Posture* 7 (1998) 225–227), so
   cadence = √(60 v · 105 / 0.55) steps/min.
@@ -51,10 +53,11 @@ against normative ranges and the kinematic closure (no slip, both feet down in d
 
 Known limitations (measured by ``tests/test_normal_gait_bands.py``, paper subject): joint angles,
 hip extension, swing knee and the vertical ground reaction are within normative bands at
-0.8–1.4 m/s (except the second GRF peak, 1.42 BW at 1.4 m/s), but above ~1 m/s the stance knee
-stays flexed (30° in loading response at 1.1 m/s), the CoP races to the toe in the last 5 % of
-single support, and the peak ankle moment (2.2 N·m/kg at 1.1 m/s) and the hip moments exceed
-measured walking; the ankle is still dorsiflexed at toe off.
+0.8–1.4 m/s (except the second GRF peak, 1.38 BW at 1.4 m/s), but above ~1 m/s the stance knee
+stays flexed (28° in loading response at 1.1 m/s), the peak ankle moment (1.8 / 2.0 N·m/kg at 1.1 /
+1.4 m/s) and the early-stance hip extensor moment (1.2 / 1.7 N·m/kg) exceed measured walking, and
+the moments still step by up to 0.17–0.27 N·m/kg between 10 ms frames; the ankle is still
+dorsiflexed at toe off.
 """
 
 from __future__ import annotations
@@ -62,13 +65,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..conventions import COORDINATES, rotate
 from ..errors import GaitDataError
 from ..human.model import HumanModel
 from .gait import Gait
+from .pendulum import _cop_plan, _Fourier, _lipm_com, _whole_body_cop
 from .phases import GaitEvents
 
 __all__ = [
@@ -109,23 +112,6 @@ class GaitPlan:
     passes = 10  # fixed-point passes of the pendulum, posture and CoP correction
     cop_gain = 0.7  # share of the CoP error corrected per pass
     trunk_amplitude = 1.0
-
-
-class _Fourier:
-    """A real periodic signal as a truncated Fourier series with analytic derivatives."""
-
-    def __init__(self, samples: np.ndarray, period: float, harmonics: int):
-        c = np.fft.rfft(samples, axis=0) / samples.shape[0]
-        self.c = c[: harmonics + 1]
-        self.period = period
-
-    def __call__(self, t: np.ndarray, derivative: int = 0) -> np.ndarray:
-        k = np.arange(self.c.shape[0])
-        w = 2 * math.pi * k / self.period
-        e = np.exp(1j * np.outer(t, w)) * (1j * w) ** derivative
-        coef = self.c.copy()
-        coef[1:] *= 2.0
-        return np.real(e @ coef)
 
 
 def _rot(beta, x: float, z: float):
@@ -177,34 +163,6 @@ def _leg_ik(hip_x, hip_z, ankle_x, ankle_z, thigh: float, shank: float):
     delta = np.arccos(np.clip((thigh**2 + Dc**2 - shank**2) / (2 * thigh * Dc), -1, 1))
     phi1 = psi - delta
     return phi1, phi1 + kappa, reach
-
-
-def _cop_plan(phi: np.ndarray, step: float, g: _Geometry, plan: type[GaitPlan]) -> np.ndarray:
-    """Planned centre of pressure x [m] (right heel contact at x = 0 at φ = 0), piecewise linear."""
-    c0, c1 = plan.cop_start * g.length, plan.cop_end * g.length
-    ds = plan.toe_off - 0.5
-    knots = np.array([0.0, ds, 0.5, 0.5 + ds, 1.0])
-    values = np.array([-step + c1, c0, c1, step + c0, step + c1])
-    return np.interp(phi, knots, values)
-
-
-def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, height: np.ndarray,
-              gravity: float) -> np.ndarray:
-    """CoM x of the inverted pendulum ẍ = ((g + z̈)/z)(x − p) for the periodic CoP p (one cycle).
-
-    With the CoM height z(φ) (one cycle), x = stride·φ + x̃ and p = stride·φ + p̃, x̃ solves the periodic
-    finite-difference system (x̃ᵢ₊₁ − 2x̃ᵢ + x̃ᵢ₋₁)/Δt² − wᵢ (x̃ᵢ − p̃ᵢ) = 0, wᵢ = (g + z̈ᵢ)/zᵢ (z̈ from the
-    Fourier series of z): the CoM whose ground reaction points through the planned CoP.
-    """
-    n = phi.size
-    dt = period / n
-    Z = np.fft.rfft(height)
-    k = np.arange(Z.size)
-    zdd = np.fft.irfft(-((2 * math.pi * k / period) ** 2) * Z, n=n)
-    w = (gravity + zdd) / height
-    A = (np.roll(np.eye(n), 1, axis=1) + np.roll(np.eye(n), -1, axis=1) - 2 * np.eye(n)) / dt**2 - np.diag(w)
-    xt = np.linalg.solve(A, -w * (cop - stride * phi))
-    return stride * phi + xt
 
 
 def _quintic(p0, v0, a0, p1, v1, a1, T, s):
@@ -345,7 +303,7 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], 
     stride = 2 * step
     theta = np.radians(plan.pelvis_tilt_mean + plan.pelvis_tilt_amplitude * np.cos(4 * math.pi * (phi - 0.40)))
     ox, oz = _rot(theta, *g.hip)
-    cop = _cop_plan(phi, step, g, plan)
+    cop = _cop_plan(phi, step, plan.cop_start * g.length, plan.cop_end * g.length, plan.toe_off)
     knee = _knee_plan(phi, plan)
     offset = np.zeros_like(phi)  # CoM x − pelvis x (from the posture; fixed-point passes)
     height = np.full(phi.size, 0.9 * (g.thigh + g.shank))
@@ -359,29 +317,6 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], 
         height = com[:, 2]
         drive = drive + plan.cop_gain * (cop - _whole_body_cop(human, q, stride / period, period, harmonics))
     return q, reach, stride / period
-
-
-def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: float, harmonics: int) -> np.ndarray:
-    """Centre of pressure x on z = 0 of the ground reaction one cycle of motion needs (all feet together).
-
-    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the Fourier series of the periodic part, as the gait will
-    have them) the base rows are the total ground wrench about the pelvis origin (x_p, z_p):
-    ``c = x_p − (b₂ + z_p b₀)/b₁``.
-    """
-    n = q.shape[0]
-    line = speed * period * np.arange(n) / n
-    qp = q.copy()
-    qp[:, 0] -= line
-    Q = np.fft.rfft(qp, axis=0)
-    Q[harmonics + 1:] = 0.0
-    q = np.fft.irfft(Q, n=n, axis=0)
-    q[:, 0] += line
-    w = 2j * math.pi * np.arange(Q.shape[0]) / period
-    v = np.fft.irfft(w[:, None] * Q, n=n, axis=0)
-    a = np.fft.irfft((w**2)[:, None] * Q, n=n, axis=0)
-    v[:, 0] += speed
-    b = np.array([pin.rnea(human.model, human.data, q[i], v[i], a[i])[:3] for i in range(n)])
-    return q[:, 0] - (b[:, 2] + q[:, 1] * b[:, 0]) / b[:, 1]
 
 
 def _assemble(g: _Geometry, phi, xp, hz, theta, ox, oz, knee, step, period, plan):

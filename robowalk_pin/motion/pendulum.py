@@ -1,0 +1,86 @@
+"""The centre-of-mass planner of the built-in gait (:mod:`robowalk_pin.motion.normal_gait`).
+
+A planned centre of pressure, the inverted pendulum that carries the centre of mass over it
+(S. Kajita et al., IEEE/RSJ IROS 2001, with a varying height), the centre of pressure a whole
+multibody motion needs (from RNEA), and the truncated Fourier series every planned signal ends in.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..human.model import HumanModel
+
+
+class _Fourier:
+    """A real periodic signal as a truncated Fourier series with analytic derivatives."""
+
+    def __init__(self, samples: np.ndarray, period: float, harmonics: int):
+        c = np.fft.rfft(samples, axis=0) / samples.shape[0]
+        self.c = c[: harmonics + 1]
+        self.period = period
+
+    def __call__(self, t: np.ndarray, derivative: int = 0) -> np.ndarray:
+        k = np.arange(self.c.shape[0])
+        w = 2 * math.pi * k / self.period
+        e = np.exp(1j * np.outer(t, w)) * (1j * w) ** derivative
+        coef = self.c.copy()
+        coef[1:] *= 2.0
+        return np.real(e @ coef)
+
+
+def _cop_plan(phi: np.ndarray, step: float, c0: float, c1: float, toe_off: float) -> np.ndarray:
+    """Planned centre of pressure x [m] (right heel contact at x = 0 at φ = 0), piecewise linear.
+
+    In single support it rolls from c0 to c1 [m from the heel]; in double support it moves from the
+    trailing foot's c1 to the leading foot's c0 (knots 0, toe_off − ½, ½, toe_off, 1).
+    """
+    ds = toe_off - 0.5
+    knots = np.array([0.0, ds, 0.5, 0.5 + ds, 1.0])
+    values = np.array([-step + c1, c0, c1, step + c0, step + c1])
+    return np.interp(phi, knots, values)
+
+
+def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, height: np.ndarray,
+              gravity: float) -> np.ndarray:
+    """CoM x of the inverted pendulum ẍ = ((g + z̈)/z)(x − p) for the periodic CoP p (one cycle).
+
+    With the CoM height z(φ) (one cycle), x = stride·φ + x̃ and p = stride·φ + p̃, x̃ solves the periodic
+    finite-difference system (x̃ᵢ₊₁ − 2x̃ᵢ + x̃ᵢ₋₁)/Δt² − wᵢ (x̃ᵢ − p̃ᵢ) = 0, wᵢ = (g + z̈ᵢ)/zᵢ (z̈ from the
+    Fourier series of z): the CoM whose ground reaction points through the planned CoP.
+    """
+    n = phi.size
+    dt = period / n
+    Z = np.fft.rfft(height)
+    k = np.arange(Z.size)
+    zdd = np.fft.irfft(-((2 * math.pi * k / period) ** 2) * Z, n=n)
+    w = (gravity + zdd) / height
+    A = (np.roll(np.eye(n), 1, axis=1) + np.roll(np.eye(n), -1, axis=1) - 2 * np.eye(n)) / dt**2 - np.diag(w)
+    xt = np.linalg.solve(A, -w * (cop - stride * phi))
+    return stride * phi + xt
+
+
+def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: float, harmonics: int) -> np.ndarray:
+    """Centre of pressure x on z = 0 of the ground reaction one cycle of motion needs (all feet together).
+
+    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the Fourier series of the periodic part, as the gait will
+    have them) the base rows are the total ground wrench about the pelvis origin (x_p, z_p):
+    ``c = x_p − (b₂ + z_p b₀)/b₁``.
+    """
+    n = q.shape[0]
+    line = speed * period * np.arange(n) / n
+    qp = q.copy()
+    qp[:, 0] -= line
+    Q = np.fft.rfft(qp, axis=0)
+    Q[harmonics + 1:] = 0.0
+    q = np.fft.irfft(Q, n=n, axis=0)
+    q[:, 0] += line
+    w = 2j * math.pi * np.arange(Q.shape[0]) / period
+    v = np.fft.irfft(w[:, None] * Q, n=n, axis=0)
+    a = np.fft.irfft((w**2)[:, None] * Q, n=n, axis=0)
+    v[:, 0] += speed
+    b = np.array([pin.rnea(human.model, human.data, q[i], v[i], a[i])[:3] for i in range(n)])
+    return q[:, 0] - (b[:, 2] + q[:, 1] * b[:, 0]) / b[:, 1]
