@@ -388,6 +388,19 @@ def _check_ground(human: HumanModel, series: _Fourier, period: float, speed: flo
                             f"ground by {1000 * lift:.1f} mm; use a shorter step")
 
 
+_CYCLES: dict[tuple, tuple[np.ndarray, np.ndarray, float]] = {}
+
+
+def _model_key(human: HumanModel) -> bytes:
+    """The model's numbers the plan depends on (placements, inertias, foot points, gravity), as bytes."""
+    m = human.model
+    parts = [np.array([p.translation for p in m.jointPlacements]).ravel(),
+             np.array([np.r_[i.mass, i.lever, i.inertia.ravel()] for i in m.inertias]).ravel(),
+             np.concatenate([np.ravel(v) for v in human.foot_points_local("r")]), np.array([human.gravity])]
+    plan = repr(sorted((k, v) for k, v in vars(GaitPlan).items() if not k.startswith("_"))).encode()
+    return b"".join(np.ascontiguousarray(x).tobytes() for x in parts) + plan
+
+
 def _resolve(speed, cadence, step_length) -> tuple[float, float, float]:
     given = sum(v is not None for v in (speed, cadence, step_length))
     if given == 0:
@@ -446,7 +459,13 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
         raise GaitDataError("cycles must be in [1, 1000], rate_hz in [10, 10000], harmonics in [1, 40]")
     cycles = int(cycles)
     period = 120.0 / cadence  # one stride = two steps [s]
-    q_cyc, reach, vel = _cycle(human, step_length, period, GaitPlan, harmonics)
+    key = (_model_key(human), step_length, period, harmonics)
+    if key not in _CYCLES:  # the plan takes ~1 s (CoP passes); a trial asks for the same one many times
+        if len(_CYCLES) >= 16:
+            _CYCLES.pop(next(iter(_CYCLES)))
+        _CYCLES[key] = _cycle(human, step_length, period, GaitPlan, harmonics)
+    q_cyc, reach, vel = _CYCLES[key]
+    q_cyc, reach = q_cyc.copy(), reach.copy()
     q_cyc[:, 0] -= vel * period * np.arange(_SAMPLES) / _SAMPLES  # periodic part of x_p
     if np.max(reach) > 1.0:
         worst = float(np.max(reach))
