@@ -311,7 +311,7 @@ def test_joint_angles_normative(gait, side):
         assert _at(gait, ankle, t_to) < stance_peak - 5.0
 
 
-@pytest.mark.xfail(strict=True, reason="the default gait's ankle is dorsiflexed at toe off (~+5°); normal "
+@pytest.mark.xfail(strict=True, reason="the default gait's ankle is dorsiflexed at toe off (~+16°); normal "
                    "gait is plantarflexed there (Perry & Burnfield 2010: ~-20°; Winter 2009: ~-15°): a known "
                    "limitation of the kinematic plan (robowalk_pin.motion.normal_gait docstring)")
 @pytest.mark.parametrize("side", SIDES)
