@@ -64,3 +64,20 @@ def write_plate_c3d(path, analog_rate: float, point_rate: float, plates: list[di
         prm["type"] = ezc3d.ezc3d.INT
         prm["value"] = np.asarray(prm["value"]).astype(int)
     c.write(str(path))
+
+
+def main(argv: list[str]) -> None:
+    """``python c3d_writer.py MOT C3D``: the C3D of the .mot's two plates (centres as in the tests)."""
+    from robowalk_pin.io.force_plates import read_force_plates
+
+    m = read_force_plates(argv[0])
+    spec = [{"force": m.vector(f"{p}ground_force_v"), "point": m.vector(f"{p}ground_force_p"),
+             "torque": m.vector(f"{p}ground_torque_"), "centre": [0.5, -0.1 + 0.25 * k, -0.0075]}
+            for k, p in enumerate(("", "1_"))]
+    write_plate_c3d(argv[1], 600.0, 60.0, spec)
+
+
+if __name__ == "__main__":
+    import sys
+
+    main(sys.argv[1:])

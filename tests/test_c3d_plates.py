@@ -3,24 +3,42 @@
 A C3D is written from subject01's plates (type-2 platforms: force and moment channels, corners, origin;
 :mod:`tests.c3d_writer`), read back through ezc3d's platform computation and our axis, sign and unit
 conversion, and compared with the ``.mot`` column by column and through ``robowalk id``.
+
+Everything that imports ezc3d runs in a subprocess: its SWIG bindings and opensim's clash in one process
+(after ``import ezc3d``, opensim's ``std::vector<int>`` arguments are refused), which would break the
+OpenSim reference tests that run later in this pytest process.
 """
 
 from __future__ import annotations
 
+import importlib.util
+import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-pytest.importorskip("ezc3d")
-sys.path.insert(0, str(Path(__file__).parent))
+from robowalk_pin.cli import main
+from robowalk_pin.io.force_plates import read_force_plates
+from robowalk_pin.io.storage import read_storage
 
-from c3d_writer import write_plate_c3d  # noqa: E402
+if importlib.util.find_spec("ezc3d") is None:
+    pytest.skip("ezc3d not installed", allow_module_level=True)
 
-from robowalk_pin.cli import main  # noqa: E402
-from robowalk_pin.io.force_plates import read_force_plates  # noqa: E402
-from robowalk_pin.io.storage import read_storage  # noqa: E402
+HERE = Path(__file__).parent
+
+
+def _python(code: str, *args: str) -> str:
+    """Run ``code`` in a fresh interpreter (ezc3d stays out of this process); its stdout."""
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300,
+                          cwd=HERE)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout
+
+
+def _robowalk(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "robowalk_pin", *argv], capture_output=True, text=True, timeout=300)
 
 PREFIXES = ("", "1_")
 
@@ -55,17 +73,28 @@ def _vertical_torque_mot(src: Path, dst: Path) -> Path:
 def plates(data_dir, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("c3d")
     mot = _vertical_torque_mot(data_dir / "subject01_walk_grf.mot", tmp / "vertical.mot")
-    m = read_force_plates(mot)
-    spec = [{"force": m.vector(f"{p}ground_force_v"), "point": m.vector(f"{p}ground_force_p"),
-             "torque": m.vector(f"{p}ground_torque_"), "centre": [0.5, -0.1 + 0.25 * k, -0.0075]}
-            for k, p in enumerate(PREFIXES)]
-    write_plate_c3d(tmp / "walk.c3d", 600.0, 60.0, spec)
+    subprocess.run([sys.executable, str(HERE / "c3d_writer.py"), str(mot), str(tmp / "walk.c3d")], check=True,
+                   cwd=HERE, timeout=300)
     return mot, tmp / "walk.c3d"
 
 
-def test_c3d_plates_equal_the_mot(plates):
+def test_c3d_plates_equal_the_mot(plates, tmp_path):
     mot, c3d = plates
-    a, b = read_force_plates(mot), read_force_plates(c3d)
+    _python("import sys, numpy as np\nfrom robowalk_pin.io.force_plates import read_force_plates\n"
+            "p = read_force_plates(sys.argv[1])\n"
+            "np.savez(sys.argv[2], time=p.time, **{i: p.vector(i) for i in p.identifiers})", str(c3d),
+            str(tmp_path / "c3d.npz"))
+    saved = np.load(tmp_path / "c3d.npz")
+
+    class _Plates:
+        time = saved["time"]
+        n_frames = saved["time"].size
+
+        @staticmethod
+        def vector(name):
+            return saved[name]
+
+    a, b = read_force_plates(mot), _Plates()
     n = b.n_frames
     np.testing.assert_allclose(b.time, a.time[:n], atol=1e-4)
     for p in PREFIXES:
@@ -84,26 +113,21 @@ def test_id_with_a_c3d_equals_id_with_the_mot(plates, data_dir, tmp_path, capsys
     base = ["id", str(data_dir / "subject01.osim"), str(data_dir / "subject01_walk_IK.mot"), "--loads",
             str(data_dir / "subject01_walk_grf.xml"), "--end", "2.45", *(["--sagittal"] if sagittal else [])]
     assert main([*base, "--grf", str(mot), "--out", str(tmp_path / "mot")]) == 0
-    assert main([*base, "--grf", str(c3d), "--out", str(tmp_path / "c3d")]) == 0
     capsys.readouterr()
+    proc = _robowalk(*base, "--grf", str(c3d), "--out", str(tmp_path / "c3d"))
+    assert proc.returncode == 0, proc.stderr
     a, b = (read_storage(tmp_path / d / "inverse_dynamics.sto") for d in ("mot", "c3d"))
     # the .mot's times are printed to 0.1 ms (0.0017 for 1/600 s): interpolated at the motion's frames, its
     # forces differ from the exact-time C3D samples by up to ~0.15 N where they change fastest
     np.testing.assert_allclose(b.data, a.data, rtol=0, atol=0.25)
 
 
-def test_a_c3d_without_platforms_is_refused(tmp_path, capsys):
-    import ezc3d
-
-    c = ezc3d.c3d()
-    c["parameters"]["POINT"]["RATE"]["value"] = [100]
-    c["parameters"]["POINT"]["LABELS"]["value"] = ["m"]
-    c["data"]["points"] = np.ones((4, 1, 10))
-    c.write(str(tmp_path / "empty.c3d"))
-    code = main(["id", "paper", str(tmp_path / "x.mot"), "--grf", str(tmp_path / "empty.c3d"), "--loads", "x.xml",
-                 "--out", str(tmp_path / "o")])
-    assert code == 2
-    from robowalk_pin.errors import DataFileError
-
-    with pytest.raises(DataFileError, match="no force platform"):
-        read_force_plates(tmp_path / "empty.c3d")
+def test_a_c3d_without_platforms_is_refused(data_dir, tmp_path):
+    _python("import sys, ezc3d, numpy as np\nc = ezc3d.c3d()\nc['parameters']['POINT']['RATE']['value'] = [100]\n"
+            "c['parameters']['POINT']['LABELS']['value'] = ['m']\nc['data']['points'] = np.ones((4, 1, 10))\n"
+            "c.write(sys.argv[1])", str(tmp_path / "empty.c3d"))
+    proc = _robowalk("id", str(data_dir / "subject01.osim"), str(data_dir / "subject01_walk_IK.mot"), "--grf",
+                     str(tmp_path / "empty.c3d"), "--loads", str(data_dir / "subject01_walk_grf.xml"), "--out",
+                     str(tmp_path / "o"))
+    assert proc.returncode == 2 and "no force platform" in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1

@@ -16,6 +16,9 @@ ExternalLoads ``.xml`` works for a ``.mot`` and a ``.c3d`` of the same trial:
   0-based first frame (a file whose first frame is 1 starts at t = 0).
 * **Unloaded samples**: below :data:`~robowalk_pin.conventions.PLATE_UNLOADED_N` the CoP and free moment
   are NaN (M/F of a near-zero force is noise); the plate readers fill them from the nearest loaded sample.
+* **One process, one SWIG**: once ``ezc3d`` is imported, ``opensim``'s bindings refuse their ``std::vector<int>``
+  arguments in the same process (the two SWIG modules clash). The CLI runs each command in its own process; in
+  Python, read C3Ds in a process that does not also call OpenSim.
 * **Free moment**: a platform gives the vertical free moment at the CoP only (``Tz``); the horizontal torque
   components of an OpenSim file have no C3D counterpart.
 """
