@@ -16,9 +16,9 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.cli import get_parser
-from robowalk_pin.pipeline.batch import PRELOAD
 from robowalk_pin.pipeline.batch_trial import OPTION_KEYS, resolve_options
 from robowalk_pin.pipeline.trial import TrialOptions
+from robowalk_pin.pipeline.worker_pool import PRELOAD
 
 PACKAGE = Path(rw.__file__).resolve().parent
 MODULES = sorted(PACKAGE.rglob("*.py"))
@@ -51,7 +51,7 @@ def _imports(path: Path):
 
 
 #: The package's module files (update when a module is added or removed: the static tests walk them all).
-MODULE_COUNT = 115
+MODULE_COUNT = 117
 
 
 def test_the_walk_sees_every_module():

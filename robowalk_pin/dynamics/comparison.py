@@ -52,7 +52,14 @@ from ..motion.gait import Gait
 from ..motion.phases import Phase, dsp_plan
 from .augmented import AugmentedResult, augmented_inverse_dynamics
 from .inverse import InverseDynamicsResult, generalized_forces, inverse_dynamics
-from .measured_device import PLATE_CONTACT_N, measured_sole_wrenches, measured_with_device, move_wrench
+from .measured_device import (
+    PLATE_CONTACT_N,
+    coupled_knee_torques,
+    human_newton_residual,
+    measured_sole_wrenches,
+    measured_with_device,
+    move_wrench,
+)
 
 __all__ = [
     "PLATES_SHORT", "ComparisonResult", "compare", "double_support_with_device", "shoe_loads_on_human",
@@ -302,37 +309,9 @@ class ComparisonResult:
             MissingDependencyError: pandas is not installed.
             ParameterError: an unknown ``layout``.
         """
-        from ..errors import MissingDependencyError, ParameterError
+        from .result_tables import comparison_dataframe
 
-        if layout not in ("wide", "long"):
-            raise ParameterError("layout", f"must be 'wide' or 'long', got {layout!r}")
-        try:
-            import pandas as pd
-        except ImportError:
-            raise MissingDependencyError("pandas", 'pip install "robowalk-pin[dataframes]"') from None
-        cols: dict[str, np.ndarray] = {"time": self.time, "phase": np.asarray(self.without.phase, dtype=int)}
-        sides = ("r", "l")
-        for case, r, felt in (("without", self.without, self.without.wrenches[:, :, 1]),
-                              ("with", self.with_device, self.felt_load[:, :, 1])):
-            for k, name in enumerate(r.joint_names):
-                cols[f"{case}.tau.{name}"] = r.tau[:, k]
-            for k, side in enumerate(sides):
-                cols[f"{case}.grf_z.{side}"] = r.wrenches[:, k, 1]
-                cols[f"{case}.felt_z.{side}"] = felt[:, k]
-        for k, side in enumerate(sides):
-            cols[f"motor.torque.{side}"] = self.seat.motor_torque[:, k]
-            cols[f"motor.speed.{side}"] = self.seat.motor_speed_rpm[:, k]
-        wide = pd.DataFrame(cols)
-        if layout == "wide":
-            return wide
-        values = [c for c in wide.columns if c not in ("time", "phase")]
-        long = wide.assign(frame=np.arange(len(wide))).melt(id_vars=["time", "frame", "phase"], value_vars=values,
-                                                             var_name="column", value_name="value")
-        parts = long.pop("column").str.split(".", n=2, expand=True)
-        long.insert(3, "case", parts[0])
-        long.insert(4, "quantity", parts[1])
-        long.insert(5, "name", parts[2])
-        return long
+        return comparison_dataframe(self, layout)
 
     def summary(self) -> dict[str, Any]:
         """JSON-friendly summary (the keys of ``summary.json``)."""
@@ -421,31 +400,6 @@ def _system_newton(worn: WornModel, gait: Gait, motion: DeviceMotion, wrenches: 
     return wrenches[:, :, :2].sum(axis=1) - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
 
 
-def _human_newton(human: HumanModel, gait: Gait, wrenches: np.ndarray) -> np.ndarray:
-    """ΣG − m_h(a_h − g) per frame (x, z): the human's own imbalance (the measured trial's pelvis residual force)."""
-    ac = human.tree.state(gait.q, gait.v, gait.a).com()[2]
-    return wrenches[:, :, :2].sum(axis=1) - human.total_mass * np.stack([ac[:, 0], ac[:, 2] + human.gravity], axis=1)
-
-
-def _coupled_knee_torques(human: HumanModel, gait: Gait, plates: np.ndarray, with_device: np.ndarray,
-                          loads: dict[str, np.ndarray], soles: np.ndarray, centre: np.ndarray
-                          ) -> tuple[np.ndarray, np.ndarray]:
-    """(τ without, τ with) of a model whose knees translate, on its exact coupled-knee tree (``id --sagittal``'s).
-
-    Without: the measured wrenches (moved rigidly to the sole points: the same force system). With: each
-    foot's felt load ``G'_k − λ_k`` at its sole point and the seat force at E
-    (:func:`~robowalk_pin.dynamics.measured.measured_inverse_dynamics`).
-    """
-    from .measured import measured_inverse_dynamics
-
-    without = measured_inverse_dynamics(human, gait, {f"foot_{s}": (soles[:, k], plates[:, k])
-                                                      for k, s in enumerate("rl")}).tau
-    seat = loads["seat_arc_center"]
-    felt_loads = {f"foot_{s}": (soles[:, k], with_device[:, k] + loads[f"sole_{s}"]) for k, s in enumerate("rl")}
-    felt_loads["seat_arc_center"] = (centre, seat)
-    return without, measured_inverse_dynamics(human, gait, felt_loads).tau
-
-
 def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float = 1.0 / 3.0, *,
             strategy: PaperStrategy | MotorLimitedStrategy | None = None, dsp: str = "smooth",
             contact: np.ndarray | None = None, ground: float | None = None,
@@ -518,9 +472,9 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         residual = _system_newton(worn, g, motion, with_device.wrenches)
         revolute = None
         if plates is not None:
-            residual = residual - _human_newton(human, g, without.wrenches)
+            residual = residual - human_newton_residual(human, g, without.wrenches)
             if getattr(human, "imported", None) is not None:  # the exact knee of an OpenSim import, as id's
-                tau_without, tau_with = _coupled_knee_torques(human, g, plates, with_device.wrenches, loads,
+                tau_without, tau_with = coupled_knee_torques(human, g, plates, with_device.wrenches, loads,
                                                               without.sole_positions, pose.arc_center)
                 revolute = with_device
                 without = dataclasses.replace(without, tau=tau_without)

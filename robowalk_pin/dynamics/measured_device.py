@@ -32,8 +32,11 @@ import numpy as np
 
 from ..conventions import SOLE_FRAMES
 from ..errors import GaitDataError
+from ..human.model import HumanModel
+from ..motion.gait import Gait
 
-__all__ = ["PLATE_CONTACT_N", "measured_sole_wrenches", "measured_with_device", "move_wrench"]
+__all__ = ["PLATE_CONTACT_N", "coupled_knee_torques", "human_newton_residual", "measured_sole_wrenches",
+           "measured_with_device", "move_wrench"]
 
 #: A foot is on the ground when its measured vertical ground force exceeds this [N].
 PLATE_CONTACT_N = 20.0
@@ -111,3 +114,28 @@ def measured_with_device(measured: np.ndarray, contact: np.ndarray, loads: dict[
         on = contact[:, k:k + 1]
         out[:, k] = np.where(on, measured[:, k] - loads[names[k]] - share[:, k:k + 1] * h, measured[:, k])
     return out
+
+
+def human_newton_residual(human: HumanModel, gait: Gait, wrenches: np.ndarray) -> np.ndarray:
+    """ΣG − m_h(a_h − g) per frame (x, z): the human's own imbalance (the measured trial's pelvis residual force)."""
+    ac = human.tree.state(gait.q, gait.v, gait.a).com()[2]
+    return wrenches[:, :, :2].sum(axis=1) - human.total_mass * np.stack([ac[:, 0], ac[:, 2] + human.gravity], axis=1)
+
+
+def coupled_knee_torques(human: HumanModel, gait: Gait, plates: np.ndarray, with_device: np.ndarray,
+                          loads: dict[str, np.ndarray], soles: np.ndarray, centre: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """(τ without, τ with) of a model whose knees translate, on its exact coupled-knee tree (``id --sagittal``'s).
+
+    Without: the measured wrenches (moved rigidly to the sole points: the same force system). With: each
+    foot's felt load ``G'_k − λ_k`` at its sole point and the seat force at E
+    (:func:`~robowalk_pin.dynamics.measured.measured_inverse_dynamics`).
+    """
+    from .measured import measured_inverse_dynamics
+
+    without = measured_inverse_dynamics(human, gait, {f"foot_{s}": (soles[:, k], plates[:, k])
+                                                      for k, s in enumerate("rl")}).tau
+    seat = loads["seat_arc_center"]
+    felt_loads = {f"foot_{s}": (soles[:, k], with_device[:, k] + loads[f"sole_{s}"]) for k, s in enumerate("rl")}
+    felt_loads["seat_arc_center"] = (centre, seat)
+    return without, measured_inverse_dynamics(human, gait, felt_loads).tau

@@ -49,7 +49,6 @@ import concurrent.futures as cf
 import contextlib
 import csv
 import io
-import multiprocessing
 import os
 import sys
 import time
@@ -72,6 +71,7 @@ from .batch_trial import (
     resolve_options,
     trial_names,
 )
+from .worker_pool import process_pool, terminate_workers
 
 __all__ = ["BatchResult", "ERROR_COLUMNS", "dask_executor", "run_batch"]
 #: Columns of errors.csv.
@@ -305,84 +305,6 @@ class _Batch:
         return broken, list(pending)
 
 
-#: Modules the fork server imports once, so that every worker starts with them (multiprocessing ignores a
-#: name that fails to import: ``tests/test_layout.py`` imports each).
-PRELOAD = ["pinocchio", "robowalk_pin.pipeline.trial", "robowalk_pin.dynamics.comparison",
-           "robowalk_pin.report.files", "robowalk_pin.pipeline.batch", "robowalk_pin.pipeline._preload"]
-
-
-def _process_pool(max_workers: int) -> cf.Executor:
-    """A process pool whose workers fork from a clean, single-threaded server that has imported the package.
-
-    The ``forkserver`` start method never forks the (possibly multi-threaded) parent; with the heavy
-    imports preloaded (Pinocchio, the toolkit) a worker starts without paying ~2 s of imports. Where
-    forkserver is unavailable, spawn is used.
-    """
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):  # one BLAS thread per worker:
-        os.environ.setdefault(var, "1")  # the workers are the parallelism (no oversubscribed cores)
-    try:
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(PRELOAD)
-    except ValueError:
-        ctx = multiprocessing.get_context("spawn")
-    return cf.ProcessPoolExecutor(max_workers=max_workers, mp_context=ctx, initializer=_init_worker,
-                                  initargs=(os.getpid(),))
-
-
-#: How often a worker checks that the batch that started it is alive [s].
-WATCHDOG_INTERVAL_S = 0.5
-
-
-def _init_worker(batch_pid: int) -> None:
-    """Worker initializer: the worker ends when the batch process ends, however it ends.
-
-    A worker's parent is the fork server (itself a child of the batch, which exits when the batch's end
-    of its pipe closes). On Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` kills the worker when its parent
-    dies; on every system a daemon thread checks every :data:`WATCHDOG_INTERVAL_S` seconds that the batch
-    process ``batch_pid`` and the worker's parent are still there, and ends the worker (``os._exit``)
-    when one is gone. So a SIGKILLed batch leaves no worker computing a trial nobody will collect.
-    """
-    import threading
-
-    parent = os.getppid()
-    _set_parent_death_signal()
-
-    def watch() -> None:
-        while True:
-            time.sleep(WATCHDOG_INTERVAL_S)
-            if os.getppid() != parent or not _alive(batch_pid):
-                os._exit(1)
-
-    threading.Thread(target=watch, name="robowalk-batch-watchdog", daemon=True).start()
-
-
-def _alive(pid: int) -> bool:
-    """Whether ``pid`` is a live process (not a zombie)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except (OSError, IndexError):
-        return True
-
-
-def _set_parent_death_signal() -> None:
-    """Linux: have the kernel SIGKILL this process when its parent dies (best effort; no-op elsewhere)."""
-    if not sys.platform.startswith("linux"):
-        return
-    import ctypes
-    import signal
-
-    with contextlib.suppress(OSError, AttributeError):
-        pr_set_pdeathsig = 1
-        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
-
-
 def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLike[str],
               options: Mapping[str, Any] | None = None, jobs: int = 1, force: bool = False, progress: bool = True,
               executor: cf.Executor | Callable[[int], cf.Executor] | None = None) -> BatchResult:
@@ -475,7 +397,7 @@ def _execute(batch: _Batch, todo: list[int], jobs: int,
         for i in rest:
             batch.fail(i, cf.BrokenExecutor(), "BrokenExecutor: the executor broke before this trial ran")
         return
-    factory = _process_pool if executor is None else executor
+    factory = process_pool if executor is None else executor
 
     def run(queue: list[int], workers: int) -> tuple[list[int], list[int]]:
         pool = factory(workers)
@@ -486,7 +408,7 @@ def _execute(batch: _Batch, todo: list[int], jobs: int,
             return outcome
         finally:  # interrupted (Ctrl-C, SIGTERM): do not wait for the running trials, end their workers
             if not finished:
-                _terminate_workers(pool)
+                terminate_workers(pool)
             pool.shutdown(wait=finished, cancel_futures=True)
 
     suspects: list[int] = []
@@ -506,17 +428,6 @@ def _execute(batch: _Batch, todo: list[int], jobs: int,
         broken, suspects = run(suspects, 1)
         for i in broken:
             batch.fail(i, BrokenProcessPool("worker died"))
-
-
-def _terminate_workers(pool: cf.Executor) -> None:
-    """SIGTERM the worker processes of a :class:`~concurrent.futures.ProcessPoolExecutor` (others: nothing).
-
-    Without it an interrupted batch would wait at exit for every running trial to finish (the executor's
-    exit hook joins its workers); a killed trial leaves no marker, so a re-run redoes it.
-    """
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
-        with contextlib.suppress(Exception):
-            proc.terminate()
 
 
 # --------------------------------------------------------------------------------------------- Dask

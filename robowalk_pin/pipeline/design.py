@@ -277,7 +277,7 @@ def _csv_text(records: list[dict[str, Any]]) -> str:
 # ---------------------------------------------------------------------------- the search
 def _pool(jobs: int, initargs: tuple) -> cf.ProcessPoolExecutor:
     """A forkserver process pool (spawn where there is none) whose workers hold the trial."""
-    from .batch import PRELOAD
+    from .worker_pool import PRELOAD
 
     try:
         ctx = multiprocessing.get_context("forkserver")
