@@ -141,3 +141,30 @@ def test_comparison_as_dataframe():
     np.testing.assert_array_equal(knee.value.to_numpy(), result.without.tau[:, 8])
     with pytest.raises(rw.ParameterError):
         result.to_dataframe("tall")
+
+
+def test_public_api_arguments_are_validated_at_the_boundary():
+    """Wrong kinds and shapes raise a ParameterError naming the argument, not an error from deep inside."""
+    import numpy as np
+
+    import robowalk_pin as rw
+
+    human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
+    gait = rw.normal_gait(human, cycles=1)
+    with pytest.raises(rw.ParameterError, match="human"):
+        rw.compare(exo, human, gait)  # the arguments swapped
+    with pytest.raises(rw.ParameterError, match="gait"):
+        rw.compare(human, exo, gait.q)
+    with pytest.raises(rw.RobowalkError, match="contact"):
+        rw.compare(human, exo, gait, contact=())
+    with pytest.raises(rw.ParameterError, match="q"):
+        rw.exo_ik(exo, human, gait.q[:, :9])  # it returned a wrong pose
+    controller = rw.Controller(human, exo)
+    q, v, a = gait.q[20], gait.v[20], gait.a[20]
+    with pytest.raises(rw.ParameterError, match="contact"):
+        controller.step(q, v, a, contact="00")  # both characters are truthy: it put both legs in stance
+    with pytest.raises(rw.ParameterError, match="contact"):
+        controller.step(q, v, a, contact=(1, 0, 1))
+    out = controller.step(q, v, a, contact=(1, 0))
+    assert np.all(np.isfinite(out))
+    assert np.array_equal(controller.step(q, v, a, contact=np.array([True, False])), out)

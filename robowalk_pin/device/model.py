@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..conventions import JOINT_COORDINATES
-from ..errors import ModelFileError
+from ..errors import ModelFileError, ParameterError
 from ..human.model import HumanModel
 from ..multibody.loading import load_pinocchio_model
 from ..multibody.tree import TreeKinematics
@@ -205,8 +205,16 @@ def exo_ik(exo: RoboWalk | RoboWalkParams, human: HumanModel, q: np.ndarray) -> 
     """Closed-form RoboWalk pose for a human trajectory q (N, 10) or one configuration (10,).
 
     Raises:
+        ParameterError: arguments of the wrong kind or shape.
         UnreachablePoseError: frames where a leg cannot close, with the shortfall in metres.
     """
+    if not isinstance(exo, RoboWalk | RoboWalkParams):
+        raise ParameterError("exo", f"must be a RoboWalk or RoboWalkParams, got {type(exo).__name__}")
+    if not isinstance(human, HumanModel):
+        raise ParameterError("human", f"must be a HumanModel, got {type(human).__name__}")
+    shape = np.shape(q)
+    if len(shape) not in (1, 2) or shape[-1] != 10:
+        raise ParameterError("q", f"must be (N, 10) or (10,) human configurations, got shape {shape}")
     params = exo.params if isinstance(exo, RoboWalk) else exo
     anchors = human_anchors(human, q)
     legs = [leg_ik(params, anchors["arc_center"], anchors["ankle"][:, k], anchors["foot_pitch"][:, k],

@@ -46,7 +46,7 @@ from ..device.kinematics import ExoPose
 from ..device.model import RoboWalk, WornModel, exo_ik
 from ..device.motion import DeviceMotion, device_motion, device_state
 from ..device.seat_force import MotorLimitedStrategy, PaperStrategy, SeatForceResult, solve_seat_forces, support_targets
-from ..errors import GaitDataError
+from ..errors import GaitDataError, ParameterError
 from ..human.model import HumanModel
 from ..motion.gait import Gait
 from ..motion.phases import Phase, dsp_plan
@@ -424,10 +424,17 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
             (:mod:`robowalk_pin.dynamics.measured_device`). The gait must carry its pelvis translation.
 
     Raises:
-        ParameterError: support outside [0, 1).
+        ParameterError: support outside [0, 1); ``human``, ``exo`` or ``gait`` of the wrong kind (the order is
+            human, device, gait).
         GaitDataError: ``measured`` without the pelvis translation, on another body, or with NaN.
         UnreachablePoseError: the device cannot follow some frames.
     """
+    if not isinstance(human, HumanModel):
+        raise ParameterError("human", f"must be a HumanModel (the user), got {type(human).__name__}")
+    if exo is not None and not isinstance(exo, RoboWalk):
+        raise ParameterError("exo", f"must be a RoboWalk or None, got {type(exo).__name__}")
+    if not isinstance(gait, Gait):
+        raise ParameterError("gait", f"must be a Gait, got {type(gait).__name__}")
     strategy = strategy or PaperStrategy(support=support)
     exo = exo or RoboWalk.paper()
     if not np.allclose(exo.model.gravity.linear, human.model.gravity.linear, rtol=0.0, atol=1e-15):

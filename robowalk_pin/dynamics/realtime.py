@@ -36,6 +36,21 @@ __all__ = [
 ]
 
 
+
+def _as_contact(contact) -> tuple[bool, bool]:
+    """``contact`` as (right, left) bools: a pair of bools or 0/1 numbers, else :class:`ParameterError`."""
+    if isinstance(contact, str | bytes) or not hasattr(contact, "__len__") or len(contact) != 2:
+        raise ParameterError("contact", f"must be two booleans (right, left), got {contact!r}")
+    out = []
+    for c in contact:
+        if isinstance(c, bool | np.bool_):
+            out.append(bool(c))
+        elif isinstance(c, int | float | np.integer | np.floating) and c in (0, 1):
+            out.append(bool(c))
+        else:
+            raise ParameterError("contact", f"must be two booleans (right, left), got {contact!r}")
+    return out[0], out[1]
+
 class Controller:
     """Allocation-light per-frame motor torques for a human wearing RoboWalk.
 
@@ -95,6 +110,8 @@ class Controller:
 
         Raises:
             GaitDataError: q, v or a is not 10 finite-or-NaN numbers.
+            ParameterError: ``contact`` is not two booleans (or 0/1): a string such as ``"00"`` is refused (its
+                characters are both truthy).
             UnreachablePoseError: a leg's knee loop or transmission cannot close at this state, or a roller
                 runs off the rail.
         """
@@ -110,8 +127,9 @@ class Controller:
             what = ("knee loop cannot close", "transmission cannot close",
                     "roller runs off the rail")[(status - 1) // 2]
             raise UnreachablePoseError(f"the {'right' if status % 2 else 'left'} device leg's {what} at this state")
+        right, left = _as_contact(contact)
         b = pin.rnea(self._wm, self._wd, self._q, self._v, self._a)
-        kernels.motor_torques(b, self._geo, self._points, bool(contact[0]), bool(contact[1]), self._params, self._out)
+        kernels.motor_torques(b, self._geo, self._points, right, left, self._params, self._out)
         return self._out
 
 
