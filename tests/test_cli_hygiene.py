@@ -12,7 +12,6 @@ import pytest
 
 from robowalk_pin import cli
 from robowalk_pin.cli import main
-from robowalk_pin.errors import RobowalkError
 from robowalk_pin.io.report_dir import MARKER
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -66,8 +65,9 @@ def test_out_accepts_new_empty_and_report_directories(tmp_path, capsys):
 
 
 def test_debug_shows_the_traceback(tmp_path, capsys):
-    with pytest.raises(RobowalkError):
-        main(["--debug", "compare", str(tmp_path / "missing.mot"), "--out", str(tmp_path / "r")])
+    """--debug prints the traceback and keeps the documented exit code (issue 19: it turned 2 into 1)."""
+    assert main(["--debug", "compare", str(tmp_path / "missing.mot"), "--out", str(tmp_path / "r")]) == 2
+    assert "Traceback" in capsys.readouterr().err
     assert main(["compare", str(tmp_path / "missing.mot"), "--out", str(tmp_path / "r")]) == 2
     assert "Traceback" not in capsys.readouterr().err
 
@@ -82,8 +82,8 @@ def test_internal_error_is_one_line_exit_3_and_traceback_with_debug(tmp_path, ca
     assert main(["compare", "--out", str(tmp_path / "r")]) == 3
     line = _one_line_error(capsys.readouterr().err, "compare")
     assert "internal error: ZeroDivisionError" in line and "--debug" in line
-    with pytest.raises(ZeroDivisionError):
-        main(["--debug", "compare", "--out", str(tmp_path / "r")])
+    assert main(["--debug", "compare", "--out", str(tmp_path / "r")]) == 3
+    assert "ZeroDivisionError" in capsys.readouterr().err
 
 
 def _with_compare(parser, func):

@@ -223,3 +223,40 @@ def test_an_oversized_table_is_refused(tmp_path, capsys, monkeypatch):
     code = main(["compare", str(big), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert code == 2 and "more than the data table can be" in err, err
+
+
+# ---------------------------------------------------------------------------- exit codes of well-formed, wrong inputs
+@pytest.mark.parametrize("content,option", [("lower_mass = 1e308\n", "--device"),
+                                            ("[thigh]\nmass = 1e308\n", "--model"),
+                                            ("upper_length = 1e6\n", "--device")])
+def test_absurd_parameters_are_bad_input_not_internal_errors(content, option, tmp_path, capsys):
+    (tmp_path / "p.toml").write_text(content)
+    code = main(["compare", option, str(tmp_path / "p.toml"), "--no-figures", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "must be at most" in err or "must be in" in err, err
+
+
+def test_a_cutoff_below_the_trial_is_bad_input(data_dir, tmp_path, capsys):
+    code = main(["compare", str(data_dir / S01[1]), "--lowpass", "1e-9", "--no-figures", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and "far below 1/(trial duration)" in err, err
+
+
+def test_a_latin1_trial_name_in_a_batch(data_dir, tmp_path, capsys):
+    import os
+
+    folder = tmp_path / "trials"
+    folder.mkdir()
+    name = os.fsdecode(b"walk\xe9.mot")  # not UTF-8: the OS gives surrogates
+    (folder / name).write_bytes((data_dir / S01[1]).read_bytes())
+    code = main(["batch", str(folder), "--jobs", "1", "--out", str(tmp_path / "out")])
+    capsys.readouterr()
+    assert code == 0
+    assert "walk" in (tmp_path / "out" / "summary.csv").read_text(encoding="utf-8")
+
+
+def test_debug_does_not_change_the_exit_code(tmp_path, capsys):
+    argv = ["compare", "--support", "0.5", "--device", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    assert main(["--debug", *argv]) == 2  # the traceback on stderr, the same exit code
+    assert "Traceback" in capsys.readouterr().err

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 from collections.abc import Callable
 from fractions import Fraction
 
@@ -278,9 +279,9 @@ def main(argv: list[str] | None = None) -> int:
 
     Errors are one line on stderr (``robowalk COMMAND: error: ...``), and so are warnings
     (``robowalk COMMAND: warning: ...``, e.g. a :class:`~robowalk_pin.errors.DataWarning`); ``--debug``
-    re-raises errors with the full traceback. Bad input (a :class:`RobowalkError`, a file that cannot be
-    read or written, bad usage) exits 2; an unexpected exception exits 3; Ctrl-C exits 130, and so does
-    SIGTERM (it stops like Ctrl-C, so a half-written report is removed and the previous one stays:
+    prints the full traceback first (the exit code stays the same). Bad input (a :class:`RobowalkError`, a
+    file that cannot be read or written, bad usage) exits 2; an unexpected exception exits 3; Ctrl-C exits
+    130, and so does SIGTERM (it stops like Ctrl-C, so a half-written report is removed and the previous one stays:
     ``io.report_dir.replace_report``). A second writer of a busy ``--out`` is refused with one line (exit 2).
     """
     from ..errors import RobowalkError, one_line
@@ -313,13 +314,13 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_CHECK_FAILED
         return code
     except RobowalkError as exc:
-        if args.debug:
-            raise
+        if args.debug:  # the traceback, then the documented exit code
+            traceback.print_exc()
         print(f"robowalk {args.command}: error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # a path the user gave cannot be read or written
-        if args.debug:
-            raise
+        if args.debug:  # the traceback, then the documented exit code
+            traceback.print_exc()
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"robowalk {args.command}: error: {where}{' '.join(str(exc.strerror or exc).split())}",
               file=sys.stderr)
@@ -328,8 +329,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"robowalk {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - one line for users; the traceback with --debug
-        if args.debug:
-            raise
+        if args.debug:  # the traceback, then the documented exit code
+            traceback.print_exc()
         print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
               file=sys.stderr)
         return EXIT_INTERNAL

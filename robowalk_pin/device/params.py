@@ -57,6 +57,10 @@ __all__ = [
 ]
 
 
+#: Largest mass of one part of the device [kg] and largest length [m]: beyond them the file is not a wearable
+#: device (a mass of 1e308 overflowed into NaN inertias and an internal error).
+MAX_PART_MASS_KG = 100.0
+MAX_LENGTH_M = 3.0
 #: Tube radius of the device's frames [m] (their inertia about the long axis, and the visuals).
 TUBE_RADIUS = 0.015
 
@@ -126,8 +130,14 @@ class RoboWalkParams:
                                      f"radius of gyration gyration·length must be >= {0.5 * TUBE_RADIUS} m for a "
                                      f"physical inertia, got {k * length:.3g} m")
         for name in ("lower_mass", "upper_mass", "motor_mass", "crank_mass", "coupler_mass"):
-            if getattr(self, name) < 0.0:
-                raise ParameterError(name, f"must be >= 0, got {getattr(self, name)!r}")
+            if not 0.0 <= getattr(self, name) <= MAX_PART_MASS_KG:
+                raise ParameterError(name, f"must be in [0, {MAX_PART_MASS_KG:g}] kg (a wearable device's part), got "
+                                     f"{getattr(self, name)!r}")
+        for name in ("lower_length", "upper_length", "arc_radius", "motor_distance", "crank_length",
+                     "coupler_length", "lever_length", "roller_1_distance", "roller_2_distance"):
+            if getattr(self, name) > MAX_LENGTH_M:
+                raise ParameterError(name, f"must be at most {MAX_LENGTH_M:g} m (a wearable device), got "
+                                     f"{getattr(self, name)!r}")
         for name in ("lower_com", "upper_com"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ParameterError(name, f"must be a fraction in [0, 1], got {getattr(self, name)!r}")

@@ -71,6 +71,11 @@ def _check_triangle(prefix: str, moments: tuple[float, float, float]) -> None:
             )
 
 
+#: Largest mass [kg] and length [m] of one segment: beyond them the file is not a human (a mass of 1e308
+#: overflowed into NaN inertias that Pinocchio could not parse).
+MAX_SEGMENT_MASS_KG = 500.0
+MAX_SEGMENT_LENGTH_M = 3.0
+
 @dataclass(frozen=True)
 class Segment:
     """A long-bone or trunk segment between a proximal and a distal joint.
@@ -97,6 +102,12 @@ class Segment:
         n = self._name
         _check_positive(f"{n}.mass", self.mass)
         _check_positive(f"{n}.length", self.length)
+        if self.mass > MAX_SEGMENT_MASS_KG:
+            raise ParameterError(f"{n}.mass", f"must be at most {MAX_SEGMENT_MASS_KG:g} kg (a human segment), got "
+                                 f"{self.mass!r}")
+        if self.length > MAX_SEGMENT_LENGTH_M:
+            raise ParameterError(f"{n}.length", f"must be at most {MAX_SEGMENT_LENGTH_M:g} m (a human segment), got "
+                                 f"{self.length!r}")
         _check_fraction(f"{n}.com", self.com)
         for r in ("r_sagittal", "r_frontal", "r_longitudinal"):
             _check_positive(f"{n}.{r}", getattr(self, r))

@@ -106,13 +106,16 @@ def atomic_write_text(
 ) -> None:
     """Write ``text`` to ``path`` atomically (no newline translation).
 
+    A file name that is not valid UTF-8 (a Latin-1 name decoded by the OS with surrogates) is written with its
+    undecodable bytes escaped (Python's ``backslashreplace``), never an encoding error.
+
     Args:
         path: target file.
         text: the complete new content.
         encoding: text encoding.
 
     """
-    atomic_write_bytes(path, text.encode(encoding))
+    atomic_write_bytes(path, text.encode(encoding, errors="backslashreplace"))
 
 
 @contextlib.contextmanager
@@ -170,6 +173,6 @@ def atomic_write_lines(path: str | os.PathLike[str], blocks: Iterable[str], enco
         blocks: the content, in pieces (written as given: include the newlines).
         encoding: text encoding.
     """
-    with atomic_path(path) as tmp, open(tmp, "w", encoding=encoding, newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", encoding=encoding, newline="", errors="backslashreplace") as fh:
         for block in blocks:
             fh.write(block)

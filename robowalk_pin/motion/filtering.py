@@ -38,6 +38,9 @@ PAD_PERIODS: float = 3.0
 #: accelerations up to the trial's ends instead of the reflection's flipped curvature.
 DETREND_DEGREE: int = 2
 
+#: Smallest cut-off × trial duration :func:`lowpass` accepts: below it the padding (3 cut-off periods) would be
+#: over 100 trial lengths and the filter keeps nothing but the trend (``--lowpass 1e-9`` asked for 13 TiB).
+MIN_CYCLES_PER_TRIAL = 0.03
 #: Fewest frames :func:`lowpass` filters (the padding itself is defined in time).
 MIN_FILTER_FRAMES: int = 4
 
@@ -227,8 +230,8 @@ def lowpass(
 
     Raises:
         GaitDataError: if time is not uniform and increasing, ``x`` does not match time
-            or is not finite, the cutoff is not in (0, Nyquist), the order is not a
-            positive integer, or there are fewer than :data:`MIN_FILTER_FRAMES` frames.
+            or is not finite, the cutoff is not in (0, Nyquist) or far below 1/(trial duration), the order
+            is not a positive integer, or there are fewer than :data:`MIN_FILTER_FRAMES` frames.
 
     """
     if cutoff_hz is None:
@@ -253,6 +256,10 @@ def lowpass(
             f"need at least {MIN_FILTER_FRAMES}",
             source=source,
         )
+    duration = (n - 1) * period
+    if cutoff_hz * duration < MIN_CYCLES_PER_TRIAL:  # its padding (3 periods) would be > 100 trial lengths
+        raise GaitDataError(f"cutoff {cutoff_hz:.6g} Hz is far below 1/(trial duration) = {1.0 / duration:.3g} Hz: "
+                            "the filter would keep nothing of the motion but its trend", source=source)
     sos = _sps.butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
     return _filter_padded(sos, np.asarray(time, dtype=float), values, pad_seconds(cutoff_hz, fs))
 
