@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import interpolate
-from scipy import signal as _sps
 
 from ..errors import GaitDataError
+from . import iir
 
 __all__ = [
     "check_uniform_time", "lowpass", "lowpass_opensim", "filter_coordinates", "spline_derivatives", "resample",
@@ -84,7 +84,9 @@ def _filter_padded(sos: np.ndarray, time: np.ndarray, values: np.ndarray, pad_s:
     rest = values - trend
     pre, post = _odd_extension(rest, frames)
     padded = np.concatenate([pre, rest, post], axis=0)
-    out = _sps.sosfiltfilt(sos, padded, axis=0, padtype=None)[frames:frames + n]
+    from scipy import signal
+
+    out = signal.sosfiltfilt(sos, padded, axis=0, padtype=None)[frames:frames + n]
     return out + trend
 
 
@@ -260,7 +262,9 @@ def lowpass(
     if cutoff_hz * duration < MIN_CYCLES_PER_TRIAL:  # its padding (3 periods) would be > 100 trial lengths
         raise GaitDataError(f"cutoff {cutoff_hz:.6g} Hz is far below 1/(trial duration) = {1.0 / duration:.3g} Hz: "
                             "the filter would keep nothing of the motion but its trend", source=source)
-    sos = _sps.butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
+    from scipy import signal
+
+    sos = signal.butter(order, cutoff_hz, btype="low", fs=fs, output="sos")
     return _filter_padded(sos, np.asarray(time, dtype=float), values, pad_seconds(cutoff_hz, fs))
 
 
@@ -294,8 +298,13 @@ def lowpass_opensim(time: object, x: object, cutoff_hz: float, *, rtol: float = 
     pre = 2.0 * arr[0] - arr[1:pad + 1][::-1]
     post = 2.0 * arr[-1] - arr[-pad - 1:-1][::-1]
     padded = np.concatenate([pre, arr, post], axis=0)
-    b, a = _sps.butter(3, cutoff_hz, fs=fs)
-    return _sps.filtfilt(b, a, padded, axis=0, padtype=None)[pad:pad + n]
+    if padded.shape[0] <= iir.MAX_FRAMES:  # NumPy: no scipy.signal import (~0.5 s) for a lab trial
+        b, a = iir.butter_lowpass(3, cutoff_hz, fs)
+        return iir.filtfilt(b, a, padded)[pad:pad + n]
+    from scipy import signal
+
+    b, a = signal.butter(3, cutoff_hz, fs=fs)
+    return signal.filtfilt(b, a, padded, axis=0, padtype=None)[pad:pad + n]
 
 
 def filter_coordinates(time: object, q: object, cutoff_hz: float | None, filter: str = "butterworth", *,
