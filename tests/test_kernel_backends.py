@@ -157,3 +157,13 @@ def test_a_short_comparison_needs_no_numba_nor_plotting():
                                "rw.compare(h, rw.RoboWalk.paper(), rw.normal_gait(h, cycles=1))"))
     assert "numba" not in mods
     assert not {"matplotlib", "meshcat", "mujoco", "opensim", "dask"} & mods
+
+
+def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
+    """``robowalk id`` with plates filters and differentiates in NumPy (motion/iir.py, motion/bspline.py)."""
+    d = data_dir
+    code = (f"from robowalk_pin.cli import main\nassert main(['id', {str(d / 'subject01.osim')!r}, "
+            f"{str(d / 'subject01_walk_IK.mot')!r}, '--grf', {str(d / 'subject01_walk_grf.mot')!r}, '--loads', "
+            f"{str(d / 'subject01_walk_grf.xml')!r}, '--out', {str(tmp_path / 'id')!r}]) == 0")
+    mods = set(_imported_after(code))
+    assert not {"scipy", "numba", "matplotlib", "opensim"} & mods

@@ -7,10 +7,9 @@ and raise :class:`~robowalk_pin.errors.GaitDataError` (naming the frames) for ba
 from __future__ import annotations
 
 import numpy as np
-from scipy import interpolate
 
 from ..errors import GaitDataError
-from . import iir
+from . import bspline, iir
 
 __all__ = [
     "check_uniform_time", "lowpass", "lowpass_opensim", "filter_coordinates", "spline_derivatives", "resample",
@@ -396,6 +395,11 @@ def spline_derivatives(
         raise GaitDataError(f"derivative order must be an integer >= 0, got {order!r}")
     order = int(order)
     degree = _spline_degree(t.shape[0], k, order, source)
+    if degree % 2 == 1 and t.shape[0] <= bspline.MAX_FRAMES:  # NumPy: no scipy.interpolate import (~0.6 s)
+        flat = bspline.interpolating_derivatives(t, values, degree, order)
+        return tuple(np.asarray(r, dtype=float).reshape(values.shape) for r in flat)
+    from scipy import interpolate
+
     spline = interpolate.make_interp_spline(t, values, k=degree, axis=0)
     result = [spline(t)]
     for nu in range(1, order + 1):
@@ -446,5 +450,7 @@ def resample(
             column="time_dst",
             source=source,
         )
+    from scipy import interpolate
+
     spline = interpolate.CubicSpline(t, values, axis=0)
     return np.asarray(spline(np.clip(t_dst, t[0], t[-1])), dtype=float)
