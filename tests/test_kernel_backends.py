@@ -167,3 +167,8 @@ def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
             f"{str(d / 'subject01_walk_grf.xml')!r}, '--out', {str(tmp_path / 'id')!r}]) == 0")
     mods = set(_imported_after(code))
     assert not {"scipy", "numba", "matplotlib", "opensim"} & mods
+
+
+def test_the_built_in_gait_needs_no_scipy():
+    mods = set(_imported_after("import robowalk_pin as rw\nrw.normal_gait(rw.HumanModel.paper(), cycles=1)"))
+    assert "scipy" not in mods

@@ -65,11 +65,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..conventions import COORDINATES, rotate
 from ..errors import GaitDataError
 from ..human.model import HumanModel
+from .cubic import hermite, periodic_cubic
 from .gait import Gait
 from .pendulum import _cop_plan, _Fourier, _lipm_com, _whole_body_cop
 from .phases import GaitEvents
@@ -188,8 +188,7 @@ def _heel_phase_foot(phi: np.ndarray, g: _Geometry, plan: type[GaitPlan]):
 def _knee_plan(phi: np.ndarray, plan: type[GaitPlan]) -> np.ndarray:
     """Planned knee flexion κ(φ) [rad]: the periodic cubic spline (C²) through ``plan.knee_knots``."""
     p, k = (np.array(v, dtype=float) for v in zip(*plan.knee_knots, strict=True))
-    spline = CubicSpline(np.append(p, 1.0), np.radians(np.append(k, k[0])), bc_type="periodic")
-    return spline(phi)
+    return periodic_cubic(np.append(p, 1.0), np.radians(np.append(k, k[0])), phi)
 
 
 def _pelvis_height(phi: np.ndarray, hx: np.ndarray, speed: float, step: float, g: _Geometry,
@@ -257,8 +256,7 @@ def _right_foot(phi, hip_x, hip_z, knee, step: float, period: float, g: _Geometr
     k_to = float(_knee_plan(np.array([plan.toe_off]), plan)[0])
     slope_to = float((_knee_plan(np.array([plan.toe_off + dphi]), plan)[0] - k_to) / dphi)
     knee = knee.copy()
-    knee[toe] = CubicHermiteSpline([plan.heel_rise, plan.toe_off], [float(p2 - p1), k_to],
-                                   [0.0, slope_to])(phi[toe])
+    knee[toe] = hermite([plan.heel_rise, plan.toe_off], [float(p2 - p1), k_to], [0.0, slope_to], phi[toe])
     D = g.reach(knee)
     lo, hi = np.zeros(toe.sum()), np.full(toe.sum(), math.radians(85.0))
     toe_x = float(g.toe[0] - g.heel[0])  # toe contact x (heel contact at 0)
@@ -359,8 +357,7 @@ def _swing_ankle(ph: np.ndarray, ankle: np.ndarray, plan: type[GaitPlan]) -> np.
     d_mid = (a[0] - mid) / (1.0 - plan.ankle_neutral_at)  # it keeps dorsiflexing towards the contact angle
     # arriving at the contact angle with zero rate (the heel rocker's plantarflexion starts at contact):
     # with d1 the spline would overshoot into a dorsiflexion that puts the heel through the ground
-    spline = CubicHermiteSpline([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], mid, a[0]], [d0, d_mid, 0.0])
-    a[swing] = spline(p[swing])
+    a[swing] = hermite([p[i0], plan.ankle_neutral_at, 1.0], [a[i0], mid, a[0]], [d0, d_mid, 0.0], p[swing])
     out = np.empty_like(a)
     out[order] = a
     return out
