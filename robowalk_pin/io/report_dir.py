@@ -30,7 +30,7 @@ from .atomic import atomic_write_text
 
 __all__ = [
     "MARKER", "MANIFEST", "ReportLock", "check_output_file", "check_report_dir", "is_report_dir", "lock_path",
-    "mark_report_dir", "prepare_report_dir", "recover_report_dir", "replace_report",
+    "mark_report_dir", "pid_alive", "prepare_report_dir", "recover_report_dir", "replace_report",
 ]
 
 #: The marker file of a report directory.
@@ -115,7 +115,7 @@ def lock_path(path: str | os.PathLike[str]) -> Path:
     return out.parent / f".{out.name}{LOCK_SUFFIX}"
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
     """Whether process ``pid`` exists (a zombie counts as dead)."""
     if pid <= 0:
         return False
@@ -169,7 +169,7 @@ class ReportLock:
                         raise self._refuse(os.pread(fd, 32, 0).decode("ascii", "replace").strip()) from None
                 else:  # pragma: no cover
                     held = os.pread(fd, 32, 0).decode("ascii", "replace").strip()
-                    if held.isdigit() and int(held) != os.getpid() and _pid_alive(int(held)):
+                    if held.isdigit() and int(held) != os.getpid() and pid_alive(int(held)):
                         raise self._refuse(held)
                 try:
                     same = os.fstat(fd).st_ino == os.stat(self.path).st_ino

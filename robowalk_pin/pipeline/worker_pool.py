@@ -15,6 +15,8 @@ import os
 import sys
 import time
 
+from ..io.report_dir import pid_alive
+
 __all__ = ["PRELOAD", "WATCHDOG_INTERVAL_S", "process_pool", "terminate_workers"]
 
 
@@ -63,25 +65,10 @@ def _init_worker(batch_pid: int) -> None:
     def watch() -> None:
         while True:
             time.sleep(WATCHDOG_INTERVAL_S)
-            if os.getppid() != parent or not _alive(batch_pid):
+            if os.getppid() != parent or not pid_alive(batch_pid):
                 os._exit(1)
 
     threading.Thread(target=watch, name="robowalk-batch-watchdog", daemon=True).start()
-
-
-def _alive(pid: int) -> bool:
-    """Whether ``pid`` is a live process (not a zombie)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except (OSError, IndexError):
-        return True
 
 
 def _set_parent_death_signal() -> None:
