@@ -12,7 +12,6 @@ and (c, Lb), and per roller the rail direction and position. Up to
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
@@ -36,9 +35,7 @@ def leg_pose(E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short):
             (transmission angle), unused.
         short: (N, 2) out: knee and transmission shortfalls [m].
     """
-    n = E.shape[0]
-    forced = os.environ.get("ROBOWALK_KERNELS", "").strip().lower()
-    if forced == "numpy" or (forced != "numba" and n <= _rule.NUMPY_MAX_FRAMES):
+    if _rule.uses_numpy(E.shape[0]):
         return _np_kernels.leg_pose(E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short)
     _rule.first_use()
     from .kernels_numba import leg_pose as compiled

@@ -25,7 +25,7 @@ from . import kernels_numpy as _np_kernels
 __all__ = [
     "NUMPY_MAX_FRAMES", "ROWS", "announce_compilation", "backend", "batch_solve", "compile_kernels", "first_use",
     "inverse_condition", "kernels_cached", "planar_jacobian", "planar_recursion", "points_motion", "solve_lu",
-    "wrench_forces",
+    "uses_numpy", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -35,13 +35,18 @@ NUMPY_MAX_FRAMES = 5000
 
 def backend(n: int):
     """The kernel module for a batch of ``n`` frames (module docstring): NumPy's, or numba's (announced)."""
-    forced = os.environ.get("ROBOWALK_KERNELS", "").strip().lower()
-    if forced == "numpy" or (forced != "numba" and n <= NUMPY_MAX_FRAMES):
+    if uses_numpy(n):
         return _np_kernels
     first_use()
     from . import kernels_numba
 
     return kernels_numba
+
+
+def uses_numpy(n: int) -> bool:
+    """Whether a batch of ``n`` frames runs the NumPy kernels (``ROBOWALK_KERNELS`` forces either backend)."""
+    forced = os.environ.get("ROBOWALK_KERNELS", "").strip().lower()
+    return forced == "numpy" or (forced != "numba" and n <= NUMPY_MAX_FRAMES)
 
 
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
