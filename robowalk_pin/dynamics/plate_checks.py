@@ -20,6 +20,14 @@ foot beside the plates for its first and last ~0.4 s):
 * **Sides**: the CoP closer to the *other* foot's sole on more than :data:`SWAPPED_FRACTION` of the loaded
   frames means the plates load the wrong feet (both trials 0.07–0.10).
 * **Something is applied**: a loads file whose forces are all zero (or apply to no foot).
+* **Pelvis residuals** (after the solve, :func:`residual_warnings`): the generalised forces of the floating base
+  are what the plates and the motion disagree on (Newton–Euler of the whole body: ``m(a_G − g) − ΣF``). Their
+  *median* over the frames (robust to a foot beside the plates at a trial's ends) at most
+  :data:`RESIDUAL_FORCE_BW` of body weight for the force and :data:`RESIDUAL_MOMENT_BW_M` of body weight × 1 m
+  for the moment (subject01: 0.022 BW and 0.015 BW·m; Rajagopal: 0.063 BW and 0.030 BW·m). Hicks et al. 2015
+  (J Biomech Eng 137:020905) ask of a residual-reduced simulation ≤ 5 % of the peak external force; plain
+  inverse dynamics is less consistent, so the gate is three times that on the median frame: plates time-shifted
+  against the motion, scaled, or of another trial exceed it.
 """
 
 from __future__ import annotations
@@ -30,8 +38,8 @@ from ..human.model import HumanModel
 from ..motion.gait import Gait
 from .measured_device import PLATE_CONTACT_N
 
-__all__ = ["COP_REACH_M", "FOOT_ABOVE_M", "MEAN_FZ_RANGE", "SWAPPED_FRACTION", "plate_force_warnings",
-           "plate_warnings"]
+__all__ = ["COP_REACH_M", "FOOT_ABOVE_M", "MEAN_FZ_RANGE", "RESIDUAL_FORCE_BW", "RESIDUAL_MOMENT_BW_M",
+           "SWAPPED_FRACTION", "plate_force_warnings", "plate_warnings", "residual_warnings"]
 
 #: Accepted range of the trial's mean total vertical plate force over body weight.
 MEAN_FZ_RANGE = (0.5, 1.6)
@@ -41,6 +49,11 @@ COP_REACH_M = 0.35
 FOOT_ABOVE_M = 0.15
 #: Above this fraction of loaded frames with the CoP nearer the other foot, the plates look swapped.
 SWAPPED_FRACTION = 0.5
+
+#: Largest accepted median pelvis residual force over body weight.
+RESIDUAL_FORCE_BW = 0.15
+#: Largest accepted median pelvis residual moment over body weight × 1 m [m]: the weight 15 cm off the CoM.
+RESIDUAL_MOMENT_BW_M = 0.15
 
 _POINTS = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l", "sole_r", "sole_l")
 
@@ -105,4 +118,32 @@ def plate_warnings(human: HumanModel, gait: Gait, loads: dict[str, tuple[np.ndar
         if swapped > SWAPPED_FRACTION:
             out.append(f"{source}: the centre of pressure on {body} is nearer the other foot on "
                        f"{100 * swapped:.0f} % of its loaded frames: plates swapped left/right?")
+    return out
+
+
+def residual_warnings(force: np.ndarray, moment: np.ndarray, weight: float, source: str) -> list[str]:
+    """The pelvis-residual gate (module docstring): median |residual| against body weight.
+
+    Args:
+        force: (N, k) the base's translational generalised forces [N] (orthonormal axes: their norm is the
+            residual force's).
+        moment: (N, j) the base's rotational generalised forces [N·m].
+        weight: the model's body weight m g [N].
+        source: the plate file, named in each line.
+    """
+    out = []
+    for name, values, limit, unit in (("force", force, RESIDUAL_FORCE_BW, "BW"),
+                                      ("moment", moment, RESIDUAL_MOMENT_BW_M, "BW·m")):
+        v = np.asarray(values, dtype=float)
+        if v.size == 0:
+            continue
+        norm = np.linalg.norm(v.reshape(v.shape[0], -1), axis=1)
+        norm = norm[np.isfinite(norm)]
+        if norm.size == 0:
+            continue
+        share = float(np.median(norm)) / weight
+        if share > limit:
+            out.append(f"{source}: the pelvis residual {name} is {share:.3g} {unit} on the median frame (expected "
+                       f"< {limit} {unit}): the plates and the motion disagree (plates time-shifted, scaled, of "
+                       "another trial, or a model of another mass?)")
     return out

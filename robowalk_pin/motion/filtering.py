@@ -13,7 +13,7 @@ from . import bspline, iir
 
 __all__ = [
     "check_uniform_time", "lowpass", "lowpass_opensim", "filter_coordinates", "spline_derivatives", "resample",
-    "FILTERS", "pad_seconds",
+    "FILTERS", "GAIT_RATE_HZ", "pad_seconds", "sampling_rate_warning",
 ]
 
 #: Coordinate filters of the gait readers: ours (4th-order zero-phase Butterworth) or OpenSim's.
@@ -148,6 +148,36 @@ def _as_values(x: object, n: int, what: str, source: str | None) -> np.ndarray:
             source=source,
         )
     return values
+
+
+#: Plausible sampling rates of a recorded gait [Hz]. Below 30 Hz a double support (~0.1 s at 1.4 m/s) spans
+#: fewer than 3 frames, so contact events, the double-support hand-over and the impact accelerations are not
+#: resolved (motion capture records at 60–250 Hz; subject01 60 Hz, the Rajagopal walk 100 Hz); above 10 kHz no
+#: camera records a walk: the time column is most likely in minutes or another unit.
+GAIT_RATE_HZ = (30.0, 10_000.0)
+
+
+def sampling_rate_warning(time, source: str = "<time>") -> str | None:
+    """A one-line warning when a gait's sampling rate 1/median(Δt) is outside :data:`GAIT_RATE_HZ`, else None.
+
+    Below 1 Hz the time column is most likely in milliseconds (a 100 Hz recording in ms reads as 0.1 Hz).
+    """
+    t = np.asarray(time, dtype=float)
+    if t.size < 2:
+        return None
+    dt = float(np.median(np.diff(t)))
+    if not np.isfinite(dt) or dt <= 0:
+        return None
+    rate = 1.0 / dt
+    lo, hi = GAIT_RATE_HZ
+    if rate < lo:
+        hint = "time in milliseconds?" if rate < 1.0 else "contacts and double support are not resolved"
+        return (f"{source}: sampled at {rate:.3g} Hz, below the {lo:g} Hz a gait needs ({hint}); the joint "
+                "moments and the double support are unreliable")
+    if rate > hi:
+        return (f"{source}: sampled at {rate:.3g} Hz, above any motion capture's {hi:g} Hz (time in minutes "
+                "or hours?)")
+    return None
 
 
 def check_uniform_time(

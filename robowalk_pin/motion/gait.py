@@ -24,7 +24,7 @@ from ..errors import DataFileError, DataWarning, GaitDataError
 from ..io.csv_table import read_csv_table, write_csv
 from ..io.storage import STORAGE_SUFFIXES, read_storage
 from ..io.table import Table
-from .filtering import filter_coordinates, spline_derivatives
+from .filtering import filter_coordinates, sampling_rate_warning, spline_derivatives
 from .phases import GaitEvents
 
 __all__ = [
@@ -196,6 +196,9 @@ class Gait:
             else:
                 warnings.warn(f"{src}: every joint angle stays within ±2π, i.e. under 6.3° as degrees: radians "
                               "labelled as degrees? (fix the header: inDegrees=no)", DataWarning, stacklevel=2)
+        rate = sampling_rate_warning(table.time, str(src))
+        if rate:
+            warnings.warn(rate, DataWarning, stacklevel=2)
         scale = math.pi / 180.0 if in_degrees else 1.0
         for name, ours, sign, is_angle in mapping:
             if not table.has(name):

@@ -18,21 +18,24 @@ InverseDynamicsTool reads a coordinates file:
   is cut afterwards, as OpenSim's tool solves only inside its time range.
 
 Degrees and radians are checked both ways: rotational values over 2π in a file that says radians are
-refused; a file that says degrees whose rotational values all stay within ±2π gets a warning note.
+refused; a file that says degrees whose rotational values all stay within ±2π gets a
+:class:`~robowalk_pin.errors.DataWarning` (a walk spans tens of degrees at the knee and hip: every value under
+2π ≈ 6.3° as degrees is radians mislabelled), as :meth:`~robowalk_pin.motion.gait.Gait.from_table`.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import DataFileError
+from ..errors import DataFileError, DataWarning
 from ..human.osim_tree import OsimTree
 from ..io.storage import read_table
 from ..io.table import Table
-from .filtering import FILTERS, filter_coordinates, spline_derivatives
+from .filtering import FILTERS, filter_coordinates, sampling_rate_warning, spline_derivatives
 
 __all__ = ["OsimMotion"]
 
@@ -110,8 +113,10 @@ class OsimMotion:
             notes.append("no inDegrees in the header: rotational coordinates read as "
                          + ("degrees (as OpenSim does)" if in_degrees else "radians (every value within ±2π)"))
         elif in_degrees and rotational and peak <= 2 * math.pi:
-            notes.append(f"warning: every rotational value is within ±2π ({peak:.3g} at most) in a file that says "
-                         "degrees: radians labelled as degrees? (set inDegrees=no if so)")
+            line = (f"{src}: every rotational value is within ±2π ({peak:.3g} at most), i.e. under 6.3° as "
+                    "degrees, in a file that says degrees: radians labelled as degrees? (fix the header: inDegrees=no)")
+            warnings.warn(line, DataWarning, stacklevel=2)
+            notes.append(f"warning: {line}")
         elif not in_degrees and peak > 2 * math.pi:
             raise DataFileError(src, f"rotational values up to {peak:.4g} exceed 2π: they look like degrees, but "
                                 "the header says inDegrees=no")
@@ -136,6 +141,10 @@ class OsimMotion:
             notes.append(f"not in the motion, held at their default value: {', '.join(held)}")
         if locked:
             notes.append(f"locked in the model, held at their default value: {', '.join(locked)}")
+        rate = sampling_rate_warning(time, src)
+        if rate:
+            warnings.warn(rate, DataWarning, stacklevel=2)
+            notes.append(f"warning: {rate}")
         q, note = filter_coordinates(time, q, cutoff_hz, filter, source=src)  # the whole file, as OpenSim's tool
         if note:
             notes.append(note)

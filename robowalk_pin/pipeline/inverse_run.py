@@ -27,7 +27,7 @@ from .._repr import short_repr
 from ..conventions import OPENSIM_FOOT_BODIES
 from ..errors import DataFileError, ParameterError
 
-__all__ = ["ESTIMATED_BASE_WARNING", "InverseDynamicsRun", "plates_window", "reference_differences",
+__all__ = ["COVERAGE_MIN", "ESTIMATED_BASE_WARNING", "InverseDynamicsRun", "plates_window", "reference_differences",
            "run_inverse_dynamics"]
 
 #: The warning for a gait file without the pelvis translation (the base then comes from paper eqs. 3–6).
@@ -35,6 +35,11 @@ ESTIMATED_BASE_WARNING = ("{source}: no pelvis translation (pelvis_tx/pelvis_ty)
                           "angles (paper eqs. 3-6, rolling flat feet), which on a measured trial can make the joint "
                           "torques several times too large; give the translation from the lab's inverse kinematics")
 
+
+#: Smallest share of the run the plates (of the motion's window) or a ``--reference`` (of the run's frames) may
+#: cover without a warning: a trimmed plate export loses a few frames at the ends (subject01 and the Rajagopal
+#: walk: 100 %); covering under 90 % means most likely another trial's or another window's file.
+COVERAGE_MIN = 0.9
 
 #: Time tolerance of the window [s]: the plates' (:mod:`robowalk_pin.io.plate_wrenches`).
 _TOL = 1e-6
@@ -89,8 +94,14 @@ def plates_window(motion_time: np.ndarray, plate_time: np.ndarray | None, start:
             if new_hi - new_lo <= 0:
                 raise DataFileError(source, f"the plates cover {p0:g}–{p1:g} s and the motion {lo:g}–{hi:g} s: no "
                                     "overlap")
-            notes.append(f"the plates cover {p0:g}–{p1:g} s: solved on the overlap {new_lo:g}–{new_hi:g} s "
-                         f"(the motion covers {lo:g}–{hi:g} s)")
+            line = (f"the plates cover {p0:g}–{p1:g} s: solved on the overlap {new_lo:g}–{new_hi:g} s "
+                    f"(the motion covers {lo:g}–{hi:g} s)")
+            share = (new_hi - new_lo) / (hi - lo) if hi > lo else 1.0
+            if share < COVERAGE_MIN:
+                _warn([f"{source}: {line}, only {100 * share:.0f} % of it: plates of another trial, or a cut "
+                       "recording?"], notes)
+            else:
+                notes.append(line)
             lo, hi = new_lo, new_hi
     return (None if start is None and lo == motion_time[0] else lo,
             None if end is None and hi == motion_time[-1] else hi)
@@ -176,6 +187,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         vertical = sum((w[:, :3] @ up for w in loads_3d.values()), np.zeros(m.time.size))
         _warn(plate_force_warnings(weight, vertical, str(grf)), notes)
         tau = osim_inverse_dynamics(tree, m, loads_3d, match_opensim=match_opensim)
+        _warn(_root_residual_warnings(tree, tau, weight, str(grf)), notes)
         mode = (f"full 3-D model, {len(tree.coordinates)} coordinates, measured ground reactions "
                 f"({Path(grf).name}, {Path(loads).name})"
                 + (", CustomJoint rates as Simbody's" if match_opensim else ""))
@@ -192,12 +204,14 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     estimated = None
     if plates is not None:
         from ..dynamics.measured import measured_inverse_dynamics
-        from ..dynamics.plate_checks import plate_warnings
+        from ..dynamics.plate_checks import plate_warnings, residual_warnings
         from ..io.plate_wrenches import body_wrenches
 
         wrenches = body_wrenches(external, plates, gait.time, OPENSIM_FOOT_BODIES)
         _warn(plate_warnings(human, gait, wrenches, str(grf)), notes)
         tau = measured_inverse_dynamics(human, gait, wrenches).tau
+        if gait.has_base_translation:
+            _warn(residual_warnings(tau[:, :2], tau[:, 2:3], human.weight, str(grf)), notes)
         mode = f"sagittal model, measured ground reactions ({Path(grf).name}, {Path(loads).name})"
     else:
         from ..dynamics.inverse import inverse_dynamics
@@ -209,6 +223,18 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     labels, values = opensim_generalized_forces(tau, human.coordinate_names)
     return InverseDynamicsRun(gait.time, tuple(labels), values, mode, human.source, gait.source, tuple(notes),
                               estimated, False)
+
+
+def _root_residual_warnings(tree, tau: np.ndarray, weight: float, source: str) -> list[str]:
+    """The pelvis-residual gate on a 3-D solve: the generalised forces of the joint to the ground."""
+    from ..dynamics.plate_checks import residual_warnings
+
+    roots = {j.name for j in tree.osim.joints.values() if j.parent_body == "ground"}
+    index = {c: i for i, c in enumerate(tree.coordinates)}
+    coords = {(ax.coordinate, ax.rotation) for ax in tree.axes if ax.joint in roots and ax.coordinate is not None}
+    force = [index[c] for c, rotation in sorted(coords) if not rotation]
+    moment = [index[c] for c, rotation in sorted(coords) if rotation]
+    return residual_warnings(tau[:, force], tau[:, moment], weight, source)
 
 
 def reference_differences(run: InverseDynamicsRun, reference: str | os.PathLike[str]
@@ -231,10 +257,15 @@ def reference_differences(run: InverseDynamicsRun, reference: str | os.PathLike[
     if not inside.any():
         raise DataFileError(str(reference), f"covers {table.time[0]:g}–{table.time[-1]:g} s, none of the run's "
                             f"{run.time[0]:g}–{run.time[-1]:g} s")
-    notes = []
+    notes: list[str] = []
     if not inside.all():
-        notes.append(f"the reference covers {table.time[0]:g}–{table.time[-1]:g} s: compared on "
-                     f"{int(inside.sum())} of {inside.size} frames")
+        line = (f"the reference covers {table.time[0]:g}–{table.time[-1]:g} s: compared on "
+                f"{int(inside.sum())} of {inside.size} frames")
+        if inside.mean() < COVERAGE_MIN:
+            _warn([f"{reference}: {line} (the comparison leaves out most of the run: a reference of another "
+                   "trial or window?)"], notes)
+        else:
+            notes.append(line)
     t = run.time[inside]
     out = {}
     for k, label in enumerate(run.labels):

@@ -43,6 +43,9 @@ NEWTON_TOLERANCE_N = 1e-6
 FORMULATION_TOLERANCE = 1e-6
 #: Largest allowed loop-closure residual [m].
 LOOP_TOLERANCE_M = 1e-9
+#: Longest run of frames at a trial's end, as a share of its frames, where plates short of the body's load are a
+#: foot beside the plates (a note) rather than wrong plates (a warning): :func:`_end_runs`.
+END_RUN_MAX = 0.3
 #: Trials longer than this run chunk by chunk (:func:`robowalk_pin.dynamics.streaming.compare_long`).
 STREAM_FRAMES = 20_000
 #: Support strategies of the seat-force module: the paper's ON-in-stance/OFF-in-swing, or the same with
@@ -302,7 +305,11 @@ def load_measured_loads(options: TrialOptions, gait: str | os.PathLike[str] | No
 
 
 def _end_runs(frames, n: int):
-    """The frames of ``frames`` (sorted indices) in the contiguous runs that start at frame 0 or end at n − 1."""
+    """The frames of ``frames`` (sorted indices) in the contiguous runs that start at frame 0 or end at n − 1.
+
+    A run longer than :data:`END_RUN_MAX` of the trial is not a foot beside the plates at an end (the Rajagopal
+    walk's are 17 % each) but plates wrong all along: it is not an end run.
+    """
     import numpy as np
 
     frames = np.asarray(frames)
@@ -311,12 +318,14 @@ def _end_runs(frames, n: int):
     marked[frames] = True
     i = 0
     while i < n and marked[i]:
-        keep[i] = True
         i += 1
-    i = n - 1
-    while i >= 0 and marked[i]:
-        keep[i] = True
-        i -= 1
+    if i <= END_RUN_MAX * n:
+        keep[:i] = True
+    j = n - 1
+    while j >= 0 and marked[j]:
+        j -= 1
+    if n - 1 - j <= END_RUN_MAX * n:
+        keep[j + 1:] = True
     return np.flatnonzero(keep)
 
 
@@ -385,6 +394,13 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
             line = (f"{options.grf}: on {inner.size} of {n} frames ({t[0]:.3f}–{t[-1]:.3f} s) the plates miss more "
                     f"than {100 * PLATES_SHORT:.0f} % of the body's vertical load (a foot beside the plates? a "
                     "plate that clipped?); the ground reactions with the device are wrong there too")
+            warnings.warn(line, DataWarning, stacklevel=2)
+            notes.append(f"warning: {line}")
+    if measured is not None and motion.has_base_translation:
+        from ..dynamics.plate_checks import residual_warnings
+
+        tau = result.without.tau
+        for line in residual_warnings(tau[:, :2], tau[:, 2:3], human.weight, str(options.grf)):
             warnings.warn(line, DataWarning, stacklevel=2)
             notes.append(f"warning: {line}")
     summary["input_warnings"] = [x[len("warning: "):] for x in notes if x.startswith("warning: ")]
