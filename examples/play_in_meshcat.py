@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 import robowalk_pin as rw
-from robowalk_pin.viewer.player import play
+from robowalk_pin.viewer.launch import play
 
 
 def main(html: str | Path | None = None) -> str:

@@ -93,10 +93,12 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
     from .pipeline import design_search
     from .report import plot_motor_check
     from .verification import newton_residuals
+    from .viewer import show
 
 #: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
 _EXPORTS = {
     "design_search": ".pipeline",
+    "show": ".viewer",
     "COORDINATES": ".conventions",
     "JOINT_COORDINATES": ".conventions",
     "OPENSIM_COORDINATES": ".conventions",
@@ -264,6 +266,8 @@ __all__ = [
     "plot_motor_check",
     # pipeline
     "design_search",
+    # viewer
+    "show",
 ]
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -141,6 +141,13 @@ def test_comparison_as_dataframe():
     np.testing.assert_array_equal(knee.value.to_numpy(), result.without.tau[:, 8])
     with pytest.raises(rw.ParameterError):
         result.to_dataframe("tall")
+    pytest.importorskip("xarray")
+    ds = result.to_xarray()
+    assert dict(ds.sizes) == {"time": result.time.size, "case": 2, "coordinate": 10, "side": 2}
+    np.testing.assert_array_equal(ds.tau.sel(case="with", coordinate="knee_r").values, wide["with.tau.knee_r"])
+    np.testing.assert_array_equal(ds.felt_z.sel(case="with", side="l").values, wide["with.felt_z.l"])
+    np.testing.assert_array_equal(ds.motor_speed.sel(side="r").values, wide["motor.speed.r"])
+    assert ds.time.attrs["units"] == "s" and ds.motor_torque.attrs["units"] == "N·m"
 
 
 def test_public_api_arguments_are_validated_at_the_boundary():

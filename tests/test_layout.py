@@ -51,7 +51,7 @@ def _imports(path: Path):
 
 
 #: The package's module files (update when a module is added or removed: the static tests walk them all).
-MODULE_COUNT = 120
+MODULE_COUNT = 123
 
 
 def test_the_walk_sees_every_module():
@@ -187,7 +187,7 @@ TreeKinematics __version__""".split()
 
 def test_the_public_api_keeps_every_name():
     assert len(PUBLIC_BEFORE) == 76
-    assert set(rw.__all__) == set(PUBLIC_BEFORE) | {"MissingDependencyError", "design_search"}
+    assert set(rw.__all__) == set(PUBLIC_BEFORE) | {"MissingDependencyError", "design_search", "show"}
     assert len(rw.__all__) == len(set(rw.__all__))
     for name in rw.__all__:
         assert getattr(rw, name) is not None, name

@@ -14,7 +14,7 @@ import traceback
 from collections.abc import Callable
 from fractions import Fraction
 
-from ._types import _cutoff, _positive_float, _positive_int, _support
+from ._types import _cutoff, _non_negative_int, _positive_float, _positive_int, _support
 from .batch import add_arguments as add_batch_arguments
 from .commands import _cmd_compare, _cmd_id, _cmd_motor, _cmd_osim, _cmd_play, _cmd_verify
 from .design import add_arguments as add_design_arguments
@@ -22,8 +22,8 @@ from .design import add_arguments as add_design_arguments
 __all__ = ["get_parser", "main"]
 
 
-def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
-    """Arguments shared by the subcommands that run one with/without comparison.
+def _add_trial_arguments(p: argparse.ArgumentParser, report: bool = True) -> None:
+    """Arguments shared by the subcommands that run one with/without comparison (``report``: and write a report).
 
     The defaults and choices are those of :class:`~robowalk_pin.pipeline.trial.TrialOptions` (the one
     definition of the comparison options).
@@ -71,6 +71,8 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--end", type=float, default=d.end, metavar="S", help="last time of the gait to use [s]")
     p.add_argument("--massless-device-legs", action="store_true", default=d.massless_device_legs,
                    help="solve with the device's legs massless (the paper's reading: felt-load reduction = p W)")
+    if not report:  # e.g. play: it writes no report, so it takes no report options
+        return
     p.add_argument("--out", default="robowalk_out", metavar="DIR", help="report directory (default: ./robowalk_out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures of the report (faster)")
     p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")
@@ -160,11 +162,15 @@ def get_parser() -> argparse.ArgumentParser:
         help="play the gait (human and RoboWalk, force arrows) in meshcat, live or as an HTML file",
         description="Run the comparison on one trial (default: the built-in gait) and play it in meshcat: the "
         "human and the device from their URDF visuals, the ground, the ground-reaction and seat force arrows "
-        "(1 body weight = 0.5 m). Live: starts the meshcat server on 127.0.0.1, prints the URL and serves until "
-        "Ctrl-C. --html FILE writes a self-contained HTML file instead (no network needed to open it).",
+        "(1 body weight = 0.5 m). Live: starts the meshcat server on 127.0.0.1, prints the URL and the legend and "
+        "serves until Ctrl-C. --html FILE writes a self-contained HTML file instead (no network needed to open it), "
+        "with a panel showing the time, the support phase, each side's stance/swing and %% of its gait cycle, the "
+        "device's support ON/OFF and the legend of the arrows. The animation loops (see --repetitions).",
     )
-    _add_trial_arguments(ply)
+    _add_trial_arguments(ply, report=False)
     ply.add_argument("--html", default=None, metavar="FILE", help="write a self-contained HTML animation to FILE")
+    ply.add_argument("--repetitions", type=_non_negative_int, default=0, metavar="N",
+                     help="play the animation N times (default 0: loop until closed)")
     ply.add_argument("--no-device", action="store_true", help="show the human alone")
     ply.add_argument("--open", action="store_true", help="live: open the URL in the default browser")
     ply.set_defaults(func=_cmd_play)

@@ -166,29 +166,44 @@ def _cmd_motor(args) -> int:
     return 0 if check.passed else 1
 
 
+def _legend(device: bool) -> str:
+    """The live player's legend, printed (the HTML page shows it in its overlay)."""
+    from ..viewer.player import ARROW_METRES_PER_BW
+
+    lines = ["legend: right side red, left side blue; teal arrows: ground reaction on each foot (at its centre of "
+             f"pressure); 1 body weight = {ARROW_METRES_PER_BW:g} m"]
+    if device:
+        lines.append("        magenta arrows: seat force of each device leg on the human (at the arc centre)")
+    return "\n".join(lines)
+
+
 def _cmd_play(args) -> int:
     from ..device.model import RoboWalk
-    from ..viewer.player import is_player_html, play
+    from ..viewer.launch import play
+    from ..viewer.player import is_player_html
 
     if args.html:  # never over an input (e.g. --html walk.mot) or a file play did not write
         check_output_file(args.html, inputs=_input_files(args), ours=is_player_html, option="--html")
     summary, result = _compare(args)
     exo = RoboWalk.load(args.device)
     if args.html:
-        path = play(result.human, result, device=not args.no_device, html=args.html, exo=exo)
+        path = play(result.human, result, device=not args.no_device, html=args.html, exo=exo,
+                    repetitions=args.repetitions)
         print(f"robowalk play — {summary['gait']}: wrote {path} (open it in a browser; no network needed)")
         return 0
     import signal
 
-    from ..viewer.player import close_live_players
+    from ..viewer.launch import close_live_players
 
     def _stop(signum, frame):  # SIGTERM stops like Ctrl-C, so the server is not left behind
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGTERM, _stop)
     try:
-        url = play(result.human, result, device=not args.no_device, exo=exo, open_browser=args.open)
-        print(f"robowalk play — {summary['gait']}: open {url}  (served on 127.0.0.1; Ctrl-C to stop)", flush=True)
+        url = play(result.human, result, device=not args.no_device, exo=exo, open_browser=args.open,
+                   repetitions=args.repetitions)
+        print(f"robowalk play — {summary['gait']}: open {url}  (served on 127.0.0.1; Ctrl-C to stop)\n"
+              + _legend(not args.no_device), flush=True)
         while True:
             time.sleep(0.5)
     except KeyboardInterrupt:

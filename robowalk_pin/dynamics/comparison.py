@@ -313,6 +313,16 @@ class ComparisonResult:
 
         return comparison_dataframe(self, layout)
 
+    def to_xarray(self):
+        """The per-frame results as an ``xarray.Dataset`` (dimensions time, case, coordinate, side; units).
+
+        Variables: :func:`~robowalk_pin.dynamics.result_tables.comparison_dataset`. xarray is an optional
+        dependency (``pip install "robowalk-pin[xarray]"``).
+        """
+        from .result_tables import comparison_dataset
+
+        return comparison_dataset(self)
+
     def summary(self) -> dict[str, Any]:
         """JSON-friendly summary (the keys of ``summary.json``)."""
         tm = self.seat.motor_torque

@@ -5,7 +5,9 @@ from typing import TYPE_CHECKING
 from .._lazy import lazy_exports
 
 if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names load at first use
-    from .player import ARROW_METRES_PER_BW, GaitPlayer, close_live_players, play
+    from .launch import close_live_players, play
+    from .notebook import show
+    from .player import ARROW_METRES_PER_BW, GaitPlayer
     from .scene import VisualItem, scene_from_urdf
     from .server import MeshcatServer
 
@@ -13,8 +15,9 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
 _EXPORTS = {
     "ARROW_METRES_PER_BW": ".player",
     "GaitPlayer": ".player",
-    "close_live_players": ".player",
-    "play": ".player",
+    "close_live_players": ".launch",
+    "play": ".launch",
+    "show": ".notebook",
     "VisualItem": ".scene",
     "scene_from_urdf": ".scene",
     "MeshcatServer": ".server",
@@ -28,6 +31,7 @@ __all__ = [
     "close_live_players",
     "play",
     "scene_from_urdf",
+    "show",
 ]
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

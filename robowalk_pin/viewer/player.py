@@ -23,14 +23,14 @@ meshcat is imported lazily; without it the functions that need it raise
 
 Length: this module is a little over 500 lines because :class:`GaitPlayer` is one object (scene set-up,
 per-frame poses, force arrows, the animation, the live server's lifetime) whose parts share its state;
-the URDF scene and the server are already their own modules (:mod:`.scene`, :mod:`.server`).
+the URDF scene, the server, the HTML overlay and :func:`~robowalk_pin.viewer.launch.play` are their own
+modules (:mod:`.scene`, :mod:`.server`, :mod:`.overlay`, :mod:`.launch`).
 """
 
 from __future__ import annotations
 
 import math
 import os
-import time as _time
 import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -51,7 +51,7 @@ from .scene import SCENE_ROOT, _hex, _meshcat, scene_from_urdf
 from .server import MeshcatServer
 
 __all__ = [
-    "ARROW_METRES_PER_BW", "GaitPlayer", "HTML_SIGNATURE", "close_live_players", "is_player_html", "play",
+    "ARROW_METRES_PER_BW", "GaitPlayer", "HTML_SIGNATURE", "is_player_html",
 ]
 
 #: Arrow length per body weight of force [m/BW].
@@ -71,6 +71,14 @@ _RX90 = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0
 
 
 # ---------------------------------------------------------------------------------------------- player
+def _repetitions(count: int) -> float:
+    """The ``repetitions`` meshcat gets for an animation: ``count`` ≥ 1 plays, 0 loops (three.js: Infinity)."""
+    count = int(count)
+    if count < 0:
+        raise ParameterError("repetitions", f"must be 0 (loop) or a positive count, got {count}")
+    return math.inf if count == 0 else count
+
+
 def _as_rows(name: str, value, shape_tail: tuple[int, ...], n: int) -> np.ndarray | None:
     if value is None:
         return None
@@ -163,6 +171,8 @@ class GaitPlayer:
         self.look_point = np.array([0.5 * (self.q[:, 0].min() + self.q[:, 0].max()), 0.0,
                                     self.ground_height + _LOOK_HEIGHT])
         self.server: MeshcatServer | None = None
+        #: phase (N,), contact (N, 2), support (N, 2) shown by the HTML overlay (:mod:`.overlay`), if known
+        self.timeline: dict[str, np.ndarray | None] = {"phase": None, "contact": None, "support": None}
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -183,11 +193,14 @@ class GaitPlayer:
         gait = result.without.gait
         points = side.sole_positions.copy()  # ground reactions drawn at the centre of pressure where known
         points[:, :, 0] = np.where(np.isfinite(side.cop), side.cop, points[:, :, 0])
-        return cls(human, gait.q, gait.time, result.motion.q if device else None, exo,
-                   ground_wrenches=side.wrenches if forces else None,
-                   ground_points=points if forces else None,
-                   seat_forces=result.seat.seat_force if (forces and device) else None,
-                   body_weight=result.body_weight, ground_height=result.without.ground_height)
+        player = cls(human, gait.q, gait.time, result.motion.q if device else None, exo,
+                     ground_wrenches=side.wrenches if forces else None,
+                     ground_points=points if forces else None,
+                     seat_forces=result.seat.seat_force if (forces and device) else None,
+                     body_weight=result.body_weight, ground_height=result.without.ground_height)
+        player.timeline = {"phase": side.phase, "contact": side.contact,
+                           "support": ~np.isnan(result.seat.target) if device else None}
+        return player
 
     @classmethod
     def from_gait(cls, human: HumanModel, gait: Gait, device: bool = True, exo: RoboWalk | None = None) -> GaitPlayer:
@@ -243,6 +256,23 @@ class GaitPlayer:
         """Model configuration (18 with the device, else 10) of data frame ``frame``."""
         q = self.q[frame]
         return np.concatenate([q, self.q_device[frame]]) if self.device else q.copy()
+
+    def legend(self) -> list[tuple[str, tuple[float, float, float]]]:
+        """(text, colour) of each arrow kind drawn and of the two sides' body colours (the overlay's legend)."""
+        kinds = {kind for _, kind, _ in self._arrows()}
+        out = [("right side", (0.85, 0.15, 0.15)), ("left side", (0.15, 0.35, 0.85))]
+        if "ground" in kinds:
+            out.append(("ground reaction on each foot (at its centre of pressure)", _GRF_COLOR))
+        if "seat" in kinds:
+            out.append(("seat force of each device leg on the human (at the arc centre)", _SEAT_COLOR))
+        return out
+
+    def overlay(self) -> str:
+        """The HTML overlay of this player: time, phase, gait-cycle %, device support, legend (:mod:`.overlay`)."""
+        from .overlay import overlay_html
+
+        return overlay_html(self.time, self.timeline["phase"], self.timeline["contact"], self.legend(),
+                            f"1 body weight = {ARROW_METRES_PER_BW:g} m", self.timeline["support"])
 
     def _arrows(self) -> list[tuple[str, str, tuple[float, float, float]]]:
         """(name, kind, colour) of the force arrows this player draws."""
@@ -416,7 +446,7 @@ class GaitPlayer:
                 node.set_property("scale", "vector3", [float(scale)] * 3)
         return anim
 
-    def play_live(self, open_browser: bool = False, repetitions: int = 1, fps: float | None = None) -> str:
+    def play_live(self, open_browser: bool = False, repetitions: int = 0, fps: float | None = None) -> str:
         """Start a meshcat server on 127.0.0.1, load the scene, start the animation; return the viewer URL.
 
         The server runs until :meth:`close` (or the end of the Python process); calling again
@@ -424,7 +454,7 @@ class GaitPlayer:
 
         Args:
             open_browser: also open the URL in the default web browser.
-            repetitions: how many times the animation plays.
+            repetitions: how many times the animation plays; 0 (default) loops it.
             fps: keyframe rate (see :meth:`animation`).
         """
         _meshcat()
@@ -432,12 +462,12 @@ class GaitPlayer:
             self.server = MeshcatServer()
         vis = self.server.vis
         self.load(vis)
-        vis.set_animation(self.animation(fps), play=True, repetitions=int(repetitions))
+        vis.set_animation(self.animation(fps), play=True, repetitions=_repetitions(repetitions))
         if open_browser:
             webbrowser.open(self.server.url, new=2)
         return self.server.url
 
-    def static_html(self, fps: float | None = None, frame: int = 0, repetitions: int = 1) -> str:
+    def static_html(self, fps: float | None = None, frame: int = 0, repetitions: int = 0) -> str:
         """The self-contained HTML of the scene and its animation (meshcat's ``static_html``).
 
         Uses the live server if one runs, else a temporary one that is stopped afterwards.
@@ -445,7 +475,7 @@ class GaitPlayer:
         Args:
             fps: keyframe rate (see :meth:`animation`).
             frame: the data frame the scene is posed at before the animation starts.
-            repetitions: how many times the animation plays when the file is opened.
+            repetitions: how many times the animation plays when the file is opened; 0 loops it.
         """
         _meshcat()
         if self.server is not None and self.server.running:
@@ -455,17 +485,28 @@ class GaitPlayer:
         try:
             vis = server.vis
             self.load(vis, frame)
-            vis.set_animation(self.animation(fps), play=True, repetitions=int(repetitions))
+            vis.set_animation(self.animation(fps), play=True, repetitions=_repetitions(repetitions))
             return vis.static_html()
         finally:
             if own:
                 server.close()
 
-    def write_html(self, path: str | Path, fps: float | None = None, repetitions: int = 1) -> Path:
-        """Write :meth:`static_html` atomically to ``path``; the file opens with no network. Returns the path."""
+    def write_html(self, path: str | Path, fps: float | None = None, repetitions: int = 0) -> Path:
+        """Write :meth:`page` atomically to ``path``; the file opens with no network. Returns the path."""
         path = Path(path)
-        atomic_write_text(path, self.static_html(fps, repetitions=repetitions) + HTML_SIGNATURE)
+        atomic_write_text(path, self.page(fps, repetitions))
         return path
+
+    def page(self, fps: float | None = None, repetitions: int = 0) -> str:
+        """The self-contained HTML page: :meth:`static_html` with the :meth:`overlay`, ending in :data:`HTML_SIGNATURE`.
+
+        Args:
+            fps: keyframe rate (see :meth:`animation`).
+            repetitions: how many times the animation plays; 0 (default) loops it until the page is closed.
+        """
+        from .overlay import inject_overlay
+
+        return inject_overlay(self.static_html(fps, repetitions=repetitions), self.overlay()) + HTML_SIGNATURE
 
     def close(self) -> None:
         """Stop the live server, if any."""
@@ -497,58 +538,3 @@ def is_player_html(path: str | Path) -> bool:
         size = fh.tell()
         fh.seek(max(0, size - 200))
         return fh.read().decode("utf-8", "replace").endswith(HTML_SIGNATURE)
-
-
-def play(human: HumanModel, result_or_gait: ComparisonResult | Gait, device: bool = True,
-         html: str | Path | None = None, *, exo: RoboWalk | None = None, open_browser: bool = False,
-         block: bool = False, fps: float | None = None) -> str:
-    """Play a comparison result (with force arrows) or a gait: live, or into an HTML file.
-
-    Args:
-        human: the human model.
-        result_or_gait: a :class:`~robowalk_pin.dynamics.comparison.ComparisonResult` or a
-            :class:`~robowalk_pin.motion.gait.Gait`.
-        device: show RoboWalk (False: ``--no-device``, the human alone).
-        html: write a self-contained HTML file here instead of serving live.
-        exo: the device (default: the paper's).
-        open_browser: open the live URL in the default browser.
-        block: live only: keep serving until Ctrl-C, then stop the server.
-        fps: keyframe rate (default: the gait's frame rate).
-
-    Returns:
-        The viewer URL (live; the server runs until the process exits) or the HTML file's path.
-
-    Raises:
-        MissingDependencyError: meshcat is not installed.
-    """
-    _meshcat()
-    from ..dynamics.comparison import ComparisonResult
-
-    if isinstance(result_or_gait, ComparisonResult):
-        player = GaitPlayer.from_result(human, result_or_gait, device=device, exo=exo)
-    else:
-        player = GaitPlayer.from_gait(human, result_or_gait, device=device, exo=exo)
-    if html is not None:
-        return str(player.write_html(html, fps))
-    url = player.play_live(open_browser=open_browser, fps=fps)
-    if block:
-        try:
-            while player.server is not None and player.server.running:
-                _time.sleep(0.5)
-        except KeyboardInterrupt:
-            pass
-        finally:
-            player.close()
-    else:
-        _LIVE.append(player)  # keep the server until the process exits
-    return url
-
-
-#: Live players of :func:`play` (``block=False``), kept so that their servers run until closed.
-_LIVE: list[GaitPlayer] = []
-
-
-def close_live_players() -> None:
-    """Close every live player :func:`play` started (their meshcat servers stop)."""
-    while _LIVE:
-        _LIVE.pop().close()
