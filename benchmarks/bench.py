@@ -320,7 +320,35 @@ def bench_batch(trials: int = 8, repeats: int = 3) -> dict:
         out[f"jobs_{jobs}_wall_runs_s"] = walls
         out[f"jobs_{jobs}_failed"] = failed
     out["speedup_2_vs_1"] = out["jobs_2_trials_per_s"] / out["jobs_1_trials_per_s"]
+    out.update(_batch_on_dask(files, work, repeats))
     return out
+
+
+def _batch_on_dask(files: list[Path], work: Path, repeats: int) -> dict:
+    """The same batch on a local Dask cluster (``LocalCluster``, 2 worker processes of 1 thread each).
+
+    The cluster is started once, outside the timing (a user's cluster is running before the batch); each run
+    submits every trial at once (``jobs = len(files)``) and lets the scheduler place them.
+    """
+    try:
+        from distributed import LocalCluster
+    except ImportError:
+        return {"dask_skipped": "distributed is not installed"}
+    from robowalk_pin.pipeline.batch import dask_executor, run_batch
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with dask_executor(cluster.scheduler_address) as (_, executor):
+            run_batch(files[:2], work / "dask_warmup", executor=executor, jobs=2, force=True, progress=False)
+            walls, failed = [], 0
+            for rep in range(repeats):
+                t0 = time.perf_counter()
+                result = run_batch(files, work / f"dask_{rep}", executor=executor, jobs=len(files), force=True,
+                                   progress=False)
+                walls.append(time.perf_counter() - t0)
+                failed += len(result.errors)
+    wall = statistics.median(walls)
+    return {"dask_2_workers_trials_per_s": len(files) / wall, "dask_2_workers_wall_s": wall,
+            "dask_2_workers_wall_runs_s": walls, "dask_2_workers_failed": failed}
 
 
 def bench_realtime(calls: int = 100_000) -> dict:
