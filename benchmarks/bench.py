@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -406,11 +407,16 @@ tool.run()
 
 
 def _process_time(cmd: list[str]) -> float:
-    """Wall time [s] of one whole process (its output discarded); raises if it fails."""
+    """Wall time [s] of one whole process (its output discarded); raises if it fails.
+
+    The child runs without ``PYTHONDONTWRITEBYTECODE`` (a developer's shell may set it): a user's install caches
+    the compiled modules, and without the cache every process recompiles the package (~0.4 s here).
+    """
     import subprocess
 
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     return time.perf_counter() - t0
 
 
