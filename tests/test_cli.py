@@ -136,7 +136,7 @@ def test_batch_three_trials_one_corrupt(tmp_path, capsys):
 
 def test_play_writes_self_contained_html(tmp_path, capsys):
     html = tmp_path / "walk.html"
-    assert main(["play", "--cycles", "1", "--no-figures", "--html", str(html), "--out", str(tmp_path)]) == 0
+    assert main(["play", "--cycles", "1", "--html", str(html)]) == 0
     text = html.read_text()
     assert "wrote" in capsys.readouterr().out and len(text) > 100_000
     assert "https://" not in text.replace("http://www.w3.org", "")
@@ -175,7 +175,7 @@ def test_installed_entry_point(tmp_path):
 
 
 @pytest.mark.parametrize("argv", [["motor", "--cycles", "1", "--no-figures"], ["verify", "--no-engines"],
-                                  ["play", "--cycles", "1", "--no-figures", "--html", "walk.html"]])
+                                  ["play", "--cycles", "1", "--html", "walk.html"]])
 def test_installed_entry_point_subcommands(argv, tmp_path):
     exe = shutil.which("robowalk")
     if exe is None:

@@ -151,3 +151,17 @@ def test_plausible_rates_give_no_rate_warning():
         assert sampling_rate_warning(np.arange(50) / hz) is None
     assert "milliseconds" in sampling_rate_warning(np.arange(50) * 10.0, "x.mot")
     assert math.isclose(GAIT_RATE_HZ[0], 30.0)
+
+
+def test_id_counts_its_input_warnings_in_summary_json(data_dir, tmp_path, capsys):
+    import json
+
+    ik = _rewrite(data_dir / S01[1], tmp_path / "ik.mot", _radians_labelled_degrees)
+    argv = _argv("id_3d", data_dir, data_dir / S01[2], data_dir / S01[3], tmp_path / "out")
+    argv[argv.index(str(data_dir / S01[1]))] = str(ik)
+    assert main(argv) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["input_warning_count"] == 1 and "radians labelled as degrees" in summary["input_warnings"][0]
+    assert main(_argv("id_3d", data_dir, data_dir / S01[2], data_dir / S01[3], tmp_path / "clean")) == 0
+    assert json.loads((tmp_path / "clean" / "summary.json").read_text())["input_warning_count"] == 0
+    capsys.readouterr()

@@ -224,6 +224,7 @@ def _cmd_id(args) -> int:
 def _id(args, out: Path) -> int:
     import numpy as np
 
+    from ..io.atomic import atomic_write_text
     from ..io.storage import write_storage
     from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
@@ -264,6 +265,17 @@ def _id(args, out: Path) -> int:
         rel = sorted(r for _, r in ref.values() if r == r)  # not the nan of an all-zero reference column
         print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
               f"reference's peak (RMS, {len(rel)} columns)")
+    warned = [n[len("warning: "):] for n in run.notes + tuple(ref_notes) if n.startswith("warning: ")]
+    summary = {"command": "id", "model": str(run.model), "motion": str(run.motion), "mode": run.mode,
+               "frames": int(run.time.size), "time_s": [float(run.time[0]), float(run.time[-1])],
+               "input_warnings": warned, "input_warning_count": len(warned),
+               "notes": [n for n in run.notes + tuple(ref_notes) if not n.startswith("warning: ")],
+               "reference": None if not args.reference else {
+                   "file": str(args.reference),
+                   "rms_difference": {k: d for k, (d, _) in ref.items()},
+                   "rms_difference_of_peak": {k: (r if r == r else None) for k, (_, r) in ref.items()}}}
+    files.append(out / "summary.json")
+    atomic_write_text(files[-1], json.dumps(summary, indent=2) + "\n")  # last: its presence marks a complete run
     print("wrote: " + ", ".join(str(f) for f in _shown(files, out, args.out)))  # once swapped in, on return
     return 0
 
