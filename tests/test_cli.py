@@ -180,7 +180,7 @@ def test_installed_entry_point_subcommands(argv, tmp_path):
     exe = shutil.which("robowalk")
     if exe is None:
         pytest.skip("robowalk entry point not on PATH (package not installed with pip)")
-    proc = subprocess.run([exe, *argv, *(["--out", str(tmp_path / "out")] if argv[0] != "verify" else [])],
+    proc = subprocess.run([exe, *argv, *(["--out", str(tmp_path / "out")] if argv[0] == "motor" else [])],
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip()
