@@ -131,3 +131,31 @@ def test_a_c3d_without_platforms_is_refused(data_dir, tmp_path):
                      str(tmp_path / "o"))
     assert proc.returncode == 2 and "no force platform" in proc.stderr, proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_the_readme_walk_through_runs_on_subject01(plates, data_dir, tmp_path):
+    """The README's "your own trial, step by step" commands, run as written on subject01's files (C3D plates)."""
+    import re
+    import shlex
+    import shutil
+
+    text = (HERE.parent / "README.md").read_text()
+    block = text.split("### Your own trial, step by step", 1)[1].split("```bash", 1)[1].split("```", 1)[0]
+    commands = [c for c in re.sub(r"\\\n\s*", "", block).splitlines() if c.startswith("robowalk ")]
+    assert [c.split()[1] for c in commands] == ["id", "compare", "batch"]
+    files = {"model.osim": "subject01.osim", "walk_IK.mot": "subject01_walk_IK.mot",
+             "grf.xml": "subject01_walk_grf.xml", "walk_ID.sto": "subject01_walk_ID.sto"}
+    for ours, theirs in files.items():
+        shutil.copy(data_dir / theirs, tmp_path / ours)
+    shutil.copy(plates[1], tmp_path / "walk.c3d")
+    (tmp_path / "session").mkdir()
+    shutil.copy(data_dir / "subject01_walk_IK.mot", tmp_path / "session" / "walk.mot")
+    shutil.copy(data_dir / "subject01_walk_grf.mot", tmp_path / "walk_grf.mot")
+    for command in commands:
+        argv = shlex.split(command.split("#")[0])[1:]
+        proc = subprocess.run([sys.executable, "-m", "robowalk_pin", *argv], capture_output=True, text=True,
+                              timeout=600, cwd=tmp_path)
+        assert proc.returncode == 0, (command, proc.stderr)
+        assert "warning:" not in proc.stderr, (command, proc.stderr)
+    assert (tmp_path / "my_id" / "summary.json").is_file() and (tmp_path / "my_study" / "strides.csv").is_file()
+    assert list((tmp_path / "my_study").glob("*.pdf")) and (tmp_path / "my_session" / "summary.csv").is_file()
