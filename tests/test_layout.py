@@ -51,7 +51,7 @@ def _imports(path: Path):
 
 
 #: The package's module files (update when a module is added or removed: the static tests walk them all).
-MODULE_COUNT = 120
+MODULE_COUNT = 122
 
 
 def test_the_walk_sees_every_module():
@@ -128,7 +128,14 @@ def test_the_parser_defaults_are_the_trial_options(command):
     args = get_parser().parse_args([command])
     assert TrialOptions.from_mapping(args) == TrialOptions()
     for name in TrialOptions.fields():
+        if name in COMPARE_ONLY and command != "compare":
+            assert not hasattr(args, name), name  # an option that would do nothing there is not accepted
+            continue
         assert getattr(args, name) == getattr(TrialOptions(), name), name
+
+
+#: Trial options only ``compare`` takes (``--events`` shapes strides.csv, which motor and play do not write).
+COMPARE_ONLY = ("events",)
 
 
 def test_batch_options_are_trial_options():

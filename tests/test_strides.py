@@ -57,6 +57,9 @@ def test_strides_csv_on_the_built_in_gait(tmp_path, capsys):
     assert float(grf[0]["without_mean"]) < 0.5 * max(float(r["without_mean"]) for r in grf)
     human = rw.HumanModel.paper()
     for a, b in zip(rows, kg, strict=True):
+        if a["quantity"] == "in_stance":  # a fraction of strides: no unit to scale
+            assert a == b and a["unit"] == "fraction"
+            continue
         scale = human.total_mass if a["unit"] == "N·m" else human.weight / 100.0
         assert float(b["without_mean"]) * scale == pytest.approx(float(a["without_mean"]), rel=1e-9, abs=1e-9)
         assert b["unit"] in ("N·m/kg", "% BW")

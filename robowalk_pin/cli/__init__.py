@@ -76,6 +76,17 @@ def _add_trial_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")
 
 
+#: The help of ``--events`` (compare, batch).
+EVENTS_HELP = ("gait events that define strides.csv's strides (heel strike to the next heel strike of the same "
+               "foot) and stance (to the first toe off between them), instead of the contact state: a CSV with a "
+               "header row naming time [s], side and event (side r/l/right/left; event heel_strike, foot_strike or "
+               "initial_contact, toe_off or foot_off; any case; other columns ignored), or a .c3d file's EVENT "
+               "parameters (LABELS 'Foot Strike'/'Foot Off', CONTEXTS 'Right'/'Left', TIMES minutes and seconds; "
+               "needs ezc3d). Events outside the trial's time are ignored with a warning; with --grf, a heel strike "
+               "more than 50 ms from the plates' own (F_z crossing 20 N) is a warning. The contact state of the "
+               "dynamics is unchanged")
+
+
 class _OneLineParser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line on stderr (exit 2), pointing at ``--help``."""
 
@@ -115,6 +126,7 @@ def get_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
                       help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
                       "PASS/FAIL line, summary key motor_check")
+    cmp_.add_argument("--events", default=None, metavar="FILE", help=EVENTS_HELP)
     cmp_.add_argument("--per-kg", action="store_true",
                       help="strides.csv in N·m/kg and %% of body weight (default N·m and N)")
     cmp_.add_argument("--strict", action="store_true",

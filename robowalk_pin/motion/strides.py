@@ -5,15 +5,29 @@ stride [t_a, t_b] is resampled at the cycle percentages ``c = 0, 1, …, 100`` b
 ``t = t_a + c/100 (t_b − t_a)``; the mean and the sample standard deviation (ddof = 1; 0 for one stride)
 over a side's strides give the lab's usual mean ± SD band. Each side is normalised to its own cycle (the
 left side to left initial contacts, not to the right heel strike).
+
+Two sources of strides, one result (:class:`Stride`: initial contact, foot off, next initial contact [s]):
+
+* :func:`contact_strides` — the contact state of the dynamics (force plates: F_z > 20 N at the motion's frames;
+  else the gait's events or its kinematics): a stride starts at a frame where the foot comes down, its stance
+  ends at the first frame it is up again;
+* :func:`event_strides` — gait events (``--events``, :mod:`robowalk_pin.motion.events`): a stride runs from a
+  heel strike to the side's next heel strike, its stance to the first toe off between them (NaN if none).
+
+The stance curve of a stride is 1 at the cycle percentages before the foot off, 0 after
+(:func:`stance_curves`); its mean over the strides is the fraction of strides in stance at each percentage.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["CYCLE_POINTS", "side_strides", "stride_mean_sd", "strides_resampled"]
+__all__ = ["CYCLE_POINTS", "Stride", "contact_strides", "event_strides", "resample_between", "side_strides",
+           "stance_curves", "stride_mean_sd", "strides_resampled"]
 
 #: Points of a resampled cycle: 0, 1, …, 100 %.
 CYCLE_POINTS = 101
@@ -33,21 +47,88 @@ def side_strides(contact: np.ndarray) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(onsets[:-1], onsets[1:], strict=True)]
 
 
-def strides_resampled(time: np.ndarray, y: np.ndarray, strides: list[tuple[int, int]],
-                      points: int = CYCLE_POINTS) -> np.ndarray:
-    """(S, points, …) the curve ``y`` (N, …) on each stride, resampled to 0–100 % of it (module docstring)."""
+class Stride(NamedTuple):
+    """One stride of one foot [s]: initial contact, foot off (NaN if unknown), next initial contact."""
+
+    start: float
+    foot_off: float
+    end: float
+
+    @property
+    def stance_percent(self) -> float:
+        """Stance as a share of the stride, ``100 (t_off − t_start) / (t_end − t_start)`` [%] (NaN if unknown)."""
+        return 100.0 * (self.foot_off - self.start) / (self.end - self.start)
+
+
+def contact_strides(time: np.ndarray, contact: np.ndarray) -> list[Stride]:
+    """The strides of :func:`side_strides` in time, with the foot off at the first frame out of contact.
+
+    Args:
+        time: (N,) frame times [s].
+        contact: (N,) bool, the foot's contact state.
+    """
+    t = np.asarray(time, dtype=float)
+    c = np.asarray(contact, dtype=bool)
+    out = []
+    for a, b in side_strides(c):
+        up = np.flatnonzero(~c[a:b])
+        out.append(Stride(float(t[a]), float(t[a + up[0]]) if up.size else float("nan"), float(t[b])))
+    return out
+
+
+def event_strides(heel_strikes, toe_offs=()) -> list[Stride]:
+    """Strides from event times: heel strike to the next heel strike, stance to the first toe off between.
+
+    Args:
+        heel_strikes: the side's initial-contact times [s] (any order).
+        toe_offs: the side's foot-off times [s].
+    """
+    hs = np.sort(np.asarray(heel_strikes, dtype=float))
+    to = np.sort(np.asarray(toe_offs, dtype=float))
+    out = []
+    for a, b in zip(hs[:-1], hs[1:], strict=True):
+        inside = to[(to > a) & (to < b)]
+        out.append(Stride(float(a), float(inside[0]) if inside.size else float("nan"), float(b)))
+    return out
+
+
+def resample_between(time: np.ndarray, y: np.ndarray, bounds, points: int = CYCLE_POINTS) -> np.ndarray:
+    """(S, points, …) the curve ``y`` (N, …) resampled on each ``(t_a, t_b)`` of ``bounds`` (module docstring).
+
+    ``y(t_a + c/100 (t_b − t_a))`` by linear interpolation between the frames; a bound outside the frames'
+    time is a :class:`ParameterError` (the curve is not known there).
+    """
     t = np.asarray(time, dtype=float)
     y = np.asarray(y, dtype=float)
     if y.shape[0] != t.shape[0]:
         raise ParameterError("y", f"has {y.shape[0]} frames, time {t.shape[0]}")
     flat = y.reshape(t.shape[0], -1)
     pct = np.linspace(0.0, 1.0, points)
-    out = np.empty((len(strides), points, flat.shape[1]))
-    for s, (a, b) in enumerate(strides):
-        ts = t[a] + pct * (t[b] - t[a])
+    out = np.empty((len(bounds), points, flat.shape[1]))
+    for s, (a, b) in enumerate(bounds):
+        if not (t[0] <= a < b <= t[-1]):
+            raise ParameterError("bounds", f"stride {a:g}–{b:g} s is not inside the frames' {t[0]:g}–{t[-1]:g} s")
+        ts = a + pct * (b - a)
         for j in range(flat.shape[1]):
-            out[s, :, j] = np.interp(ts, t[a:b + 1], flat[a:b + 1, j])
-    return out.reshape(len(strides), points, *y.shape[1:])
+            out[s, :, j] = np.interp(ts, t, flat[:, j])
+    return out.reshape(len(bounds), points, *y.shape[1:])
+
+
+def strides_resampled(time: np.ndarray, y: np.ndarray, strides: list[tuple[int, int]],
+                      points: int = CYCLE_POINTS) -> np.ndarray:
+    """(S, points, …) the curve ``y`` (N, …) on each stride (first, last frame), resampled to 0–100 % of it."""
+    t = np.asarray(time, dtype=float)
+    return resample_between(t, y, [(t[a], t[b]) for a, b in strides], points)
+
+
+def stance_curves(strides: list[Stride], points: int = CYCLE_POINTS) -> np.ndarray:
+    """(S', points) 1.0 where the foot is in stance (cycle share below the foot off), else 0.0.
+
+    Only the strides whose foot off is known (S' of them).
+    """
+    pct = np.linspace(0.0, 100.0, points)
+    known = [s for s in strides if np.isfinite(s.foot_off)]
+    return np.array([(pct < s.stance_percent).astype(float) for s in known]).reshape(len(known), points)
 
 
 def stride_mean_sd(resampled: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

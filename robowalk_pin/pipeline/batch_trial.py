@@ -144,13 +144,13 @@ def resolve_options(options: Mapping[str, Any] | None = None) -> dict[str, Any]:
 
 
 def trial_options(options: Mapping[str, Any], trial: str | os.PathLike[str]) -> dict[str, Any]:
-    """``options`` for one trial: ``{trial}`` in the plate and loads file names replaced by the trial's stem.
+    """``options`` for one trial: ``{trial}`` in the plate, loads and events file names replaced by the trial's stem.
 
     ``--grf '{trial}_grf.mot'`` gives ``walk1_grf.mot`` for ``walk1.mot``; a name without ``{trial}`` is the
     same file for every trial.
     """
     out = dict(options)
-    for key in ("grf", "loads"):
+    for key in ("grf", "loads", "events"):
         if isinstance(out.get(key), str):
             out[key] = out[key].replace("{trial}", Path(trial).stem)
     return out

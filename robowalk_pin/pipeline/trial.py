@@ -107,6 +107,9 @@ class TrialOptions:
         loads: OpenSim ExternalLoads ``.xml`` naming the body each plate force loads (with ``grf``).
         filter: coordinate filter of a gait file: ``"opensim"`` (as OpenSim's tools and ``robowalk id``) or
             ``"butterworth"``; None (default): ``"opensim"`` with plates, ``"butterworth"`` without.
+        events: gait-event file (CSV or C3D, :mod:`robowalk_pin.io.gait_events`): its heel strikes and toe
+            offs define the strides and stance of ``strides.csv`` (None: the contact state's); the dynamics'
+            contact state is unchanged (plates or kinematics).
 
     Raises:
         ParameterError: a value out of its range or of the wrong kind.
@@ -133,6 +136,7 @@ class TrialOptions:
     grf: str | None = None
     loads: str | None = None
     filter: str | None = None
+    events: str | None = None
 
     def __post_init__(self) -> None:
         def put(name: str, value: Any) -> None:
@@ -170,7 +174,7 @@ class TrialOptions:
                     raise ParameterError(name, f"must be a finite time in seconds, got {value!r}")
         if not isinstance(self.massless_device_legs, bool):
             raise ParameterError("massless_device_legs", f"must be true or false, got {self.massless_device_legs!r}")
-        for name in ("grf", "loads"):
+        for name in ("grf", "loads", "events"):
             value = getattr(self, name)
             if value is not None:
                 try:
@@ -277,6 +281,15 @@ def load_measured_loads(options: TrialOptions, gait: str | os.PathLike[str] | No
         ParameterError: plates without a gait file.
         RobowalkError: a plate or loads file that cannot be used.
     """
+    return _load_measured(options, gait, human)[:3]
+
+
+def _load_measured(options: TrialOptions, gait, human, native: bool = False):
+    """:func:`load_measured_loads`, and with ``native`` the feet's vertical plate force at the plates' own
+    samples, ``(time (M,), F_z (M, 2))`` (else None): the plates' gait events come from it.
+    """  # noqa: D205
+    import numpy as np
+
     from ..conventions import OPENSIM_FOOT_BODIES
     from ..io.external_loads import read_external_loads
     from ..io.force_plates import read_force_plates
@@ -298,7 +311,29 @@ def load_measured_loads(options: TrialOptions, gait: str | os.PathLike[str] | No
     for line in plate_warnings(human, motion, loads, str(options.grf)):
         warnings.warn(line, DataWarning, stacklevel=2)
         notes.append(f"warning: {line}")
-    return motion, loads, notes
+    feet = None
+    if native:
+        at = body_wrenches(external, plates, plates.time, OPENSIM_FOOT_BODIES)
+        zero = np.zeros(plates.time.size)
+        feet = (plates.time, np.column_stack([at[f][1][:, 1] if f in at else zero for f in ("foot_r", "foot_l")]))
+    return motion, loads, notes, feet
+
+
+def _trial_events(options: TrialOptions, events, time, feet, notes: list[str]) -> dict:
+    """Check the ``--events`` file's events on the trial (:func:`~robowalk_pin.motion.events.check_events`):
+    warn and note; the ``events`` entry of the summary (the events used, how they compare with the plates).
+    """  # noqa: D205
+    from ..motion.events import check_events, plate_events
+
+    plates = span = None
+    if feet is not None:
+        plates, span = plate_events(*feet), (float(feet[0][0]), float(feet[0][-1]))
+    _, entry, lines, more = check_events(events, time, str(options.events), plates, span)
+    for line in lines:
+        warnings.warn(line, DataWarning, stacklevel=3)
+        notes.append(f"warning: {line}")
+    notes += more
+    return entry
 
 
 def _end_runs(frames, n: int):
@@ -351,9 +386,14 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
     exo = RoboWalk.load(options.device)
     if options.massless_device_legs:
         exo = RoboWalk(exo.params.massless_legs(), source=f"{exo.source} (massless legs)")
-    measured, notes = None, []
+    events = None
+    if options.events is not None:  # a bad event file fails before the computation
+        from ..motion.events import read_gait_events
+
+        events = read_gait_events(options.events)
+    measured, notes, feet = None, [], None
     if options.grf is not None:
-        motion, measured, notes = load_measured_loads(options, gait, human)
+        motion, measured, notes, feet = _load_measured(options, gait, human, native=events is not None)
     else:
         motion = load_gait(options, gait, human)
     strategy = options.support_strategy()
@@ -387,6 +427,8 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
                     "plate that clipped?); the ground reactions with the device are wrong there too")
             warnings.warn(line, DataWarning, stacklevel=2)
             notes.append(f"warning: {line}")
+    if events is not None:
+        summary["events"] = _trial_events(options, events, result.time, feet, notes)
     summary["input_warnings"] = [x[len("warning: "):] for x in notes if x.startswith("warning: ")]
     if notes:
         summary["notes"] = notes

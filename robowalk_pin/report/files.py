@@ -5,26 +5,51 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-__all__ = ["stride_rows", "write_report"]
+__all__ = ["stance_summary", "stride_rows", "stride_sources", "write_report"]
 
 STRIDE_COLUMNS = ("side", "quantity", "unit", "percent", "strides", "without_mean", "without_sd", "with_mean",
                   "with_sd")
 
 
-def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, int]]:
+def stride_sources(result, events=None) -> dict[str, list]:
+    """Each side's strides (:class:`~robowalk_pin.motion.strides.Stride`): from ``events`` if given, else from
+    the contact state of the solve without the device (:func:`~robowalk_pin.motion.strides.contact_strides`).
+
+    Args:
+        result: the :class:`~robowalk_pin.dynamics.comparison.ComparisonResult`.
+        events: :class:`~robowalk_pin.motion.phases.GaitEvents` (e.g. of an ``--events`` file): strides from
+            heel strike to heel strike, stance to the toe off between
+            (:func:`~robowalk_pin.motion.strides.event_strides`); a side without two heel strikes has no
+            strides. Strides outside the trial's time are left out.
+    """  # noqa: D205
+    from ..motion.strides import contact_strides, event_strides
+
+    t = result.time
+    if events is None:
+        return {side: contact_strides(t, result.without.contact[:, k]) for k, side in enumerate("rl")}
+    out = {}
+    for side in "rl":
+        strides = event_strides(events.heel_strike.get(side, ()), events.toe_off.get(side, ()))
+        out[side] = [s for s in strides if t[0] <= s.start and s.end <= t[-1]]
+    return out
+
+
+def stride_rows(result, per_kg: bool = False, events=None) -> tuple[list[tuple], dict[str, int]]:
     """The rows of ``strides.csv``: each side's curves over its own strides, 0–100 %, mean and SD.
 
-    Per side (r, l), normalised to that foot's initial contacts (:mod:`robowalk_pin.motion.strides`): the hip,
-    knee and ankle moments [N·m; N·m/kg with ``per_kg``], the foot's vertical ground reaction (the floor
-    reaction with the device) and felt load [N; % of body weight], and the knee joint force |F| [N; % BW],
-    without and with the device.
+    Per side (r, l), normalised to that foot's initial contacts (:func:`stride_sources`: the contact state's,
+    or those of ``events``): the hip, knee and ankle moments [N·m; N·m/kg with ``per_kg``], the foot's
+    vertical ground reaction (the floor reaction with the device) and felt load [N; % of body weight], the
+    knee joint force |F| [N; % BW], without and with the device, and ``in_stance`` [fraction]: 1 before the
+    stride's foot off, 0 after, its mean the fraction of strides in stance at each percentage (the same
+    without and with; over the strides whose foot off is known).
 
     Returns:
         ``(rows, strides per side)``; each row follows ``STRIDE_COLUMNS``.
     """
     import numpy as np
 
-    from ..motion.strides import side_strides, stride_mean_sd, strides_resampled
+    from ..motion.strides import resample_between, stance_curves, stride_mean_sd
 
     wo, wi = result.without, result.with_device
     mass, weight = result.human_mass, result.body_weight
@@ -33,11 +58,12 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
     forces = result.joint_forces()
     rows, counts = [], {}
     pct = np.arange(101)
-    for k, side in enumerate("rl"):
-        strides = side_strides(wo.contact[:, k])
+    for side, strides in stride_sources(result, events).items():
+        k = "rl".index(side)
         counts[side] = len(strides)
         if not strides:
             continue
+        bounds = [(s.start, s.end) for s in strides]
         curves = {}
         for joint in ("hip", "knee", "ankle"):
             j = wo.joint_names.index(f"{joint}_{side}")
@@ -48,10 +74,26 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
             c = forces["without"].column(f"knee_{side}")
             curves["knee_joint_force"] = (force, forces["without"].magnitude[:, c], forces["with"].magnitude[:, c])
         for name, ((scale, unit), a, b) in curves.items():
-            ma, sa = stride_mean_sd(strides_resampled(result.time, a * scale, strides))
-            mb, sb = stride_mean_sd(strides_resampled(result.time, b * scale, strides))
+            ma, sa = stride_mean_sd(resample_between(result.time, a * scale, bounds))
+            mb, sb = stride_mean_sd(resample_between(result.time, b * scale, bounds))
             rows += [(side, name, unit, int(p), len(strides), ma[p], sa[p], mb[p], sb[p]) for p in pct]
+        stance = stance_curves(strides)
+        if len(stance):
+            m, sd = stride_mean_sd(stance)
+            rows += [(side, "in_stance", "fraction", int(p), len(stance), m[p], sd[p], m[p], sd[p]) for p in pct]
     return rows, counts
+
+
+def stance_summary(strides: dict[str, list]) -> dict[str, dict | None]:
+    """Per side the stance share of the strides with a known foot off: ``{"mean", "sd", "strides"}`` [%] or None."""
+    import numpy as np
+
+    out = {}
+    for side, items in strides.items():
+        pct = np.array([s.stance_percent for s in items if np.isfinite(s.foot_off)])
+        out[side] = None if not pct.size else {"mean": float(pct.mean()), "sd": float(pct.std(ddof=1))
+                                               if pct.size > 1 else 0.0, "strides": int(pct.size)}
+    return out
 
 
 def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False,
@@ -63,8 +105,10 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     and its parts, NaN off single support: ``reduction = support + swing_leg_weight + swing_leg_inertia``),
     joint_forces.csv (hip/knee/ankle reaction forces, world x/z, along the segment and |F|, without/with;
     :mod:`robowalk_pin.dynamics.joint_forces`), strides.csv (each side's curves over its own strides, 0–100 %,
-    mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``), the figures of
-    :mod:`robowalk_pin.report.figures` if ``figures``, summary.json (with ``strides``: strides per side).
+    mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``; the strides of the events in
+    ``summary["events"]`` when it is there, an ``--events`` file's), the figures of
+    :mod:`robowalk_pin.report.figures` if ``figures``, summary.json (with ``strides``: strides per side, their
+    source and each side's stance share).
     """
     import numpy as np
 
@@ -113,8 +157,15 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
                 jdata += [f.world[:, c, 0], f.world[:, c, 1], f.axial[:, c], f.magnitude[:, c]]
         files.insert(4, out / "joint_forces.csv")
         write_csv(files[4], jcols, wo.time, np.column_stack(jdata))
-    rows, counts = stride_rows(result, per_kg)
-    summary["strides"] = {**counts, "per_kg": per_kg}
+    events = None
+    if isinstance(summary.get("events"), dict):  # an --events file (pipeline.trial): its events in the trial
+        from ..motion.events import events_from_dict
+
+        events = events_from_dict(summary["events"])
+    rows, counts = stride_rows(result, per_kg, events)
+    summary["strides"] = {**counts, "per_kg": per_kg, "source": "contact state" if events is None else
+                          f"events ({summary['events']['file']})",
+                          "stance_percent": stance_summary(stride_sources(result, events))}
     files.insert(-1, out / "strides.csv")
     lines = [",".join(STRIDE_COLUMNS)] + [",".join(str(v) if isinstance(v, str | int) else repr(float(v)) for v in r)
                                           for r in rows]
