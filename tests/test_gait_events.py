@@ -176,7 +176,8 @@ def test_shifted_events_move_the_strides(built_in, tmp_path, capsys):
     stance = json.loads((tmp_path / "o" / "summary.json").read_text())["strides"]["stance_percent"]
     expected = np.mean([100 * (o + 3 * dt - h) / (h2 - h) for h, h2, o in zip(hs[:-1], hs[1:], off[off > hs[0]],
                                                                             strict=False)])
-    assert stance["r"]["mean"] == pytest.approx(expected, rel=1e-9) and stance["l"] is None
+    assert stance["r"]["mean"] == pytest.approx(expected, rel=1e-9)
+    assert stance["l"] == {"mean": None, "sd": None, "strides": 0}
 
 
 # ------------------------------------------------------------------------------------------- subject01's plates

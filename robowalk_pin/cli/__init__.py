@@ -118,8 +118,9 @@ def get_parser() -> argparse.ArgumentParser:
         description="Run one gait trial (default: the built-in normal gait) without and with RoboWalk: human "
         "joint torques, ground reactions and felt load, the device's roller forces and motor torque/speed, and "
         "the self-checks (whole-system Newton, two formulations, loop closure). Writes summary.json, "
-        "joint_torques.csv, device.csv, ground_reactions.csv, felt_load.csv, joint_forces.csv and the report "
-        "figures (PNG; PDF with --pdf) into --out. Exit 1 if a self-check fails (or, with --strict, the motor check).",
+        "joint_torques.csv, device.csv, ground_reactions.csv, felt_load.csv, joint_forces.csv, strides.csv and the "
+        "report figures (PNG; PDF with --pdf) into --out. Exit 1 if a self-check fails (or, with --strict, the motor "
+        "check).",
     )
     _add_trial_arguments(cmp_)
     cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
@@ -148,8 +149,9 @@ def get_parser() -> argparse.ArgumentParser:
     bat = sub.add_parser(
         "batch",
         help="many trials in parallel processes: DIR/summary.csv, DIR/errors.csv, DIR/trials/<name>/",
-        description="Run the compare analysis on many gait files (or folders of .mot/.sto/.csv) in parallel "
-        "processes, with a progress bar on stderr. Writes DIR/summary.csv (one row per trial, summary.json "
+        description="Run the compare analysis on many gait files (or folders of .mot/.sto/.csv, or the rows of a "
+        "manifest .csv) in parallel processes, with progress on stderr (a tqdm bar on a terminal when tqdm is "
+        "installed; one line per finished trial otherwise). Writes DIR/summary.csv (one row per trial, summary.json "
         "keys flattened with dots) and DIR/errors.csv (trial, error_type, message). Trials whose results are "
         "complete are skipped unless --force. Exit 1 if any trial failed or failed its self-checks.",
     )

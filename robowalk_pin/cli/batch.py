@@ -26,13 +26,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ._types import _positive_int
 
     parser.add_argument("trials", nargs="+", metavar="TRIAL",
-                        help="gait files (.mot/.sto/.csv) or folders of them")
+                        help="gait files (.mot/.sto/.csv) or folders of them; or one manifest .csv with a header row "
+                             "naming the columns motion (required), grf, loads, model, device, support, events, name: "
+                             "one trial per row with its own options (relative paths from the manifest's folder; an "
+                             "empty cell takes the option given here, or the default; name is the report folder "
+                             "DIR/trials/<name>). The whole manifest is checked before anything runs: a missing or "
+                             "unknown column, a missing file, a bad support, duplicate names are one error naming "
+                             "the row (exit 2)")
     parser.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
     parser.add_argument("--grf", default=None, metavar="GRF.mot",
                         help="force plates of the trials (OpenSim .mot, with --loads); '{trial}' in the name is "
                              "replaced by each trial file's name without its suffix, e.g. --grf '{trial}_grf.mot'")
     parser.add_argument("--loads", default=None, metavar="LOADS.xml",
                         help="OpenSim ExternalLoads .xml of the plates (with --grf; '{trial}' as for --grf)")
+    parser.add_argument("--events", default=None, metavar="FILE",
+                        help="gait events of the trials, for strides.csv (CSV or .c3d, as compare --events; '{trial}' "
+                             "as for --grf)")
     parser.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
                         help="trials run in parallel processes (default: the number of CPUs; ignored with "
                              "--scheduler)")
@@ -51,9 +60,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _options(args: argparse.Namespace) -> dict[str, str | None]:
-    """The comparison options ``batch`` passes on: model and plates (relative plate paths made absolute)."""
+    """The comparison options ``batch`` passes on: model, plates, events (relative file paths made absolute)."""
     out = {"model": args.model}
-    for key in ("grf", "loads"):
+    for key in ("grf", "loads", "events"):
         value = getattr(args, key, None)
         out[key] = None if value is None else str(Path(value).absolute())
     return out
@@ -68,13 +77,21 @@ def command(args: argparse.Namespace) -> int:
     from ..io.report_dir import check_report_dir
     from ..pipeline.batch import dask_executor, run_batch
     from ..pipeline.batch_trial import find_trials
+    from ..pipeline.manifest import check_rows, is_manifest, manifest_names, read_manifest
 
-    trials = find_trials(args.trials)
+    manifest = {}
+    if len(args.trials) == 1 and is_manifest(args.trials[0]):  # checked whole before anything is written
+        rows = read_manifest(args.trials[0])
+        trials = [r.motion for r in rows]
+        manifest = {"per_trial": [r.options for r in rows], "names": manifest_names(rows, args.trials[0])}
+        check_rows(rows, _options(args), args.trials[0])
+    else:
+        trials = find_trials(args.trials)
     check_report_dir(args.out)
     scheduler = getattr(args, "scheduler", None)
     if scheduler is None:
         jobs = args.jobs or min(_default_jobs(), len(trials))
-        result = run_batch(trials, args.out, _options(args), jobs=jobs, force=args.force, progress=True)
+        result = run_batch(trials, args.out, _options(args), jobs=jobs, force=args.force, progress=True, **manifest)
         how = f"{jobs} job{'s' if jobs > 1 else ''}"
     else:
         if args.jobs is not None:
@@ -88,7 +105,7 @@ def command(args: argparse.Namespace) -> int:
                 print(f"robowalk batch: no Dask workers at {scheduler} yet; the trials wait for them "
                       f"(start one with: dask worker {scheduler})", file=sys.stderr)
             result = run_batch(trials, args.out, {**_options(args), "model": model}, jobs=len(trials), force=args.force,
-                               progress=True, executor=executor)
+                               progress=True, executor=executor, **manifest)
         how = (f"Dask scheduler {scheduler}, {len(workers)} worker{'s' if len(workers) != 1 else ''} / "
                f"{sum(workers.values())} thread{'s' if sum(workers.values()) != 1 else ''}")
     print(f"robowalk batch — {len(result.rows) + len(result.errors)} trial(s): {len(result.computed)} computed, "

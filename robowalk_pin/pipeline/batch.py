@@ -11,6 +11,10 @@ output directory holds::
     DIR/trials/<name>/           the trial's ``compare`` report (joint_torques.csv, device.csv, ...,
                                  summary.json last), then batch.json, the completion marker
 
+With ``per_trial`` (a manifest's rows, :mod:`robowalk_pin.pipeline.manifest`) each trial has its own options
+over the common ones, and its completion marker fingerprints them. Progress goes to stderr: a tqdm bar on a
+terminal (when tqdm is installed), one ``[k/N] name`` line per finished trial otherwise.
+
 Every file is written atomically (:mod:`robowalk_pin.io.atomic`). Finding the trials, their options,
 when a trial counts as complete and the run of one trial are :mod:`robowalk_pin.pipeline.batch_trial`.
 
@@ -49,11 +53,12 @@ import concurrent.futures as cf
 import contextlib
 import csv
 import io
+import json
 import os
 import sys
 import time
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -71,6 +76,7 @@ from .batch_trial import (
     resolve_options,
     trial_names,
 )
+from .trial import TrialOptions
 from .worker_pool import process_pool, terminate_workers
 
 __all__ = ["BatchResult", "ERROR_COLUMNS", "dask_executor", "run_batch"]
@@ -154,14 +160,17 @@ def _columns(rows: list[dict[str, Any]]) -> list[str]:
 def _csv_text(columns: Iterable[str], rows: Iterable[Mapping[str, Any]]) -> str:
     """CSV text (header, then rows; None as an empty cell; floats as repr, which round-trips)."""
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(columns), restval="", lineterminator="\n")
+    writer = csv.DictWriter(buf, fieldnames=list(columns), restval="", lineterminator="\n",
+                            extrasaction="ignore")  # a key _columns leaves out: None where others have sub-keys
     writer.writeheader()
     writer.writerows(rows)
     return buf.getvalue()
 
 
 class _Progress:
-    """Progress on stderr: tqdm if installed, else a one-line ``[k/N] name`` counter."""
+    """Progress on stderr: on a terminal a tqdm bar (if tqdm is installed; else a ``[k/N] name`` counter
+    rewritten in place), otherwise (a log file, a pipe) one ``[k/N] name`` line per finished trial.
+    """  # noqa: D205
 
     def __init__(self, total: int, enabled: bool, stream=None):
         self.total, self.done, self.failed = total, 0, 0
@@ -169,14 +178,14 @@ class _Progress:
         self.enabled = enabled and total > 0
         self.bar = None
         self._width = 0
-        if not self.enabled:
+        self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        if not self.enabled or not self._tty:
             return
         try:
             from tqdm import tqdm
         except ImportError:
-            self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        else:
-            self.bar = tqdm(total=total, file=self.stream, unit="trial", desc="robowalk batch", dynamic_ncols=True)
+            return
+        self.bar = tqdm(total=total, file=self.stream, unit="trial", desc="robowalk batch", dynamic_ncols=True)
 
     def update(self, name: str, ok: bool) -> None:
         self.done += 1
@@ -210,7 +219,7 @@ class _Progress:
 class _Batch:
     """State of one :func:`run_batch` call: results by trial index, the CSV writer and the progress."""
 
-    def __init__(self, trials: list[Path], names: list[str], out_dir: Path, options: dict[str, Any],
+    def __init__(self, trials: list[Path], names: list[str], out_dir: Path, options: list[dict[str, Any]],
                  progress: _Progress):
         self.trials, self.names, self.out_dir, self.options = trials, names, out_dir, options
         self.dirs = [out_dir / TRIALS_DIR / n for n in names]
@@ -225,7 +234,7 @@ class _Batch:
         trial, out = self.trials[i], self.dirs[i]
         if self.absolute:
             trial, out = trial.absolute(), out.absolute()
-        return executor.submit(_worker, str(trial), str(out), self.options)
+        return executor.submit(_worker, str(trial), str(out), self.options[i])
 
     def row(self, i: int, flat: Mapping[str, Any]) -> dict[str, Any]:
         return {"trial": str(self.trials[i]), "name": self.names[i], **{k: v for k, v in flat.items()
@@ -307,7 +316,8 @@ class _Batch:
 
 def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLike[str],
               options: Mapping[str, Any] | None = None, jobs: int = 1, force: bool = False, progress: bool = True,
-              executor: cf.Executor | Callable[[int], cf.Executor] | None = None) -> BatchResult:
+              executor: cf.Executor | Callable[[int], cf.Executor] | None = None,
+              per_trial: Sequence[Mapping[str, Any]] | None = None, names: Sequence[str] | None = None) -> BatchResult:
     """Run the comparison on many trials in parallel processes; write summary.csv and errors.csv.
 
     Complete trials (module docstring) are skipped unless ``force``. Each failure becomes a row of
@@ -332,6 +342,9 @@ def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLi
             :func:`dask_executor`) is used as is and not shut down, with absolute paths (its workers
             may run in another directory); if it breaks, the trials in flight and the rest fail. Its
             futures that raise (e.g. Dask's ``KilledWorker``) or are cancelled become error rows.
+        per_trial: one options dict per trial (a manifest's rows, :mod:`robowalk_pin.pipeline.manifest`), over
+            ``options``: the trials are then files taken as given (a file may come twice, with other options).
+        names: the trials' report folder names (default :func:`trial_names`).
 
     Returns:
         The rows, errors and skipped trials; ``result.exit_code`` is 1 if any trial failed.
@@ -346,28 +359,39 @@ def run_batch(trials: Iterable[str | os.PathLike[str]], out_dir: str | os.PathLi
     out_dir = Path(out_dir)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ParameterError("jobs", f"expected an integer >= 1, got {jobs!r}")
-    files = find_trials(trials)
+    files = find_trials(trials) if per_trial is None else [Path(t) for t in trials]
+    per_trial = [{}] * len(files) if per_trial is None else list(per_trial)
+    names = trial_names(files) if names is None else list(names)
+    if not len(files) == len(per_trial) == len(names):
+        raise ParameterError("per_trial", f"{len(files)} trials, {len(per_trial)} option sets, {len(names)} names")
     root = out_dir.resolve()
     ours = {root / SUMMARY_CSV, root / ERRORS_CSV}
-    files = [t for t in files if t.resolve() not in ours and not t.resolve().is_relative_to(root / TRIALS_DIR)]
-    if not files:
+    keep = [i for i, t in enumerate(files) if t.resolve() not in ours
+            and not t.resolve().is_relative_to(root / TRIALS_DIR)]
+    if not keep:
         raise DataFileError(str(out_dir), "the only trial files given are this batch's own outputs; nothing to run")
-    opts = resolve_options(options)
-    _check_options(opts)
-    names = trial_names(files)
+    files, names = [files[i] for i in keep], [names[i] for i in keep]
+    opts = [resolve_options({**(options or {}), **per_trial[i]}) for i in keep]
+    loaded = set()
+    for o in {json.dumps(o, sort_keys=True): o for o in opts}.values():  # each distinct option set once,
+        if (o["model"], o["device"]) in loaded:  # each model and device loaded once
+            TrialOptions(**o)
+        else:
+            _check_options(o)
+            loaded.add((o["model"], o["device"]))
     with ReportLock(out_dir):  # a second batch writing the same DIR is refused (ReportLockedError)
         mark_report_dir(out_dir, "batch")  # the CLI's --out check accepts it on a re-run
         return _run_locked(files, names, out_dir, opts, jobs, force, progress, executor, t0)
 
 
-def _run_locked(files: list[Path], names: list[str], out_dir: Path, opts: dict[str, Any], jobs: int, force: bool,
+def _run_locked(files: list[Path], names: list[str], out_dir: Path, opts: list[dict[str, Any]], jobs: int, force: bool,
                 progress: bool, executor, t0: float) -> BatchResult:
     """:func:`run_batch` once its trials and options are checked and ``out_dir`` is locked."""
     todo: list[int] = []
     skipped: list[int] = []
     batch = _Batch(files, names, out_dir, opts, _Progress(0, False))
     for i, trial in enumerate(files):
-        summary = None if force else _load_complete(trial, batch.dirs[i], opts)
+        summary = None if force else _load_complete(trial, batch.dirs[i], opts[i])
         if summary is None:
             todo.append(i)
         else:

@@ -85,14 +85,19 @@ def stride_rows(result, per_kg: bool = False, events=None) -> tuple[list[tuple],
 
 
 def stance_summary(strides: dict[str, list]) -> dict[str, dict | None]:
-    """Per side the stance share of the strides with a known foot off: ``{"mean", "sd", "strides"}`` [%] or None."""
+    """Per side the stance share of the strides with a known foot off: ``{"mean", "sd" [%], "strides"}``.
+
+    ``100 (t_off − t_start) / (t_end − t_start)`` per stride, its mean and sample SD (0 for one stride; None
+    for none).
+    """
     import numpy as np
 
     out = {}
     for side, items in strides.items():
         pct = np.array([s.stance_percent for s in items if np.isfinite(s.foot_off)])
-        out[side] = None if not pct.size else {"mean": float(pct.mean()), "sd": float(pct.std(ddof=1))
-                                               if pct.size > 1 else 0.0, "strides": int(pct.size)}
+        out[side] = {"mean": float(pct.mean()) if pct.size else None,
+                     "sd": (float(pct.std(ddof=1)) if pct.size > 1 else 0.0) if pct.size else None,
+                     "strides": int(pct.size)}
     return out
 
 
