@@ -206,8 +206,11 @@ def test_subject01_contact_state_is_the_plates_events_on_the_frames(data_dir):
     """With plates, the contact state of compare is F_z > 20 N at the motion's frames: its onsets are the plates'
     own events (interpolated crossings at 600 Hz) moved to the next 60 Hz frame.
     """  # noqa: D205
+    from robowalk_pin.conventions import PLATE_UNLOADED_N
+    from robowalk_pin.dynamics.measured_device import PLATE_CONTACT_N
     from robowalk_pin.pipeline.trial import TrialOptions, _load_measured, run_comparison
 
+    assert PLATE_CONTACT_N == PLATE_UNLOADED_N == 20.0  # one threshold for the contact state and the events
     options = TrialOptions(grf=str(data_dir / "subject01_walk_grf.mot"), loads=str(data_dir / "subject01_walk_grf.xml"))
     _, result = run_comparison(options, data_dir / "subject01_walk_IK.mot")
     feet = _load_measured(options, data_dir / "subject01_walk_IK.mot", result.human, native=True)[3]

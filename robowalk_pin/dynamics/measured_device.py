@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..conventions import SOLE_FRAMES
+from ..conventions import PLATE_UNLOADED_N, SOLE_FRAMES
 from ..errors import GaitDataError
 from ..human.model import HumanModel
 from ..motion.gait import Gait
@@ -38,8 +38,10 @@ from ..motion.gait import Gait
 __all__ = ["PLATE_CONTACT_N", "coupled_knee_torques", "human_newton_residual", "measured_sole_wrenches",
            "measured_with_device", "move_wrench"]
 
-#: A foot is on the ground when its measured vertical ground force exceeds this [N].
-PLATE_CONTACT_N = 20.0
+#: A foot is on the ground when its measured vertical ground force exceeds this [N]: the plates' unloaded level
+#: (:data:`~robowalk_pin.conventions.PLATE_UNLOADED_N`), so the contact state's onsets are the plates' own events
+#: (:func:`~robowalk_pin.motion.events.plate_events`) at the motion's frames.
+PLATE_CONTACT_N = PLATE_UNLOADED_N
 
 
 def move_wrench(force: np.ndarray, moment: np.ndarray, point: np.ndarray, to: np.ndarray) -> np.ndarray:
