@@ -78,6 +78,17 @@ def _add_trial_arguments(p: argparse.ArgumentParser, report: bool = True) -> Non
     p.add_argument("--pdf", action="store_true", help="also write the report figures as PDF")
 
 
+#: The help of ``--events`` (compare, batch).
+EVENTS_HELP = ("gait events that define strides.csv's strides (heel strike to the next heel strike of the same "
+               "foot) and stance (to the first toe off between them), instead of the contact state: a CSV with a "
+               "header row naming time [s], side and event (side r/l/right/left; event heel_strike, foot_strike or "
+               "initial_contact, toe_off or foot_off; any case; other columns ignored), or a .c3d file's EVENT "
+               "parameters (LABELS 'Foot Strike'/'Foot Off', CONTEXTS 'Right'/'Left', TIMES minutes and seconds; "
+               "needs ezc3d). Events outside the trial's time are ignored with a warning; with --grf, a heel strike "
+               "more than 50 ms from the plates' own (F_z crossing 20 N) is a warning. The contact state of the "
+               "dynamics is unchanged")
+
+
 class _OneLineParser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line on stderr (exit 2), pointing at ``--help``."""
 
@@ -109,14 +120,16 @@ def get_parser() -> argparse.ArgumentParser:
         description="Run one gait trial (default: the built-in normal gait) without and with RoboWalk: human "
         "joint torques, ground reactions and felt load, the device's roller forces and motor torque/speed, and "
         "the self-checks (whole-system Newton, two formulations, loop closure). Writes summary.json, "
-        "joint_torques.csv, device.csv, ground_reactions.csv, felt_load.csv, joint_forces.csv and the report "
-        "figures (PNG; PDF with --pdf) into --out. Exit 1 if a self-check fails (or, with --strict, the motor check).",
+        "joint_torques.csv, device.csv, ground_reactions.csv, felt_load.csv, joint_forces.csv, strides.csv and the "
+        "report figures (PNG; PDF with --pdf) into --out. Exit 1 if a self-check fails (or, with --strict, the motor "
+        "check).",
     )
     _add_trial_arguments(cmp_)
     cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
     cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
                       help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
                       "PASS/FAIL line, summary key motor_check")
+    cmp_.add_argument("--events", default=None, metavar="FILE", help=EVENTS_HELP)
     cmp_.add_argument("--per-kg", action="store_true",
                       help="strides.csv in N·m/kg and %% of body weight (default N·m and N)")
     cmp_.add_argument("--strict", action="store_true",
@@ -138,8 +151,9 @@ def get_parser() -> argparse.ArgumentParser:
     bat = sub.add_parser(
         "batch",
         help="many trials in parallel processes: DIR/summary.csv, DIR/errors.csv, DIR/trials/<name>/",
-        description="Run the compare analysis on many gait files (or folders of .mot/.sto/.csv) in parallel "
-        "processes, with a progress bar on stderr. Writes DIR/summary.csv (one row per trial, summary.json "
+        description="Run the compare analysis on many gait files (or folders of .mot/.sto/.csv, or the rows of a "
+        "manifest .csv) in parallel processes, with progress on stderr (a tqdm bar on a terminal when tqdm is "
+        "installed; one line per finished trial otherwise). Writes DIR/summary.csv (one row per trial, summary.json "
         "keys flattened with dots) and DIR/errors.csv (trial, error_type, message). Trials whose results are "
         "complete are skipped unless --force. Exit 1 if any trial failed or failed its self-checks.",
     )
