@@ -1,16 +1,17 @@
 """One trial of a batch: finding the trial files, their options, the completion marker, one trial's run.
 
-The report of a trial goes to ``DIR/trials/<name>/`` (names from :func:`trial_names`), each file
-written atomically, then the marker ``batch.json``. A trial counts as *complete* only
+The report of a trial goes to ``DIR/trials/<name>/`` (names from :func:`trial_names`): its files, then the
+marker ``batch.json``, are written into a staging folder that replaces the trial's folder whole at the end
+(:func:`~robowalk_pin.io.report_dir.replace_report`). A trial counts as *complete* only
 when its marker ``batch.json`` (written last) is valid JSON naming the same trial file (same
 resolved path and SHA-256 of its content), the same comparison options, the same SHA-256 of every
 input file an option names (the model, the device, and any other option whose value is an existing
 file, e.g. a motor spec or plate file) and the same package version, and the report files it lists
 exist, with a valid summary.json. So editing the model TOML (or the trial, or the device file) and
 re-running recomputes the trials that used it. A re-run skips complete trials (``force=True`` redoes them); a trial
-is recomputed if it was interrupted half-way, its file changed or the options differ. Rerunning a
-trial first removes its marker, so a crash during the rewrite cannot leave a marker vouching for
-mixed files.
+is recomputed if it was interrupted half-way, its file changed or the options differ. A run killed at any
+point (even while the marker or the last CSV is written) leaves the trial's previous complete folder, or
+none: never a marker vouching for mixed files.
 """
 
 from __future__ import annotations
@@ -36,9 +37,6 @@ __all__ = ["MARKER", "OPTION_KEYS", "TRIAL_SUFFIXES", "find_trials", "flatten", 
 TRIAL_SUFFIXES = (".mot", ".sto", ".csv")
 #: Completion marker of a trial's report directory, written last.
 MARKER = "batch.json"
-#: The temporary files :mod:`robowalk_pin.io.atomic` makes for a report file (``.NAME.XXXXXXXX.tmp`` or
-#: ``.NAME.XXXXXXXX<suffix>``): the only hidden files a re-run of a trial removes.
-_TEMPORARY = re.compile(r"^\.[^/]+\.(csv|json|png|pdf|sto|mot)\.[A-Za-z0-9_]{8}(\.tmp|\.(csv|json|png|pdf|sto|mot))$")
 #: Comparison options a batch accepts: the fields of :class:`TrialOptions` that apply to a gait file.
 OPTION_KEYS = tuple(f for f in TrialOptions.fields() if f not in TrialOptions.BUILT_IN_GAIT)
 _DEFAULTS = TrialOptions()
@@ -270,8 +268,10 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
     """Run one comparison in the calling process and write its report and completion marker.
 
     The same computation and report as ``robowalk compare TRIAL --out OUT_DIR`` (without figures:
-    the CSV files, then summary.json), then the marker ``batch.json`` listing them. An existing
-    marker is removed first, and so are temporary files a killed run left behind.
+    the CSV files, then summary.json), then the marker ``batch.json`` listing them, all written into a
+    staging folder beside ``out_dir`` that replaces it whole at the end
+    (:func:`~robowalk_pin.io.report_dir.replace_report`): a run killed at any point leaves the previous
+    complete trial (or none), never new files beside an old marker.
 
     Args:
         trial: the gait file (.mot/.sto/.csv).
@@ -285,27 +285,23 @@ def run_trial(trial: str | os.PathLike[str], out_dir: str | os.PathLike[str],
         RobowalkError: bad trial file, model or options, unreachable pose, ...
     """
     from .._version import __version__
+    from ..io.report_dir import is_report_dir, mark_report_dir, replace_report
     from ..report.files import write_report
 
     trial, out_dir = Path(trial), Path(out_dir)
     opts = resolve_options(options)
-    marker = out_dir / MARKER
-    try:
-        marker.unlink()
-    except FileNotFoundError:
-        pass
-    for stale in out_dir.glob(".*") if out_dir.is_dir() else ():  # temporary files of a run killed mid-write
-        if stale.is_file() and _TEMPORARY.match(stale.name):  # only ours: never a file the user put there
-            stale.unlink(missing_ok=True)
+    if out_dir.is_dir() and (out_dir / MARKER).is_file() and not is_report_dir(out_dir):
+        mark_report_dir(out_dir, "batch")  # a trial folder of an earlier version: ours (its marker says so)
     source = _fingerprint(trial) if trial.exists() else None
     opts = trial_options(opts, trial)  # '{trial}' in the plate file names
     inputs = input_digests(opts)  # before the run: a file edited during it makes the marker stale
-    summary, result = run_comparison(TrialOptions(**opts), trial)
-    files = write_report(out_dir, summary, result)
-    content = {"source": source, "options": opts, "inputs": inputs,
-               "files": [Path(f).relative_to(out_dir).as_posix() for f in files],
-               "robowalk_pin": __version__, "finished": datetime.now(UTC).isoformat(timespec="seconds")}
-    atomic_write_text(marker, json.dumps(content, indent=2) + "\n")
+    with replace_report(out_dir, "batch") as staging:  # the old complete trial or the new one, never a mix
+        summary, result = run_comparison(TrialOptions(**opts), trial)
+        files = write_report(staging, summary, result)
+        content = {"source": source, "options": opts, "inputs": inputs,
+                   "files": [Path(f).relative_to(staging).as_posix() for f in files],
+                   "robowalk_pin": __version__, "finished": datetime.now(UTC).isoformat(timespec="seconds")}
+        atomic_write_text(staging / MARKER, json.dumps(content, indent=2) + "\n")
     return {"trial": str(trial), **flatten(summary)}
 
 
