@@ -114,9 +114,9 @@ def get_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
     cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
                       help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
-                      "PASS/FAIL line, summary key motor_check")
+                      "PASS/FAIL line, summary key motor_check; motor_torque_speed.png draws its envelope")
     cmp_.add_argument("--per-kg", action="store_true",
-                      help="strides.csv in N·m/kg and %% of body weight (default N·m and N)")
+                      help="strides.csv and the figures in N·m/kg and %% of body weight (default N·m and N)")
     cmp_.add_argument("--strict", action="store_true",
                       help="exit 1 when an input is implausible (a warning) or, with --motor-spec, the motor check "
                       "fails")

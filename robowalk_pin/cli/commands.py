@@ -132,7 +132,7 @@ def _cmd_compare(args) -> int:
             summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
                                       "lines": check.lines()}
         files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf,
-                             per_kg=getattr(args, "per_kg", False))
+                             per_kg=getattr(args, "per_kg", False), spec=spec)
     files = _shown(files, staging, args.out)
     if args.json:
         print(json.dumps(summary, indent=2))

@@ -1,28 +1,15 @@
-"""The abscissae of the report figures: complete gait cycles (every one overlaid) or time, and phase shading.
+"""Right-foot gait cycles of a trial and each frame's percentage of its cycle (the kinematics strip's instants).
 
-A trial with at least one complete cycle (right-foot contact onset to the next, :func:`gait_cycles`) is drawn
-over the gait cycle [%], every complete cycle as its own line (at most :data:`MAX_CYCLES_DRAWN`, evenly spread);
-without one, over time [s].
+The curve figures normalise each side to its own strides instead (:mod:`robowalk_pin.report.stride_curves`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics.comparison import ComparisonResult
 from ..errors import ParameterError
-from ..motion.phases import Phase, support_intervals
-from .style import SHADE
 
-__all__ = ["MAX_CYCLES_DRAWN", "SSP", "abscissae", "cycle_percent", "gait_cycles", "shade_phase"]
-
-#: The single-support phases, right and left.
-SSP = (Phase.SSP_RIGHT, Phase.SSP_LEFT)
-
-
-# ---------------------------------------------------------------------------- gait cycles
-#: At most this many gait cycles are overlaid in a figure.
-MAX_CYCLES_DRAWN = 40
+__all__ = ["cycle_percent", "gait_cycles"]
 
 
 def gait_cycles(time: np.ndarray, contact: np.ndarray) -> list[tuple[int, int]]:
@@ -63,36 +50,3 @@ def cycle_percent(time: np.ndarray, cycles: list[tuple[int, int]]) -> np.ndarray
     for a, b in cycles:
         out[a:b] = 100.0 * (t[a:b] - t[a]) / (t[b] - t[a])
     return out
-
-
-def abscissae(result: ComparisonResult) -> tuple[list[tuple[np.ndarray, np.ndarray]], str]:
-    """Per drawn piece: (frame indices, x values) and the x label.
-
-    Cycle mode: one piece per complete cycle, frames ``start … stop`` inclusive (the next onset is
-    drawn at 100 % so the line closes). Time mode: one piece, the whole trial.
-    """
-    t = result.time
-    cycles = gait_cycles(t, result.without.contact)
-    if not cycles:
-        return [(np.arange(t.size), t.copy())], "time [s]"
-    label = "gait cycle [%] (0 % = right heel strike)"
-    if len(cycles) > MAX_CYCLES_DRAWN:  # a long trial: evenly spread cycles, always the first and the last
-        keep = np.unique(np.round(np.linspace(0, len(cycles) - 1, MAX_CYCLES_DRAWN)).astype(int))
-        label += f"; {keep.size} of {len(cycles)} cycles drawn"
-        cycles = [cycles[k] for k in keep]
-    pieces = []
-    for a, b in cycles:
-        idx = np.arange(a, b + 1)
-        pieces.append((idx, 100.0 * (t[idx] - t[a]) / (t[b] - t[a])))
-    return pieces, label
-
-
-def shade_phase(ax, result: ComparisonResult, pieces, phases: tuple[Phase, ...]) -> None:
-    """Shade the frames of ``phases`` in every piece (the interval edges at the frames' x values)."""
-    for idx, x in pieces:
-        ph = result.without.phase[idx]
-        for phase in phases:
-            for a, b in support_intervals(ph, phase):
-                ax.axvspan(x[a], x[b - 1], **SHADE)
-
-

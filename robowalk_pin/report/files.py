@@ -24,7 +24,8 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
     """
     import numpy as np
 
-    from ..motion.strides import side_strides, stride_mean_sd, strides_resampled
+    from ..motion.strides import stride_mean_sd, strides_resampled
+    from .stride_curves import side_stride_sets
 
     wo, wi = result.without, result.with_device
     mass, weight = result.human_mass, result.body_weight
@@ -33,8 +34,9 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
     forces = result.joint_forces()
     rows, counts = [], {}
     pct = np.arange(101)
+    sets = side_stride_sets(result)
     for k, side in enumerate("rl"):
-        strides = side_strides(wo.contact[:, k])
+        strides = list(sets[side].frames)
         counts[side] = len(strides)
         if not strides:
             continue
@@ -55,7 +57,7 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
 
 
 def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False,
-                 per_kg: bool = False) -> list[Path]:
+                 per_kg: bool = False, spec=None) -> list[Path]:
     """The report, each file written atomically, ``summary.json`` last (its presence marks a complete report).
 
     Files: joint_torques.csv (without/with), device.csv (rollers, motor), ground_reactions.csv (foot
@@ -64,7 +66,9 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     joint_forces.csv (hip/knee/ankle reaction forces, world x/z, along the segment and |F|, without/with;
     :mod:`robowalk_pin.dynamics.joint_forces`), strides.csv (each side's curves over its own strides, 0–100 %,
     mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``), the figures of
-    :mod:`robowalk_pin.report.figures` if ``figures``, summary.json (with ``strides``: strides per side).
+    :mod:`robowalk_pin.report.figures` if ``figures`` (on strides, per kg with ``per_kg``, the motor figure over
+    the envelope of ``spec``, a :class:`~robowalk_pin.device.motor.MotorSpec`, if given), summary.json (with
+    ``strides``: strides per side).
     """
     import numpy as np
 
@@ -122,6 +126,6 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     if figures:
         from .figures import write_report_figures
 
-        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf)
+        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf, spec=spec, per_kg=per_kg)
     atomic_write_text(files[-1], json.dumps(summary, indent=2, allow_nan=False) + "\n")  # written last: complete
     return files

@@ -1,4 +1,9 @@
-"""The motor torque-speed figure (paper Fig. 13): required points over the envelope."""
+"""The motor torque–speed figures (paper Fig. 13): the required points over the envelope.
+
+:func:`plot_motor_check` (``robowalk motor``) draws |T| against |n| in the first quadrant, as the paper;
+:func:`motor_torque_speed_axes` (the report's ``motor_torque_speed.png``) keeps the signs, so that motoring
+(P = τω > 0) and braking (P < 0) points fall in different quadrants and are coloured apart.
+"""
 
 from __future__ import annotations
 
@@ -10,9 +15,7 @@ from ..device.motor import MotorCheck, MotorSpec, check_motor, required_points
 from ..errors import RobowalkError
 from .style import PLOT_SUFFIXES, new_figure, save_figure
 
-__all__ = [
-    "plot_motor_check",
-]
+__all__ = ["motor_power_classes", "motor_torque_speed_axes", "plot_motor_check", "plot_motor_torque_speed"]
 
 
 def plot_motor_check(spec: MotorSpec, torque_Nm, speed_rpm, path: str | Path,
@@ -78,3 +81,109 @@ def plot_motor_check(spec: MotorSpec, torque_Nm, speed_rpm, path: str | Path,
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=10, loc="upper right")
     return save_figure(fig, path, dpi=None)
+
+
+# ---------------------------------------------------------------------------- the report's four-quadrant figure
+def motor_power_classes(torque_Nm, speed_rad_s) -> dict[str, np.ndarray]:
+    """Boolean masks of the motor points: ``motoring`` (P = τω > 0), ``braking`` (P < 0) and ``idle`` (P = 0).
+
+    A point is idle when ``|P| ≤ 1e-9 max |P|`` (the OFF legs' T_m = 0, or a motor at rest).
+    """
+    power = np.asarray(torque_Nm, dtype=float) * np.asarray(speed_rad_s, dtype=float)
+    tol = 1e-9 * float(np.max(np.abs(power), initial=0.0))
+    return {"motoring": power > tol, "braking": power < -tol, "idle": np.abs(power) <= tol}
+
+
+def _envelope_outline(spec: MotorSpec, n: int = 201) -> tuple[np.ndarray, np.ndarray]:
+    """The intermittent envelope in four quadrants: ``|T| ≤ T_peak,out``, ``|n| ≤ n_max,out(|T|)`` (n odd: T = 0)."""
+    t_peak = spec.output_peak_torque
+    t = np.linspace(-t_peak, t_peak, n)
+    top = spec.max_speed_at(t)
+    return np.r_[t, t[::-1], t[0]], np.r_[top, -top[::-1], top[0]]
+
+
+def motor_torque_speed_axes(result, spec: MotorSpec | None = None):
+    """The report's motor figure: the signed output torque T_m [N·m] against the signed speed n [rpm], both legs.
+
+    Points are coloured by the power ``P = T_m ω``: motoring (P > 0, quadrants I and III), braking (P < 0,
+    quadrants II and IV) and idle (P = 0, e.g. the OFF legs' back-driven motor, T_m = 0) in grey; right leg
+    circles, left leg triangles (``gid`` ``<class>_<r|l>``). With ``spec`` its intermittent envelope is drawn in
+    all four quadrants (``gid`` ``envelope``), the continuous torque ``± T_nom,out`` (``continuous``), and the
+    title gives :func:`~robowalk_pin.device.motor.check_motor`'s verdict. The note gives the positive and
+    negative work over the trial, ``W± = ∫ max(±P, 0) dt`` [J], both legs.
+
+    Args:
+        result: a :class:`~robowalk_pin.dynamics.comparison.ComparisonResult` (its ``seat`` motor columns).
+        spec: the motor + gearbox, or None (no envelope).
+
+    Returns:
+        ``(figure, axes)``.
+    """
+    from .style import BRAKING_COLOR, MOTORING_COLOR, style_axes
+
+    seat = result.seat
+    torque, rpm = required_points(seat.motor_torque, seat.motor_speed_rpm)
+    classes = motor_power_classes(torque, seat.motor_speed)
+    fig = new_figure(figsize=(8.6, 7.0), layout="constrained")
+    ax = fig.add_subplot()
+    title = "Motor output torque–speed points (both legs)"
+    if spec is not None:
+        et, en = _envelope_outline(spec)
+        ax.fill(et, en, color="tab:blue", alpha=0.07, linewidth=0)
+        ax.plot(et, en, color="tab:blue", lw=1.6, gid="envelope",
+                label=f"intermittent envelope (peak ± {spec.output_peak_torque:.0f} N·m)")
+        t_nom = spec.output_nominal_torque
+        n_nom = spec.max_speed_at(t_nom)
+        for sign in (1.0, -1.0):
+            ax.plot([sign * t_nom] * 2, [-n_nom, n_nom], color="tab:red", ls="--", lw=1.4, gid="continuous",
+                    label=f"continuous (thermal) limit ± {t_nom:.0f} N·m" if sign > 0 else None)
+        check = check_motor(spec, torque, rpm)
+        title = f"{spec.name}\n{'PASS' if check.passed else 'FAIL'} " + (
+            f"(torque margin {check.torque_margin * 100:+.1f} %, speed {check.speed_margin * 100:+.1f} %, "
+            f"thermal {check.thermal_margin * 100:+.1f} %)")
+    else:
+        title += "\nno motor specification given (compare --motor-spec FILE draws its envelope)"
+    from matplotlib.lines import Line2D
+
+    styles = {"motoring": (MOTORING_COLOR, "motoring (P = τω > 0)"), "braking": (BRAKING_COLOR, "braking (P < 0)"),
+              "idle": ((0.6, 0.6, 0.6), "idle (P = 0: T_m = 0, motor off)")}
+    markers = (("r", "o", "right leg"), ("l", "^", "left leg"))
+    for k, (side, marker, _) in enumerate(markers):
+        for name, (color, _label) in styles.items():
+            m = classes[name][:, k]
+            ax.scatter(torque[m, k], rpm[m, k], s=12, marker=marker, color=color, alpha=0.75, linewidths=0,
+                       gid=f"{name}_{side}", zorder=3)
+    handles = [Line2D([], [], ls="", marker="s", ms=7, color=color, label=label) for color, label in styles.values()]
+    handles += [Line2D([], [], ls="", marker=marker, ms=6, mfc="none", mec="0.2", label=label)
+                for _, marker, label in markers]
+    ax.axhline(0.0, color="0.3", lw=0.7)
+    ax.axvline(0.0, color="0.3", lw=0.7)
+    for x, y, text in ((0.98, 0.98, "I: motoring"), (0.02, 0.98, "II: braking"), (0.02, 0.02, "III: motoring"),
+                       (0.98, 0.02, "IV: braking")):
+        ax.text(x, y, text, transform=ax.transAxes, ha="right" if x > 0.5 else "left",
+                va="top" if y > 0.5 else "bottom", fontsize=9, color="0.45")
+    power = seat.motor_power
+    t = result.time
+    pos = float(np.sum(np.trapezoid(np.maximum(power, 0.0), t, axis=0)))
+    neg = float(np.sum(np.trapezoid(np.minimum(power, 0.0), t, axis=0)))
+    share = {name: 100.0 * np.count_nonzero(m) / m.size for name, m in classes.items()}
+    ax.set_title(f"{title}\nwork over the trial: {pos:.1f} J motoring, {neg:.1f} J braking; of the points "
+                 f"{share['motoring']:.0f} % motoring, {share['braking']:.0f} % braking, {share['idle']:.0f} % idle",
+                 fontsize=10)
+    style_axes(ax, ylabel="output speed n [rpm]", xlabel="output torque T_m [N·m]")
+    lim_t = max(float(np.abs(torque).max()), spec.output_peak_torque if spec is not None else 0.0) * 1.08 or 1.0
+    lim_n = max(float(np.abs(rpm).max()), spec.output_no_load_speed if spec is not None else 0.0) * 1.1 or 1.0
+    ax.set_xlim(-lim_t, lim_t)
+    ax.set_ylim(-lim_n, lim_n)
+    lines = [ln for ln in ax.get_lines() if ln.get_gid() in ("envelope", "continuous") and ln.get_label()[0] != "_"]
+    fig.legend(handles=lines + handles, loc="outside lower center", ncol=3, fontsize=9, frameon=False)
+    return fig, ax
+
+
+def plot_motor_torque_speed(result, path: str | Path, spec: MotorSpec | None = None) -> Path:
+    """Write :func:`motor_torque_speed_axes` to ``path`` (``.png``/``.pdf``), atomically.
+
+    Returns:
+        The written path.
+    """
+    return save_figure(motor_torque_speed_axes(result, spec)[0], Path(path))

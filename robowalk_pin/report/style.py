@@ -14,22 +14,28 @@ from typing import Any
 from ..io.atomic import atomic_path
 
 __all__ = [
-    "BODY_COLOR", "DEVICE_COLORS", "DPI", "GRF_WITH_COLOR", "LEFT_COLOR", "PLOT_SUFFIXES", "RAIL_COLOR",
-    "RIGHT_COLOR", "SHADE", "WITHOUT_COLOR", "WITH_COLOR", "new_figure", "save_figure", "style_axes",
+    "ANGLE_COLOR", "BODY_COLOR", "BRAKING_COLOR", "DEVICE_COLORS", "DPI", "GRF_WITH_COLOR", "LEFT_COLOR",
+    "MOTORING_COLOR", "PLOT_SUFFIXES", "RAIL_COLOR", "RIGHT_COLOR", "SHADE", "WITHOUT_COLOR", "WITH_COLOR",
+    "new_figure", "save_figure", "style_axes",
 ]
 
 #: Curve colours: without the device (red) and with it (blue); ground reaction with the device (green).
 WITHOUT_COLOR = (0.85, 0.10, 0.10)
 WITH_COLOR = (0.10, 0.25, 0.85)
 GRF_WITH_COLOR = (0.15, 0.55, 0.20)
+#: Joint angles, the same motion with and without the device (purple).
+ANGLE_COLOR = (0.50, 0.15, 0.65)
+#: Motor points: motoring (power P = τω > 0, orange) and braking (P < 0, teal).
+MOTORING_COLOR = (0.95, 0.50, 0.05)
+BRAKING_COLOR = (0.0, 0.60, 0.60)
 #: Stick-figure colours: human right/left leg, trunk and pelvis, device right/left leg, rail.
 RIGHT_COLOR = WITHOUT_COLOR
 LEFT_COLOR = WITH_COLOR
 BODY_COLOR = (0.25, 0.25, 0.25)
 DEVICE_COLORS = ((0.0, 0.0, 0.0), (0.55, 0.55, 0.55))
 RAIL_COLOR = (0.0, 0.6, 0.0)
-#: Shading of single-support intervals (``ax.axvspan(a, b, **SHADE)``).
-SHADE = dict(color="0.5", alpha=0.13, linewidth=0)
+#: Shading of a side's stance (``ax.axvspan(a, b, **SHADE)``).
+SHADE = dict(color="0.5", alpha=0.16, linewidth=0)
 #: Resolution of the report's PNG figures [dots per inch].
 DPI = 130
 #: File formats a figure may be written as.
