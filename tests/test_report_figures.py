@@ -1,20 +1,49 @@
-"""Report figures (paper Figs. 9–13): gait cycles, drawn data, image content, atomic PNG/PDF output."""
+"""Report figures on strides (issue 21): the drawn bands are the strides' mean ± SD, the stance is shaded, the
+PNGs show both, motoring and braking motor points fall apart, and the PDFs embed no Type 3 font.
+
+The stride figures are checked against an independent computation: the curves straight from the result's
+arrays, cut into strides by :mod:`robowalk_pin.motion.strides` at each foot's own initial contacts, resampled,
+averaged; the per-kg scale from the human model. The image checks read the written PNGs back
+(``matplotlib.image.imread``) and look for the blended colours of a band and of the stance shading inside each
+panel, at the x-range where they must be.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import re
+import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.conventions import rotate
+from robowalk_pin.conventions import COORDINATES, rotate
 from robowalk_pin.device.motor import MotorSpec
+from robowalk_pin.motion import STANCE_FRACTION
+from robowalk_pin.motion.strides import side_strides, stride_mean_sd, strides_resampled
 from robowalk_pin.report import figures as rf
+from robowalk_pin.report import kinematics_figure as kf
+from robowalk_pin.report import stride_figures as sf
+from robowalk_pin.report.files import write_report
+from robowalk_pin.report.motor_figure import motor_torque_speed_axes
+from robowalk_pin.report.stride_axes import BAND_ALPHA
+from robowalk_pin.report.style import (
+    ANGLE_COLOR,
+    BRAKING_COLOR,
+    GRF_WITH_COLOR,
+    MOTORING_COLOR,
+    SHADE,
+    WITH_COLOR,
+    WITHOUT_COLOR,
+    save_figure,
+)
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-NAMES = ("joint_torques", "felt_load", "joint_forces", "motor_torque_speed", "kinematics")
+NAMES = ("joint_angles", "joint_torques", "joint_forces", "felt_load", "motor_torque_speed", "kinematics")
+SHADE_RGB = 1.0 - SHADE["alpha"] * (1.0 - float(SHADE["color"]))  # grey 0.5 at alpha over white
 
 
 @pytest.fixture(scope="module")
@@ -29,187 +58,406 @@ def exo() -> rw.RoboWalk:
 
 @pytest.fixture(scope="module")
 def result(human, exo):
-    return rw.compare(human, exo, rw.normal_gait(cycles=2))
+    return rw.compare(human, exo, rw.normal_gait(cycles=4))
 
 
 @pytest.fixture(scope="module")
-def written(result, human, tmp_path_factory):
+def varied(result):
+    """The built-in gait's result with strides made unlike: every curve scaled by 1 ± 25 % over the trial.
+
+    The built-in gait is periodic (its SD bands are hairlines); the scaling gives each stride its own amplitude,
+    hence bands wide enough to see and to measure, drawn from the same arrays the figures read.
+    """
+    n = result.time.size
+    f = 1.0 + 0.25 * np.linspace(-1.0, 1.0, n)
+    gait = result.without.gait
+    q = gait.q.copy()
+    q[:, 3:] *= f[:, None]
+    gait = dataclasses.replace(gait, q=q)
+    wo = dataclasses.replace(result.without, tau=result.without.tau * f[:, None],
+                             wrenches=result.without.wrenches * f[:, None, None], gait=gait)
+    wi = dataclasses.replace(result.with_device, tau=result.with_device.tau * f[:, None] ** 2,
+                             wrenches=result.with_device.wrenches * f[:, None, None] ** 2, gait=gait)
+    return dataclasses.replace(result, without=wo, with_device=wi, felt_load=result.felt_load * f[:, None, None] ** 2)
+
+
+@pytest.fixture(scope="module")
+def report(varied, human, tmp_path_factory):
+    """The report of the varied result with figures as PNG and PDF (write_report, as compare --pdf)."""
     out = tmp_path_factory.mktemp("report")
-    return out, rf.write_report_figures(result, human, out, pdf=True)
+    return out, write_report(out, {}, varied, human, figures=True, pdf=True, spec=MotorSpec.example())
 
 
-def _drawn_frames(result) -> np.ndarray:
-    """Frames the cycle-mode curves cover: every complete cycle, its closing onset included."""
-    cycles = rf.gait_cycles(result.time, result.without.contact)
-    return np.unique(np.concatenate([np.arange(a, b + 1) for a, b in cycles]))
+# ---------------------------------------------------------------------------- the independent expectation
+def _strides(result, k):
+    return side_strides(result.without.contact[:, k])
 
 
-def _lines(ax, gid):
-    return [ln for ln in ax.get_lines() if ln.get_gid() == gid]
+def _expected(result, y, k):
+    """Mean and SD of ``y`` over foot k's own strides, straight from motion/strides.py."""
+    return stride_mean_sd(strides_resampled(result.time, y, _strides(result, k)))
 
 
-def _pixels(path: Path) -> dict[str, float]:
+def _toe_off(result, k):
+    """Mean toe off [%]: the first frame out of contact after each initial contact."""
+    c, t = result.without.contact[:, k], result.time
+    pct = []
+    for a, b in _strides(result, k):
+        o = a + int(np.argmax(~c[a:b]))
+        pct.append(100.0 * (t[o] - t[a]) / (t[b] - t[a]))
+    return float(np.mean(pct))
+
+
+def _curves(result, figure, per_kg=False):
+    """Axes key → gid → the (N,) curve in the figure's unit, from the result's own arrays."""
+    wo, wi = result.without, result.with_device
+    m, w = result.human_mass, result.body_weight
+    moment, force = (1.0 / m, 100.0 / w) if per_kg else (1.0, 1.0)
+    out = {}
+    for k, s in enumerate("rl"):
+        if figure == "joint_angles":
+            for j in ("hip", "knee", "ankle"):
+                out[f"{j}_{s}"] = {"motion": np.degrees(wo.gait.q[:, COORDINATES.index(f"{j}_{s}")])}
+        elif figure == "joint_torques":
+            for j in ("hip", "knee", "ankle", "lumbar"):
+                c = wo.joint_names.index(j if j == "lumbar" else f"{j}_{s}")
+                out[f"{j}_{s}"] = {"without": wo.tau[:, c] * moment, "with": wi.tau[:, c] * moment}
+        elif figure == "joint_forces":
+            forces = result.joint_forces()
+            for j in ("hip", "knee", "ankle"):
+                c = forces["without"].names.index(f"{j}_{s}")
+                out[f"{j}_{s}"] = {case: forces[case].magnitude[:, c] * force for case in ("without", "with")}
+        else:
+            out[f"vertical_{s}"] = {"grf_without": wo.wrenches[:, k, 1] * force,
+                                    "grf_with": wi.wrenches[:, k, 1] * force,
+                                    "felt_with": result.felt_load[:, k, 1] * force}
+    return out
+
+
+BUILDERS = {"joint_angles": sf.joint_angle_axes, "joint_torques": sf.joint_moment_axes,
+            "joint_forces": sf.joint_force_axes, "felt_load": sf.felt_load_axes}
+
+
+def _by_gid(items, gid):
+    found = [a for a in items if a.get_gid() == gid]
+    assert len(found) == 1, (gid, len(found))
+    return found[0]
+
+
+def _band_limits(poly, x):
+    """(lower, upper) of a fill_between polygon at each x."""
+    v = poly.get_paths()[0].vertices
+    lo, hi = np.empty(x.size), np.empty(x.size)
+    for i, xi in enumerate(x):
+        ys = v[np.isclose(v[:, 0], xi, atol=1e-9), 1]
+        lo[i], hi[i] = ys.min(), ys.max()
+    return lo, hi
+
+
+# ---------------------------------------------------------------------------- drawn data
+@pytest.mark.parametrize("per_kg", [False, True], ids=["SI", "per_kg"])
+@pytest.mark.parametrize("figure", list(BUILDERS))
+def test_bands_are_the_strides_mean_and_sd(varied, figure, per_kg):
+    """Every panel's mean line and band polygon are the strides' mean and mean ± SD of the curve; stance shaded."""
+    _, axes = BUILDERS[figure](varied, per_kg=per_kg)
+    expected = _curves(varied, figure, per_kg)
+    assert set(axes) == set(expected)
+    pct = np.linspace(0.0, 100.0, 101)
+    for key, gids in expected.items():
+        k = "rl".index(key[-1])
+        ax = axes[key]
+        for gid, y in gids.items():
+            mean, sd = _expected(varied, y, k)
+            line = _by_gid(ax.get_lines(), f"mean_{gid}")
+            np.testing.assert_allclose(line.get_xdata(), pct)
+            np.testing.assert_allclose(line.get_ydata(), mean, rtol=1e-12, atol=1e-9)
+            lo, hi = _band_limits(_by_gid(ax.collections, f"band_{gid}"), pct)
+            np.testing.assert_allclose(lo, mean - sd, rtol=1e-12, atol=1e-9)
+            np.testing.assert_allclose(hi, mean + sd, rtol=1e-12, atol=1e-9)
+            assert sd.max() > 0.02 * np.abs(mean).max(), (key, gid)  # the varied strides: a real band
+        stance = _by_gid(ax.patches, "stance")
+        x = stance.get_path().transformed(stance.get_patch_transform()).vertices[:, 0]
+        assert x.min() == pytest.approx(0.0, abs=1e-12) and x.max() == pytest.approx(_toe_off(varied, k), rel=1e-12)
+        assert ax.get_xlim() == (0.0, 100.0)
+        unit = {"joint_angles": "deg", "joint_torques": "N·m/kg" if per_kg else "N·m"}.get(
+            figure, "% BW" if per_kg else "N")
+        assert ax.get_ylabel().endswith(f"[{unit}]")
+
+
+def test_bands_on_the_built_in_gait(result):
+    """Unvaried: the built-in gait's strides are alike; each side has its own cycle and a ~62 % stance."""
+    _, axes = sf.joint_moment_axes(result)
+    for k, s in enumerate("rl"):
+        j = result.without.joint_names.index(f"ankle_{s}")
+        mean, sd = _expected(result, result.without.tau[:, j], k)
+        np.testing.assert_allclose(_by_gid(axes[f"ankle_{s}"].get_lines(), "mean_without").get_ydata(), mean,
+                                   rtol=1e-12, atol=1e-9)
+        assert np.median(sd) < 0.02 * np.abs(mean).max()
+        # the gait's own events: toe off at 62 % of the stride (STANCE_FRACTION), to a frame
+        assert _toe_off(result, k) == pytest.approx(100 * STANCE_FRACTION, abs=100 * 0.011 / 1.1428)
+        assert f"{len(_strides(result, k))} strides" in axes[f"hip_{s}"].get_title()
+    # each side to its own initial contact: the right and left ankle curves match, not shifted by half a cycle
+    r = _by_gid(axes["ankle_r"].get_lines(), "mean_without").get_ydata()
+    left = _by_gid(axes["ankle_l"].get_lines(), "mean_without").get_ydata()
+    assert np.max(np.abs(r - left)) < 0.1 * np.abs(r).max()
+
+
+def test_a_side_without_a_complete_stride_falls_back_to_time(result):
+    """The left foot never lifts: its panels show the whole trial over time, its contact shaded, with a note."""
+    contact = result.without.contact.copy()
+    contact[:, 1] = True
+    res = dataclasses.replace(result, without=dataclasses.replace(result.without, contact=contact))
+    for figure, build in BUILDERS.items():
+        fig, axes = build(res)
+        expected = _curves(res, figure)
+        for key, gids in expected.items():
+            ax = axes[key]
+            if key.endswith("_l"):
+                for gid, y in gids.items():
+                    line = _by_gid(ax.get_lines(), f"time_{gid}")
+                    np.testing.assert_array_equal(line.get_xdata(), res.time)
+                    np.testing.assert_allclose(line.get_ydata(), y, rtol=1e-12)
+                    assert not [c for c in ax.collections if c.get_gid() == f"band_{gid}"]
+                stance = _by_gid(ax.patches, "stance")
+                x = stance.get_path().transformed(stance.get_patch_transform()).vertices[:, 0]
+                assert (x.min(), x.max()) == (res.time[0], res.time[-1])
+            else:
+                assert [c for c in ax.collections if c.get_gid() == f"band_{next(iter(gids))}"]
+        titles = " ".join(ax.get_title() for ax in fig.axes)
+        assert "left: no complete stride" in titles and "right: 2 strides" in titles
+    contact[:, 0] = True  # neither side: every figure still draws
+    res = dataclasses.replace(result, without=dataclasses.replace(result.without, contact=contact))
+    for build in BUILDERS.values():
+        build(res)
+
+
+def test_toe_off_percent():
+    from robowalk_pin.report.stride_curves import toe_off_percent
+
+    t = np.arange(12) * 0.1
+    c = np.array([0, 1, 1, 1, 0, 0, 1, 1, 0, 0, 0, 1], dtype=bool)
+    np.testing.assert_allclose(toe_off_percent(t, c, [(1, 6), (6, 11)]), [60.0, 40.0])
+
+
+# ---------------------------------------------------------------------------- motor
+@pytest.mark.parametrize("spec", [None, MotorSpec.example()], ids=["no_spec", "spec"])
+def test_motor_points_motoring_and_braking(result, spec):
+    fig, ax = motor_torque_speed_axes(result, spec)
+    tau, rpm = result.seat.motor_torque, result.seat.motor_speed_rpm
+    power = tau * result.seat.motor_speed
+    np.testing.assert_allclose(power, result.seat.motor_power, rtol=1e-12, atol=1e-12)
+    total = 0
+    for k, s in enumerate("rl"):
+        for name, sign in (("motoring", 1), ("braking", -1)):
+            pts = _by_gid(ax.collections, f"{name}_{s}").get_offsets()
+            total += len(pts)
+            assert len(pts) > 0, (name, s)
+            assert np.all(sign * pts[:, 0] * pts[:, 1] > 0)  # τ·n has the sign of P: the quadrant tells
+            m = sign * power[:, k] > 1e-9 * np.abs(power).max()
+            np.testing.assert_allclose(np.sort(pts[:, 0]), np.sort(tau[m, k]))
+        total += len(_by_gid(ax.collections, f"idle_{s}").get_offsets())
+    assert total == tau.size
+    envelope = [ln for ln in ax.get_lines() if ln.get_gid() == "envelope"]
+    if spec is None:
+        assert not envelope and "no motor specification" in ax.get_title()
+    else:
+        (env,) = envelope
+        assert np.abs(env.get_xdata()).max() == pytest.approx(spec.output_peak_torque)
+        assert np.abs(env.get_ydata()).max() == pytest.approx(spec.output_no_load_speed)
+        assert ("PASS" in ax.get_title()) == rw.check_motor(spec, tau, rpm).passed
+
+
+# ---------------------------------------------------------------------------- the written PNGs
+def _rgb(path: Path) -> np.ndarray:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.image as mpimg
 
-    img = mpimg.imread(path)[..., :3]
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    return {
-        "non_white": float(np.mean(img.min(axis=2) < 0.95)),
-        "red": int(np.count_nonzero((r > 0.7) & (g < 0.35) & (b < 0.35))),
-        "blue": int(np.count_nonzero((b > 0.6) & (r < 0.35) & (b - g > 0.2))),
-    }
+    return mpimg.imread(path)[..., :3]
 
 
-# ---------------------------------------------------------------------------- gait cycles
-def _synthetic_contact() -> np.ndarray:
-    right = np.zeros(50, dtype=bool)
-    right[0:5] = right[10:20] = right[30:40] = right[45:50] = True  # frame 0 is not an onset
-    return np.column_stack([right, ~right])
+def _panel(img, ax, x0, x1):
+    """The pixels of ``ax``'s plot area between data x0 and x1 (a 3-pixel margin inside)."""
+    pos = ax.get_position()
+    h, w = img.shape[:2]
+    lo, hi = ax.get_xlim()
+    c0 = int((pos.x0 + (x0 - lo) / (hi - lo) * pos.width) * w) + 3
+    c1 = int((pos.x0 + (x1 - lo) / (hi - lo) * pos.width) * w) - 3
+    r0, r1 = int((1 - pos.y1) * h) + 3, int((1 - pos.y0) * h) - 3
+    return img[r0:r1, c0:c1]
 
 
-def test_gait_cycles_from_onsets():
-    t = np.arange(50) * 0.01
-    contact = _synthetic_contact()
-    assert rf.gait_cycles(t, contact) == [(10, 30), (30, 45)]
-    assert rf.gait_cycles(t, contact[:, 0]) == [(10, 30), (30, 45)]  # the right foot alone
-    one = contact.copy()
-    one[30:, 0] = False
-    assert rf.gait_cycles(t, one) == []  # a single onset: no complete cycle
-    assert rf.gait_cycles(t, np.ones((50, 2), bool)) == []
-    with pytest.raises(ValueError):
-        rf.gait_cycles(t[:-1], contact)
+def _near(img, rgb, tol=0.02) -> np.ndarray:
+    return np.all(np.abs(img - np.asarray(rgb)) < tol, axis=-1)
 
 
-def test_cycle_percent():
-    t = np.arange(50) * 0.01
-    cycles = rf.gait_cycles(t, _synthetic_contact())
-    pct = rf.cycle_percent(t, cycles)
-    assert pct[10] == 0.0 and pct[30] == 0.0
-    assert pct[20] == pytest.approx(50.0)
-    assert pct[29] == pytest.approx(95.0) and pct[29] < 100.0
-    assert pct[44] < 100.0
-    assert np.isnan(pct[:10]).all() and np.isnan(pct[45:]).all()
-    inside = pct[10:45]
-    assert np.all((inside >= 0.0) & (inside < 100.0))
-    assert np.isnan(rf.cycle_percent(t, [])).all()
+def _band_colours(colors) -> list[tuple[set[int], np.ndarray]]:
+    """Every colour a pixel under bands takes: (which bands, RGB) for each non-empty set of the panel's bands,
+    drawn in order (alpha blending ``c ← (1 − α) c + α band``) over white or over the stance grey."""
+    out = []
+    for mask in range(1, 2 ** len(colors)):
+        members = {i for i in range(len(colors)) if mask >> i & 1}
+        for base in (1.0, SHADE_RGB):
+            c = np.full(3, base)
+            for i in sorted(members):
+                c = (1.0 - BAND_ALPHA) * c + BAND_ALPHA * np.asarray(colors[i])
+            out.append((members, c))
+    return out
 
 
-def test_default_gait_has_a_complete_cycle(result):
-    cycles = rf.gait_cycles(result.time, result.without.contact)
-    assert len(cycles) >= 1
-    c = result.without.contact[:, 0]
-    for a, b in cycles:
-        assert c[a] and not c[a - 1] and c[b] and not c[b - 1]
+BAND_COLORS = {"motion": ANGLE_COLOR, "without": WITHOUT_COLOR, "with": WITH_COLOR, "grf_without": WITHOUT_COLOR,
+               "grf_with": GRF_WITH_COLOR, "felt_with": WITH_COLOR}
 
 
-# ---------------------------------------------------------------------------- drawn data
-def test_joint_torque_axes_hold_the_results_torques(result):
-    fig, axes = rf._joint_torque_axes(result)
-    frames = _drawn_frames(result)
-    names = result.without.joint_names
-    assert set(axes) == {"lumbar", "hip_r", "hip_l", "knee_r", "knee_l", "ankle_r", "ankle_l"}
-    for joint, ax in axes.items():
-        j = names.index(joint)
-        for gid, res in (("without", result.without), ("with", result.with_device)):
-            lines = _lines(ax, gid)
-            assert lines, (joint, gid)
-            y = np.concatenate([ln.get_ydata() for ln in lines])
-            assert np.abs(y).max() == pytest.approx(np.abs(res.tau[frames, j]).max(), rel=1e-12)
-            assert y.max() == pytest.approx(res.tau[frames, j].max(), rel=1e-12, abs=1e-12)
-            x = np.concatenate([ln.get_xdata() for ln in lines])
-            assert x.min() == 0.0 and x.max() == pytest.approx(100.0)
-        assert ax.get_ylabel().endswith("[N·m]")
-    # the drawn cycle covers the trial's peak of the stance ankle without the device
-    assert np.abs(result.without.tau[frames, names.index("ankle_r")]).max() == pytest.approx(
-        np.abs(result.without.tau[:, names.index("ankle_r")]).max(), rel=0.05)
-    legend_texts = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
-    assert "without RoboWalk" in legend_texts and "with RoboWalk" in legend_texts
+def _check_bands_and_stance(img, axes, result, figure) -> None:
+    """In each panel: the stance grey fills 0 … toe off and nothing after it; each series' band colour shows."""
+    for key, gids in _curves(result, figure).items():
+        ax = axes[key]
+        to = _toe_off(result, "rl".index(key[-1]))
+        stance = _near(_panel(img, ax, 1.0, to - 1.0), SHADE_RGB, 0.012).mean(axis=0)
+        swing = _near(_panel(img, ax, to + 2.0, 99.0), SHADE_RGB, 0.012).mean(axis=0)
+        assert np.median(stance) > 0.3 and np.median(swing) < 0.01, (key, np.median(stance), np.median(swing))
+        area = _panel(img, ax, 0.0, 100.0)
+        y0, y1 = ax.get_ylim()
+        px_per_unit = (area.shape[1] / 100.0) * (area.shape[0] / (y1 - y0))  # pixels per (1 %) × (1 y unit)
+        blends = _band_colours([BAND_COLORS[gid] for gid in gids])
+        for i, (gid, y) in enumerate(gids.items()):
+            n = int(np.count_nonzero(np.any([_near(area, rgb, 0.015) for members, rgb in blends if i in members],
+                                            axis=0)))
+            _, sd = _expected(result, y, "rl".index(key[-1]))
+            band_px = float(np.sum(2.0 * sd[:-1])) * px_per_unit  # the band's area in pixels
+            # with no band drawn, fewer than 100 pixels take these colours (line anti-aliasing, measured); a band
+            # shows on 30–75 % of its area (the mean lines and the other bands' edges hide the rest)
+            assert n > 500 and n > 0.2 * band_px, (key, gid, n, band_px)
 
 
-def test_time_axis_without_a_complete_cycle(result):
-    contact = result.without.contact.copy()
-    contact[:, 0] = True  # the right foot never lifts: no onset
-    res = dataclasses.replace(result, without=dataclasses.replace(result.without, contact=contact))
-    _, axes = rf._joint_torque_axes(res)
-    (line,) = _lines(axes["knee_l"], "without")
-    np.testing.assert_array_equal(line.get_xdata(), result.time)
-    np.testing.assert_array_equal(line.get_ydata(), result.without.tau[:, result.without.joint_names.index("knee_l")])
-    assert axes["ankle_r"].get_xlabel() == "time [s]"
-    _, axs = rf._felt_load_axes(res)
-    (felt,) = _lines(axs[1], "felt_with")
-    np.testing.assert_array_equal(felt.get_ydata(), result.felt_load[:, 1, 1])
+@pytest.mark.parametrize("figure", list(BUILDERS))
+def test_png_shows_the_bands_and_the_stance(report, varied, figure):
+    out, _ = report
+    fig, axes = BUILDERS[figure](varied)
+    save_figure(fig, out / f"check_{figure}.png")  # the same figure object as written, to know its axes
+    img = _rgb(out / f"check_{figure}.png")
+    np.testing.assert_array_equal(img, _rgb(out / f"{figure}.png"))  # it is the report's PNG
+    _check_bands_and_stance(img, axes, varied, figure)
 
 
-def test_felt_load_axes_hold_the_results_forces(result):
-    _, axs = rf._felt_load_axes(result)
-    frames = _drawn_frames(result)
-    assert len(axs) == 2
-    W = result.body_weight
-    p = result.strategy.support
-    for k, ax in enumerate(axs):
-        for gid, arr in (("grf_without", result.without.wrenches[:, k, 1]),
-                         ("grf_with", result.with_device.wrenches[:, k, 1]),
-                         ("felt_with", result.felt_load[:, k, 1])):
-            y = np.concatenate([ln.get_ydata() for ln in _lines(ax, gid)])
-            assert y.max() == pytest.approx(arr[frames].max(), rel=1e-12)
-            assert y.min() == pytest.approx(arr[frames].min(), rel=1e-12, abs=1e-9)
-        (bw,) = _lines(ax, "body_weight")
-        (unloaded,) = _lines(ax, "unloaded_weight")
-        assert np.allclose(bw.get_ydata(), W)
-        assert np.allclose(unloaded.get_ydata(), (1.0 - p) * W)
-        assert ax.get_ylabel().endswith("[N]")
-    # the device unloads the stance foot: the felt load's peak is below the bare ground reaction's
-    assert result.felt_load[frames, :, 1].max() < result.without.wrenches[frames, :, 1].max()
+@pytest.mark.parametrize("missing", ["fill_between", "axvspan"])
+def test_png_checks_fail_without_bands_or_shading(varied, tmp_path, monkeypatch, missing):
+    """The image checks can fail: the felt-load figure drawn without its bands, or without its stance shading."""
+    import matplotlib.axes
+
+    monkeypatch.setattr(matplotlib.axes.Axes, missing, lambda self, *args, **kwargs: None)
+    fig, axes = sf.felt_load_axes(varied)
+    save_figure(fig, tmp_path / "missing.png")
+    with pytest.raises(AssertionError):
+        _check_bands_and_stance(_rgb(tmp_path / "missing.png"), axes, varied, "felt_load")
 
 
-def test_joint_force_axes_hold_the_results_joint_forces(result):
-    """Each panel's lines are the joint forces of Newton on the leg subtrees, without and with the device."""
-    from robowalk_pin.report.joint_force_figure import joint_force_axes
-
-    _, axes = joint_force_axes(result)
-    forces = result.joint_forces()
-    frames = _drawn_frames(result)
-    assert set(axes) == set(forces["without"].names)
-    for name, ax in axes.items():
-        c = forces["without"].column(name)
-        for case in ("without", "with"):
-            for gid, arr in ((f"axial_{case}", forces[case].axial[:, c]), (f"x_{case}", forces[case].world[:, c, 0])):
-                y = np.concatenate([ln.get_ydata() for ln in _lines(ax, gid)])
-                assert y.max() == pytest.approx(arr[frames].max(), rel=1e-12)
-                assert y.min() == pytest.approx(arr[frames].min(), rel=1e-12, abs=1e-9)
-    # the device unloads the stance knee: its single-support compression is lower with it
-    idx, side = result.ssp_frames()
-    c = forces["without"].column("knee_r")
-    stance = idx[side == 0]
-    assert forces["with"].axial[stance, c].mean() < 0.8 * forces["without"].axial[stance, c].mean()
+def test_png_motor_colours(report):
+    out, _ = report
+    img = _rgb(out / "motor_torque_speed.png")
+    for c in (MOTORING_COLOR, BRAKING_COLOR):
+        assert np.count_nonzero(_near(img, c, 0.06)) > 30, c
 
 
-def test_plot_motor_delegates_with_the_example_spec(result, tmp_path, monkeypatch):
-    calls = []
+@pytest.mark.parametrize("name", NAMES)
+def test_png_is_not_blank(report, name):
+    out, _ = report
+    img = _rgb(out / f"{name}.png")
+    assert 0.02 < np.mean(img.min(axis=2) < 0.95) < 0.9
 
-    def fake(spec, torque, speed, path, check=None):
-        calls.append((spec, torque, speed, Path(path)))
-        return Path(path)
 
-    monkeypatch.setattr(rf, "plot_motor_check", fake)
-    out = rf.plot_motor(result, tmp_path / "m.png")
-    assert out == tmp_path / "m.png"
-    spec, torque, speed, _ = calls[0]
-    assert spec == MotorSpec.example()
-    np.testing.assert_array_equal(torque, result.seat.motor_torque)
-    np.testing.assert_array_equal(speed, result.seat.motor_speed_rpm)
-    custom = dataclasses.replace(spec, name="custom")
-    rf.plot_motor(result, tmp_path / "m2.png", spec=custom)
-    assert calls[1][0] is custom
+def test_pixel_checks_reject_a_blank_canvas(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4, 3))
+    ax = fig.add_subplot()
+    ax.set_xlim(0, 100)
+    fig.savefig(tmp_path / "blank.png")
+    area = _panel(_rgb(tmp_path / "blank.png"), ax, 0.0, 100.0)
+    assert not _near(area, SHADE_RGB, 0.012).any()
+    assert not any(_near(area, rgb, 0.015).any() for _, rgb in _band_colours([WITHOUT_COLOR, WITH_COLOR]))
+
+
+# ---------------------------------------------------------------------------- files and fonts
+def test_report_writes_every_figure(report):
+    out, files = report
+    figures = [p for p in files if p.suffix in (".png", ".pdf")]
+    assert figures == [out / f"{n}{s}" for n in NAMES for s in (".png", ".pdf")]
+    for p in figures:
+        assert p.read_bytes()[:8].startswith(PNG_SIGNATURE if p.suffix == ".png" else b"%PDF"), p
+    assert files[-1].name == "summary.json" and not list(out.glob("*.tmp*"))
+
+
+def _pdf_fonts(path: Path) -> list[tuple[str, str]]:
+    """(BaseFont, Subtype) of every font dictionary of a PDF: a small reader of its (uncompressed) objects."""
+    data = path.read_bytes()
+    assert b"/ObjStm" not in data, "objects in compressed object streams: this reader would not see them"
+    fonts = []
+    for m in re.finditer(rb"\d+\s+\d+\s+obj\b(.*?)endobj", data, re.S):
+        body = m.group(1).split(b"stream", 1)[0]
+        if re.search(rb"/Type\s*/Font\b", body):
+            sub = re.search(rb"/Subtype\s*/(\w+)", body)
+            base = re.search(rb"/BaseFont\s*/([^\s/<>\[\]()]+)", body)
+            fonts.append((base.group(1).decode() if base else "?", sub.group(1).decode() if sub else "?"))
+    return fonts
+
+
+def _pdffonts(path: Path) -> list[str] | None:
+    """``pdffonts`` (poppler-utils) rows as text, or None when it is not installed."""
+    exe = shutil.which("pdffonts")
+    if exe is None:
+        return None
+    out = subprocess.run([exe, str(path)], capture_output=True, text=True, check=True).stdout.splitlines()
+    return out[2:]
+
+
+def _type3_pdf(tmp_path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    with matplotlib.rc_context({"pdf.fonttype": 3}):
+        fig = Figure(figsize=(2, 2))
+        fig.text(0.5, 0.5, "Type 3")
+        fig.savefig(tmp_path / "type3.pdf")
+    return tmp_path / "type3.pdf"
+
+
+def test_the_font_checks_see_a_type3_font(tmp_path):
+    """Both checks can fail: a PDF written with Type 3 fonts is caught by each."""
+    path = _type3_pdf(tmp_path)
+    assert any(sub == "Type3" for _, sub in _pdf_fonts(path))
+    rows = _pdffonts(path)
+    if rows is not None:
+        assert any("Type 3" in row for row in rows)
+
+
+def test_report_pdfs_embed_truetype_not_type3(report):
+    """Journals refuse Type 3 fonts: every PDF of the report embeds TrueType (Type 42) fonts."""
+    out, files = report
+    pdfs = [p for p in files if p.suffix == ".pdf"]
+    assert len(pdfs) == len(NAMES)
+    for p in pdfs:
+        fonts = _pdf_fonts(p)
+        assert fonts and not [f for f in fonts if f[1] == "Type3"], (p, fonts)
+        assert {sub for _, sub in fonts} <= {"Type0", "CIDFontType2", "TrueType"}, (p, fonts)
+        assert b"/FontFile2" in p.read_bytes(), p  # the TrueType program is embedded
+        rows = _pdffonts(p)
+        if rows is not None:  # poppler's own reading, where installed
+            assert rows and all("TrueType" in row and " yes " in row for row in rows), (p, rows)
+            assert not [row for row in rows if "Type 3" in row], (p, rows)
 
 
 # ---------------------------------------------------------------------------- kinematics strip
 def test_stick_segments_follow_the_pose(result, human, exo):
-    frames = [i for i, _ in rf._key_frames(result, 6)]
-    segs = rf._stick_segments(result, human, frames)
+    frames = [i for i, _ in kf._key_frames(result, 6)]
+    segs = kf._stick_segments(result, human, frames)
     assert [s["frame"] for s in segs] == frames
     q = result.without.gait.q[frames]
     ankles = human.frame_positions(q, ("ankle_r", "ankle_l"))[:, :, [0, 2]]
@@ -226,25 +474,24 @@ def test_stick_segments_follow_the_pose(result, human, exo):
             rel = d[f"robot_ankle_{side}"][0] - h[f"ankle_{side}"][0]
             np.testing.assert_allclose(rotate(-result.pose.foot_pitch[i, k], rel), [0.05, 0.0], atol=1e-9)
             assert h[f"foot_{side}"].shape == (4, 2)
-        # the rail arc lies on the circle of radius R about E
         r = np.linalg.norm(d["rail"] - d["arc_center"][0], axis=1)
         np.testing.assert_allclose(r, exo.params.arc_radius, rtol=1e-9)
         assert h["trunk"][1, 1] > h["trunk"][0, 1] + 0.5  # the trunk points up
 
 
 def test_key_frames_are_the_right_foot_events(result):
-    keys = rf._key_frames(result, 6)
+    keys = kf._key_frames(result, 6)
     assert len(keys) == 6 and keys == sorted(keys)
     a, b = rf.gait_cycles(result.time, result.without.contact)[0]
     c = result.without.contact[:, 0]
     toe_off = int(np.flatnonzero(~c[a:b])[0]) + a
     assert (a, "RHS") in keys and (b, "RHS") in keys and (toe_off, "RTO") in keys
     assert len({i for i, _ in keys}) == 6
-    assert len(rf._key_frames(result, 2)) == 2
+    assert len(kf._key_frames(result, 2)) == 2
 
 
-def test_kinematics_figure(result, human):
-    fig, axes, segs = rf._kinematics_figure(result, human, n=4)
+def test_kinematics_figure(result, human, tmp_path):
+    fig, axes, segs = kf.kinematics_figure(result, human, n=4)
     assert len(axes) == 4 and len(segs) == 4
     for ax, s in zip(axes, segs, strict=True):
         assert ax.get_aspect() == 1.0
@@ -254,58 +501,19 @@ def test_kinematics_figure(result, human):
         o = s["device"]["robot_ankle_r"][0]
         assert np.min(np.linalg.norm(drawn - o, axis=1)) < 1e-12  # the robot ankle is drawn
     with pytest.raises(ValueError):
-        rf._kinematics_figure(result, human, n=0)
+        kf.kinematics_figure(result, human, n=0)
+    assert kf.plot_kinematics_strip(result, human, tmp_path / "k3.pdf", n=3).read_bytes().startswith(b"%PDF")
 
 
-# ---------------------------------------------------------------------------- files
-def test_write_report_figures_files(written):
-    out, paths = written
-    expected = [out / f"{n}{s}" for n in NAMES for s in (".png", ".pdf")]
-    assert paths == expected
-    for p in paths:
-        head = p.read_bytes()[:8]
-        assert head.startswith(PNG_SIGNATURE if p.suffix == ".png" else b"%PDF"), p
-    assert sorted(f.name for f in out.iterdir()) == sorted(p.name for p in expected)  # no temporary files
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_png_shows_the_curves(written, name):
-    out, _ = written
-    px = _pixels(out / f"{name}.png")
-    assert 0.02 < px["non_white"] < 0.9, px
-    assert px["red"] > 200, px
-    assert px["blue"] > 200, px
-
-
-def test_png_only_and_single_plots(result, human, tmp_path):
-    paths = rf.write_report_figures(result, human, tmp_path / "png")
-    assert [p.name for p in paths] == [f"{n}.png" for n in NAMES]
-    assert sorted(f.name for f in (tmp_path / "png").iterdir()) == sorted(p.name for p in paths)
-    p = rf.plot_kinematics_strip(result, human, tmp_path / "k3.pdf", n=3)
-    assert p.read_bytes().startswith(b"%PDF")
-    assert rf.plot_joint_torques(result, tmp_path / "jt.png").read_bytes().startswith(PNG_SIGNATURE)
-    assert rf.plot_felt_load(result, tmp_path / "fl.png").read_bytes().startswith(PNG_SIGNATURE)
-    assert sorted(f.name for f in tmp_path.iterdir()) == ["fl.png", "jt.png", "k3.pdf", "png"]
-
-
-def test_pixel_check_rejects_a_blank_canvas(tmp_path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(4, 3))
-    fig.add_subplot().axis("off")
-    fig.savefig(tmp_path / "blank.png")
-    px = _pixels(tmp_path / "blank.png")
-    assert px["non_white"] < 0.02 and px["red"] == 0 and px["blue"] == 0
-
-
-def test_pdf_fonts_are_truetype_not_type3(written):
-    """Journals refuse Type 3 fonts: every report PDF embeds TrueType (Type 42) fonts."""
-    out, paths = written
-    for p in paths:
-        if p.suffix == ".pdf":
-            data = p.read_bytes()
-            assert b"/Type3" not in data, p
-            assert b"/TrueType" in data or b"/FontFile2" in data, p
+# ---------------------------------------------------------------------------- gait cycles (the strip's window)
+def test_gait_cycles_and_percent():
+    t = np.arange(50) * 0.01
+    right = np.zeros(50, dtype=bool)
+    right[0:5] = right[10:20] = right[30:40] = right[45:50] = True  # frame 0 is not an onset
+    contact = np.column_stack([right, ~right])
+    assert rf.gait_cycles(t, contact) == [(10, 30), (30, 45)] == rf.gait_cycles(t, right)
+    assert rf.gait_cycles(t, np.ones((50, 2), bool)) == []
+    with pytest.raises(ValueError):
+        rf.gait_cycles(t[:-1], contact)
+    pct = rf.cycle_percent(t, rf.gait_cycles(t, contact))
+    assert pct[10] == 0.0 and pct[20] == pytest.approx(50.0) and np.isnan(pct[:10]).all()
