@@ -102,7 +102,7 @@ def stance_summary(strides: dict[str, list]) -> dict[str, dict | None]:
 
 
 def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False,
-                 per_kg: bool = False) -> list[Path]:
+                 per_kg: bool = False, spec=None) -> list[Path]:
     """The report, each file written atomically, ``summary.json`` last (its presence marks a complete report).
 
     Files: joint_torques.csv (without/with), device.csv (rollers, motor), ground_reactions.csv (foot
@@ -112,8 +112,9 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     :mod:`robowalk_pin.dynamics.joint_forces`), strides.csv (each side's curves over its own strides, 0–100 %,
     mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``; the strides of the events in
     ``summary["events"]`` when it is there, an ``--events`` file's), the figures of
-    :mod:`robowalk_pin.report.figures` if ``figures``, summary.json (with ``strides``: strides per side, their
-    source and each side's stance share).
+    :mod:`robowalk_pin.report.figures` if ``figures`` (on the contact state's strides, per kg with ``per_kg``,
+    the motor figure over the envelope of ``spec``, a :class:`~robowalk_pin.device.motor.MotorSpec`, if given),
+    summary.json (with ``strides``: strides per side, their source and each side's stance share).
     """
     import numpy as np
 
@@ -178,6 +179,6 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     if figures:
         from .figures import write_report_figures
 
-        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf)
+        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf, spec=spec, per_kg=per_kg)
     atomic_write_text(files[-1], json.dumps(summary, indent=2, allow_nan=False) + "\n")  # written last: complete
     return files
