@@ -198,8 +198,8 @@ def _plate_crossings(data_dir: Path) -> list[tuple[float, str, str]]:
 
 
 def _subject01(data_dir):
-    return [str(data_dir / "subject01_walk_IK.mot"), "--grf", str(data_dir / "subject01_walk_grf.mot"), "--loads",
-            str(data_dir / "subject01_walk_grf.xml")]
+    return [str(data_dir / "subject01_walk_IK.mot"), "--model", str(data_dir / "subject01.osim"), "--grf",
+            str(data_dir / "subject01_walk_grf.mot"), "--loads", str(data_dir / "subject01_walk_grf.xml")]
 
 
 def test_subject01_contact_state_is_the_plates_events_on_the_frames(data_dir):
