@@ -41,7 +41,8 @@ def trial_files(tmp_path_factory) -> list[Path]:
 
 
 def _markers(out: Path) -> list[Path]:
-    return sorted((out / "trials").glob(f"*/{batch_trial.MARKER}"))
+    """The markers of swapped-in trial folders (not those of a staging folder still being written)."""
+    return sorted(p for p in (out / "trials").glob(f"*/{batch_trial.MARKER}") if not p.parent.name.startswith("."))
 
 
 def _start(trials: list[Path], out: Path) -> subprocess.Popen:
@@ -116,4 +117,8 @@ def test_interrupted_batch_keeps_finished_trials_and_rerun_finishes_the_rest(sig
                for t in trial_files]
     for other in torques[1:]:
         assert np.array_equal(other, torques[0])
-    assert not list((out / "trials").rglob(".*"))  # the re-run removed the temporary files a killed writer left
+    # the re-run removed what a killed writer left (staging folders, locks, temporary files); each trial folder
+    # keeps only its report-directory marker and manifest as hidden files
+    from robowalk_pin.io.report_dir import MANIFEST, MARKER
+
+    assert not [p for p in (out / "trials").rglob(".*") if p.name not in (MARKER, MANIFEST)]
