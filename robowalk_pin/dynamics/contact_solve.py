@@ -94,7 +94,8 @@ def solve_min_norm_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray,
 
 
 def solve_shared_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, share: np.ndarray, nominal_cop: np.ndarray,
-                       soles: np.ndarray, com: np.ndarray, ground: float) -> tuple[np.ndarray, np.ndarray]:
+                       soles: np.ndarray, com: np.ndarray, ground: float,
+                       moment_power: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     """DSP over M frames with the right foot's share ``s`` of ΣFz given: continuous in ``s`` (module docstring).
 
     With ``s_r = s``, ``s_l = 1 − s``, ΣF = (b₀, b₁) (the base rows), the CoM (x_G, z_G) and nominal
@@ -102,8 +103,9 @@ def solve_shared_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, share: np.
 
     * ``F_z,k = s_k b₁``;
     * ``F_x,k = f_k + s_k (b₀ − Σ f)``, ``f_k = F_z,k (x_G − c̄_k)/(z_G − ground)`` (pointing at the CoM);
-    * ``M_y,k = (p_x,k − c̄_k) F_z,k − (p_z,k − ground) F_x,k + r F_z,k² / Σ F_z²``, where ``r`` is what the
-      base's pitch row still needs (each CoP moves from c̄_k by ``−r F_z,k / Σ F_z²``).
+    * ``M_y,k = (p_x,k − c̄_k) F_z,k − (p_z,k − ground) F_x,k + r F_z,kⁿ / Σ F_zⁿ``, where ``r`` is what the
+      base's pitch row still needs and n = ``moment_power``: with n = 2 each CoP moves from c̄_k by
+      ``−r F_z,k / Σ F_z²`` (a light foot's hardly at all), with n = 1 both by ``−r / Σ F_z``.
 
     Args:
         b: (M, 10) RNEA generalised forces (less known loads).
@@ -114,6 +116,7 @@ def solve_shared_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, share: np.
         soles: (M, 2, 2) sole points (x, z) [m].
         com: (M, 2) centre of mass (x, z) [m].
         ground: ground height [m].
+        moment_power: n of the residual moment's split (above).
 
     Returns:
         (F_r, F_l), each (M, 3).
@@ -124,7 +127,8 @@ def solve_shared_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, share: np.
     fx = f + s * (b[:, 0] - f.sum(axis=1))[:, None]
     F = wrench_for_cop(fx, fz, nominal_cop, soles, ground)
     rest = b[:, :3] - np.einsum("mij,mi->mj", Jr[:, :, :3], F[:, 0]) - np.einsum("mij,mi->mj", Jl[:, :, :3], F[:, 1])
-    F[:, :, 2] += fz**2 / np.sum(fz**2, axis=1, keepdims=True) * rest[:, 2:3]
+    weight = np.abs(fz) ** moment_power
+    F[:, :, 2] += weight / np.sum(weight, axis=1, keepdims=True) * rest[:, 2:3]
     return F[:, 0], F[:, 1]
 
 
@@ -174,7 +178,8 @@ class TorqueQP:
     * ``J_r,baseᵀ F_r + J_l,baseᵀ F_l = b_base`` (3 equalities),
     * per foot: ``Fz ≥ fz_min``, ``|Fx| ≤ μ Fz``, and the centre of pressure
       ``c = p_x − (My + (p_z − g) Fx)/Fz`` within [heel_x, toe_x]: linear in F once multiplied by Fz;
-    * optionally per foot ``Fz ≤ F_max`` (``fz_max`` of :meth:`solve`).
+    * optionally per foot ``Fz ≤ F_max`` (``fz_max`` of :meth:`solve`) and ``Fx`` within a given interval
+      (``fx_range``).
 
     The equalities are then re-imposed exactly by solving the left foot from the right one
     (the QP's tolerance is ~1e-9, the Newton check wants round-off).
@@ -188,7 +193,7 @@ class TorqueQP:
 
     def __init__(self, friction: float = 0.6, regularization: float = 1e-6, fz_min: float = 0.0,
                  smoothing: float = 0.0):
-        """Create the proxsuite solver (6 variables, 3 equalities, 12 inequalities)."""
+        """Create the proxsuite solver (6 variables, 3 equalities, 16 inequalities)."""
         import proxsuite
 
         self.friction = float(friction)
@@ -196,18 +201,20 @@ class TorqueQP:
         self.fz_min = float(fz_min)
         self.smoothing = float(smoothing)
         self._proxsuite = proxsuite
-        self._qp = proxsuite.proxqp.dense.QP(6, 3, 12)
+        self._qp = proxsuite.proxqp.dense.QP(6, 3, 16)
         self._qp.settings.eps_abs = 1e-9
         self._qp.settings.eps_rel = 0.0
         self._qp.settings.max_iter = 1000
         self._initialised = False
-        self._C = np.zeros((12, 6))
-        self._l = np.full(12, -1e20)
-        self._u = np.zeros(12)
+        self._C = np.zeros((16, 6))
+        self._l = np.full(16, -1e20)
+        self._u = np.zeros(16)
 
     def solve(self, b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, feet: tuple[tuple[np.ndarray, float, float], ...],
               ground: float = 0.0, fz_max: tuple[float, float] | None = None,
-              reference: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, bool]:
+              reference: np.ndarray | None = None,
+              fx_range: tuple[tuple[float, float], tuple[float, float]] | None = None,
+              ) -> tuple[np.ndarray, np.ndarray, bool]:
         """Solve one frame.
 
         Args:
@@ -218,6 +225,7 @@ class TorqueQP:
             ground: ground height [m].
             fz_max: upper bounds of the right/left vertical force [N] (None: unbounded).
             reference: (6,) x_ref = (F_r, F_l) of the ρ term (None: no such term).
+            fx_range: per foot (right, left) the interval (lo, hi) of Fx [N] (None: only the friction cone).
 
         Returns:
             (F_r, F_l, ok): ``ok`` is False when the QP did not converge or is infeasible.
@@ -246,6 +254,9 @@ class TorqueQP:
             up[r + 1: r + 5] = 0.0
             C[10 + k, o + 1] = 1.0  # Fz ≤ fz_max
             up[10 + k] = 1e20 if fz_max is None else float(fz_max[k])
+            lo_x, hi_x = (-1e20, 1e20) if fx_range is None else fx_range[k]
+            C[12 + 2 * k, o], up[12 + 2 * k] = 1.0, float(hi_x)  # Fx ≤ hi
+            C[13 + 2 * k, o], up[13 + 2 * k] = -1.0, -float(lo_x)  # −Fx ≤ −lo
         if not self._initialised:
             self._qp.init(H, g, A_eq, b[:3], C, lo, up)
             self._initialised = True

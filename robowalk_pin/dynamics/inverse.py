@@ -11,12 +11,23 @@ hand-over at heel strike and toe off included (a foot that is about to leave or 
 carries nothing). With the progress τ ∈ [0, 1] of a double support and the trailing foot's share
 ``s(τ)`` (:func:`~robowalk_pin.motion.phases.transition_share`):
 
-* ``smooth``: :func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch` with shares ``s``, ``1 − s``;
-* ``min_norm``: the weighted minimum norm with ``ε_k = s_k / max(s_r, s_l)`` (linear s) — the paper's
-  plain minimum norm at mid double support, the single-support solution at its ends;
-* ``qp``: the torque QP with ``F_z,k ≤ min(1, s_k/h) ΣF_z`` (linear s, h = :data:`QP_HANDOVER`) and a
-  weight :data:`QP_SMOOTHING` on its distance to the ``smooth`` distribution; where it is infeasible, the
-  ``smooth`` distribution (flag ``qp_fallback``).
+* ``smooth``: :func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch` with shares ``s``, ``1 − s``
+  and nominal centres of pressure that continue the single supports on either side (:func:`_smooth`);
+* ``min_norm``: the paper's criterion, the minimum of ``‖τ‖² + ‖F‖²`` (eq. 17), on the same vertical
+  split ``F_z,k = s_k ΣF_z`` (linear s), with each **centre of pressure bounded to its foot** — to
+  :data:`QP_COP_SPAN` × its share × the foot length about the smooth distribution's CoP — each ``F_x``
+  within :data:`QP_FX_SPAN` ``F_z`` of the smooth one and the weight :data:`QP_SMOOTHING` on the distance
+  to it (:class:`~robowalk_pin.dynamics.contact_solve.TorqueQP` with ε = 1). Unbounded, the minimum norm
+  puts a lightly loaded foot's CoP anywhere: on the built-in gait it moved 9–14 cm between 10 ms frames.
+  Where the trailing foot is unknown (a double support cut by the trial's ends): the paper's plain
+  minimum norm ``x = Aᵀ(AAᵀ)⁻¹b``;
+* ``qp``: the torque QP (ε = 10⁻⁶) with ``F_z,k ≤ min(1, s_k/h) ΣF_z`` (linear s, h = :data:`QP_HANDOVER`;
+  with h = 1 the caps sum to ΣF_z, so the vertical split is the smooth one) and the same bounds and
+  weight :data:`QP_SMOOTHING` on its distance to the ``smooth`` distribution.
+
+For ``min_norm`` and ``qp``, frames where the QP is infeasible keep the ``smooth`` distribution (flag
+``qp_fallback``). A foot carries nothing at the ends of its double support, so with friction and the
+CoP bound its whole wrench vanishes there: the hand-over is continuous for every method.
 """
 
 from __future__ import annotations
@@ -36,6 +47,7 @@ from ..motion.phases import (
     Phase,
     dsp_plan,
     phase_from_contacts,
+    support_intervals,
     transition_share,
 )
 from ..motion.preparation import FOOT_OFF_GROUND_M, detect_contacts, ground_height, implausible_motion, prepare_gait
@@ -58,6 +70,15 @@ DSP_METHODS = _DSP_METHODS
 QP_HANDOVER = 1.0
 #: Weight ρ of the QP's distance to the smooth distribution [N·m²/N²] (:class:`TorqueQP`).
 QP_SMOOTHING = 3.0
+#: n of the smooth distribution's split of the residual moment
+#: (:func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch`; module docstring of ``_smooth``).
+SMOOTH_MOMENT_POWER = 1.0
+#: Largest difference of a foot's F_x from the smooth distribution's in the QPs of ``min_norm`` and ``qp``, per
+#: newton of that foot's F_z (as a friction coefficient would: it opens with the load).
+QP_FX_SPAN = 0.1
+#: Half-width of a foot's CoP interval in the QPs of ``min_norm`` and ``qp``, per unit of its load share, as a
+#: fraction of the foot length (:func:`_cop_range`).
+QP_COP_SPAN = 0.35
 
 
 @dataclass(frozen=True)
@@ -233,26 +254,23 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         idx = np.flatnonzero(phase == ph)
         F[idx, k] = solve_single_batch(b[idx], J[idx, k])
     double = phase == Phase.DSP
-    if dsp == "min_norm":
-        known = double & (trailing >= 0)
-        _min_norm(b, J, F, np.flatnonzero(double & ~known))
-        idx = np.flatnonzero(known)
-        s = _shares(trailing[idx], progress[idx])
-        _min_norm(b, J, F, idx, s / s.max(axis=1, keepdims=True))
-    elif dsp == "smooth":
+    if dsp == "smooth":
         unknown = np.flatnonzero(double & (trailing < 0))
         flags["dsp_unknown_trailing"] = unknown
         _min_norm(b, J, F, unknown)
-        _smooth(b, terms, F, np.flatnonzero(double & (trailing >= 0)), trailing, progress, transition, ground)
-    else:
+        _smooth(b, terms, F, np.flatnonzero(double & (trailing >= 0)), trailing, progress, transition, ground, phase)
+    else:  # min_norm, qp: a QP per frame on the smooth distribution's vertical split (module docstring)
         cap = np.full((n, 2), np.inf)
         known = double & (trailing >= 0)
         _min_norm(b, J, F, np.flatnonzero(double & ~known))
-        _smooth(b, terms, F, np.flatnonzero(known), trailing, progress, "linear", ground)  # where the QP fails
+        _smooth(b, terms, F, np.flatnonzero(known), trailing, progress, "linear", ground, phase)  # where the QP fails
         cap[known] = np.minimum(1.0, _shares(trailing[known], progress[known]) / QP_HANDOVER) * b[known, 1:2]
-        qp = TorqueQP(friction=friction, smoothing=QP_SMOOTHING)
-        lead = np.where(trailing >= 0, 1 - trailing, -1)
-        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(double), qp, ground, cap, lead)
+        if dsp == "qp":
+            qp = TorqueQP(friction=friction, smoothing=QP_SMOOTHING)
+        else:  # the paper's criterion ‖τ‖² + ‖F‖² (eq. 17), no reference term
+            qp = TorqueQP(friction=friction, regularization=1.0, smoothing=QP_SMOOTHING)
+        on = double if dsp == "qp" else known  # min_norm: the plain minimum norm where the trailing foot is unknown
+        flags["qp_fallback"] = _qp(b, terms, F, np.flatnonzero(on), qp, ground, cap)
     if prescribed is not None:
         prescribed = np.asarray(prescribed, dtype=float)
         if prescribed.shape != (n, 2, 3):
@@ -294,51 +312,102 @@ def _min_norm(b: np.ndarray, J: np.ndarray, F: np.ndarray, idx: np.ndarray, weig
 
 
 def _smooth(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: np.ndarray,
-            progress: np.ndarray, transition: str, ground: float) -> None:
+            progress: np.ndarray, transition: str, ground: float, phase: np.ndarray | None = None) -> None:
     """The smooth transition (:func:`~robowalk_pin.dynamics.contact_solve.solve_shared_batch`) on the frames ``idx``.
 
-    The trailing foot carries ``s(τ)`` of ΣF_z with its nominal CoP at its toe, the leading foot the
-    rest with its nominal CoP at its heel; each force points at the centre of mass (the
-    inverted-pendulum picture of walking), and the moment the base still needs moves each CoP in
-    proportion to that foot's load, so a light foot's CoP stays at its nominal point.
+    The trailing foot carries ``s(τ)`` of ΣF_z, the leading foot the rest; each force points at the centre
+    of mass (the inverted-pendulum picture of walking). The nominal CoPs continue the single supports on
+    either side (:func:`_nominal_cops`): the trailing foot's stays where single support left it, the
+    leading foot's moves from its heel to where the next single support takes over. So at both ends of a
+    double support the nominal CoPs already balance the base, and the moment it still needs in between
+    moves both CoPs by the same distance (:data:`SMOOTH_MOMENT_POWER` = 1: in proportion to each foot's
+    load), rather than mostly the heavier foot's: a trailing ankle moment falls with its load share, not
+    faster (the largest step between frames on the built-in gait fell from 0.17–0.27 to 0.14–0.24 N·m/kg).
     """
     if not idx.size:
         return
+    nominal = _nominal_cops(terms, F, idx, trailing, progress, ground, phase)
     s = _shares(trailing[idx], progress[idx], transition)
-    heel_toe = terms.heel_toe[idx]  # (M, foot, heel/toe, x/z)
-    lead_is_left = (trailing[idx] == 0)
-    nominal = np.where(lead_is_left[:, None], np.stack([heel_toe[:, 0, 1, 0], heel_toe[:, 1, 0, 0]], axis=1),
-                       np.stack([heel_toe[:, 0, 0, 0], heel_toe[:, 1, 1, 0]], axis=1))
     com = terms.com[idx][:, [0, 2]]
     F[idx, 0], F[idx, 1] = solve_shared_batch(b[idx], terms.J[idx, 0], terms.J[idx, 1], s[:, 0], nominal,
-                                              terms.soles[idx], com, ground)
+                                              terms.soles[idx], com, ground, SMOOTH_MOMENT_POWER)
 
 
-def _cop_range(heel_toe_x: np.ndarray, ramp: float, k: int, lead: int) -> tuple[float, float]:
-    """CoP interval of foot k in the QP: [heel, toe], narrowed to the heel (arriving foot) or the toe (leaving foot).
+def _nominal_cops(terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: np.ndarray, progress: np.ndarray,
+                  ground: float, phase: np.ndarray | None) -> np.ndarray:
+    """(M, 2) nominal CoP x of the right/left foot on the double-support frames ``idx`` (:func:`_smooth`).
 
-    The interval's length is ``min(1, ramp)`` × the foot's: a foot that has just landed carries its load
-    on the heel, one about to leave on the toe (``ramp = cap/ΣF_z``; inf outside a planned double support).
+    Trailing foot: c_start, the CoP of the single support just before (its last frame; the toe when the
+    double support starts the trial). Leading foot: ``heel + τ (c_end − heel)``, c_end the CoP of the
+    single support just after (its first frame; the heel when the trial ends first). Each is kept within
+    that foot's heel and toe.
     """
-    heel, toe = float(heel_toe_x[0]), float(heel_toe_x[1])
-    r = min(1.0, float(ramp)) if np.isfinite(ramp) else 1.0
-    if lead < 0:
+    heel_toe = terms.heel_toe[idx, :, :, 0]  # (M, foot, heel/toe)
+    lo, hi = heel_toe.min(axis=2), heel_toe.max(axis=2)
+    trail = trailing[idx]
+    rows = np.arange(idx.size)
+    c_trail = heel_toe[rows, trail, 1].copy()  # fallback: toe of the trailing foot
+    c_end = heel_toe[rows, 1 - trail, 0].copy()  # fallback: heel of the leading foot
+    if phase is not None:
+        n = phase.size
+        ssp = {0: int(Phase.SSP_RIGHT), 1: int(Phase.SSP_LEFT)}
+        position = np.full(n, -1)
+        position[idx] = rows
+        for a, e in support_intervals(phase, Phase.DSP):
+            m = position[a:e]
+            m = m[m >= 0]
+            if not m.size:
+                continue
+            k = int(trailing[a])
+            if a > 0 and phase[a - 1] == ssp[k]:
+                c_trail[m] = cop_from_wrench(F[a - 1, k], terms.soles[a - 1, k], ground)
+            if e < n and phase[e] == ssp[1 - k]:
+                c_end[m] = cop_from_wrench(F[e, 1 - k], terms.soles[e, 1 - k], ground)
+    lead = 1 - trail
+    c_lead = heel_toe[rows, lead, 0] + progress[idx] * (np.clip(c_end, lo[rows, lead], hi[rows, lead])
+                                                       - heel_toe[rows, lead, 0])
+    nominal = np.empty((idx.size, 2))
+    nominal[rows, trail] = np.clip(c_trail, lo[rows, trail], hi[rows, trail])
+    nominal[rows, lead] = c_lead
+    return np.where(np.isfinite(nominal), nominal, heel_toe.mean(axis=2))
+
+
+def _cop_range(heel_toe_x: np.ndarray, share: float, center: float) -> tuple[float, float]:
+    """CoP interval of one foot in the QP: ``center ± QP_COP_SPAN·s·(toe − heel)`` within [heel, toe].
+
+    ``center`` is the foot's CoP in the smooth distribution and ``s`` its share of ΣF_z (inf: a double support
+    whose trailing foot is unknown, the whole foot). A lightly loaded foot's moment costs almost nothing, so
+    without this the minimisation moves its CoP across the foot between frames; with it, the CoP of a foot
+    that arrives or leaves is the smooth one, and the interval opens with the load.
+    """
+    heel, toe = float(np.min(heel_toe_x)), float(np.max(heel_toe_x))
+    if not (np.isfinite(share) and np.isfinite(center)):
         return heel, toe
-    return (heel, heel + r * (toe - heel)) if k == lead else (toe - r * (toe - heel), toe)
+    half = QP_COP_SPAN * min(1.0, max(0.0, float(share))) * (toe - heel)
+    lo, hi = min(max(center - half, heel), toe), max(min(center + half, toe), heel)
+    return lo, hi
 
 
 def _qp(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, qp: TorqueQP, ground: float,
-        cap: np.ndarray, lead: np.ndarray) -> list[int]:
-    """The torque QP frame by frame on ``idx``; frames where it fails keep the wrenches already in ``F`` (returned).
+        cap: np.ndarray, reference: bool = True) -> list[int]:
+    """The QP frame by frame on ``idx``; frames where it fails keep the wrenches already in ``F`` (returned).
 
-    ``cap``: (N, 2) upper bound of each foot's F_z (inf: none); ``lead``: (N,) the leading foot (−1: unknown).
+    ``cap``: (N, 2) upper bound of each foot's F_z (inf: none; where finite, each CoP interval is
+    :func:`_cop_range` about the CoP of the wrench already in ``F`` and each F_x within ``QP_FX_SPAN·cap`` of
+    its F_x); ``reference``: pass the wrenches in ``F`` (the smooth distribution) as the QP's reference.
     """
     fallback = []
     for i in idx:
-        feet = tuple((terms.soles[i, k], *_cop_range(terms.heel_toe[i, k, :, 0], cap[i, k] / b[i, 1], k, lead[i]))
+        center = cop_from_wrench(F[i], terms.soles[i], ground, min_fz=0.0)
+        feet = tuple((terms.soles[i, k], *_cop_range(terms.heel_toe[i, k, :, 0], cap[i, k] / b[i, 1], center[k]))
                      for k in range(2))
         fz_max = (float(min(cap[i, 0], 1e20)), float(min(cap[i, 1], 1e20)))
-        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground, fz_max, F[i].reshape(6))
+        fx = None
+        if np.all(np.isfinite(cap[i])):
+            span = QP_FX_SPAN * cap[i]
+            fx = ((F[i, 0, 0] - span[0], F[i, 0, 0] + span[0]), (F[i, 1, 0] - span[1], F[i, 1, 0] + span[1]))
+        Fr, Fl, ok = qp.solve(b[i], terms.J[i, 0], terms.J[i, 1], feet, ground, fz_max,
+                              F[i].reshape(6) if reference else None, fx)
         if not ok:  # keep the smooth distribution already in F (min-norm where the trailing foot is unknown)
             fallback.append(int(i))
             continue

@@ -98,12 +98,12 @@ class GaitPlan:
     knee_knots = ((0.0, 3.0), (0.13, 17.0), (0.38, 4.0), (0.50, 9.0), (0.62, 38.0), (0.73, 61.0), (0.87, 30.0))
     knee_at_contact = 4.0  # the stance knee's least flexion at contact and at the pelvis peak (Perry: 5°)
     knee_mid_stance = 5.0
-    height_peak = 0.31  # cycle fraction of the highest pelvis (mid single support)
+    height_peak = 0.29  # cycle fraction of the highest pelvis (just before mid single support, module docstring)
     excursion_at_07 = 0.027  # vertical CoM excursion [m] at 0.7 m/s, and its rise per m/s (Orendurff 2004)
     excursion_slope = 0.023
     height_shape = 0.0
-    cop_start = 0.20  # CoP at the start of single support, fraction of the foot length from the heel
-    cop_end = 0.73  # ... at its end (push-off over the forefoot)
+    cop_start = 0.30  # CoP at the start of single support, fraction of the foot length from the heel
+    cop_end = 0.70  # ... at its end (push-off over the forefoot)
     pelvis_tilt_mean = 5.0
     pelvis_tilt_amplitude = 2.0
     swing_lift = 0.02  # extra ankle lift at mid swing [m] (more knee flexion than the spline where needed)
@@ -294,7 +294,7 @@ def _right_foot(phi, hip_x, hip_z, knee, step: float, period: float, g: _Geometr
     return ax, az, beta
 
 
-def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], harmonics: int = 10):
+def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], harmonics: int = 14):
     """Joint coordinates over one cycle (x_p absolute) on the uniform grid, the legs' reach, the mean speed."""
     g = _Geometry(human)
     phi = np.arange(_SAMPLES) / _SAMPLES
@@ -428,7 +428,7 @@ def _resolve(speed, cadence, step_length) -> tuple[float, float, float]:
 
 def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, cadence: float | None = None,
                 step_length: float | None = None, cycles: int = 4, rate_hz: float = 100.0,
-                harmonics: int = 10) -> Gait:
+                harmonics: int = 14) -> Gait:
     """Generate steady normal walking (the built-in default gait).
 
     Give any two of speed, cadence and step length (defaults: 105 steps/min, 0.55 m step,
@@ -441,7 +441,7 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
         step_length: heel-to-heel distance of one step [m].
         cycles: number of strides.
         rate_hz: sample rate [Hz].
-        harmonics: Fourier harmonics kept per signal (10 ≈ 9 Hz at 105 steps/min).
+        harmonics: Fourier harmonics kept per signal, with Lanczos σ-factors (14 ≈ 12 Hz at 105 steps/min).
 
     Returns:
         A :class:`Gait` with its pelvis translation, exact q̇, q̈ and its :class:`GaitEvents`.

@@ -15,12 +15,22 @@ import pinocchio as pin
 from ..human.model import HumanModel
 
 
+def _sigma(harmonics: int) -> np.ndarray:
+    """Lanczos σ-factors ``σ_k = sinc(k/(K + 1))``, k = 0 … K, of a series truncated after K harmonics.
+
+    A sharp truncation of a signal with corners (the gait's events) rings near them (Gibbs); the σ-factors
+    average each harmonic over one period of the first dropped one, which removes the ringing
+    (C. Lanczos, *Applied Analysis*, Prentice Hall 1956, ch. IV).
+    """
+    return np.sinc(np.arange(harmonics + 1) / (harmonics + 1))
+
+
 class _Fourier:
-    """A real periodic signal as a truncated Fourier series with analytic derivatives."""
+    """A real periodic signal as a Fourier series of K harmonics with Lanczos σ-factors (:func:`_sigma`)."""
 
     def __init__(self, samples: np.ndarray, period: float, harmonics: int):
         c = np.fft.rfft(samples, axis=0) / samples.shape[0]
-        self.c = c[: harmonics + 1]
+        self.c = c[: harmonics + 1] * _sigma(harmonics).reshape((-1,) + (1,) * (samples.ndim - 1))
         self.period = period
 
     def __call__(self, t: np.ndarray, derivative: int = 0) -> np.ndarray:
@@ -66,7 +76,7 @@ def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, he
 def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: float, harmonics: int) -> np.ndarray:
     """Centre of pressure x on z = 0 of the ground reaction one cycle of motion needs (all feet together).
 
-    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the Fourier series of the periodic part, as the gait will
+    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the σ-weighted Fourier series of the periodic part, as the gait will
     have them) the base rows are the total ground wrench about the pelvis origin (x_p, z_p):
     ``c = x_p − (b₂ + z_p b₀)/b₁``.
     """
@@ -76,6 +86,7 @@ def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: floa
     qp[:, 0] -= line
     Q = np.fft.rfft(qp, axis=0)
     Q[harmonics + 1:] = 0.0
+    Q[: harmonics + 1] *= _sigma(harmonics)[:, None]
     q = np.fft.irfft(Q, n=n, axis=0)
     q[:, 0] += line
     w = 2j * math.pi * np.arange(Q.shape[0]) / period
