@@ -322,7 +322,7 @@ def _smooth(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, tr
     double support the nominal CoPs already balance the base, and the moment it still needs in between
     moves both CoPs by the same distance (:data:`SMOOTH_MOMENT_POWER` = 1: in proportion to each foot's
     load), rather than mostly the heavier foot's: a trailing ankle moment falls with its load share, not
-    faster (the largest step between frames on the built-in gait fell from 0.17–0.27 to 0.14–0.24 N·m/kg).
+    faster.
     """
     if not idx.size:
         return

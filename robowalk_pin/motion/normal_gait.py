@@ -108,10 +108,10 @@ class GaitPlan:
     pelvis_tilt_amplitude = 2.0
     swing_lift = 0.02  # extra ankle lift at mid swing [m] (more knee flexion than the spline where needed)
     ankle_neutral_at = 0.68  # cycle fraction at which the swing ankle is back at neutral
-    trunk_lean = 1.0
+    trunk_lean = 0.5
     passes = 10  # fixed-point passes of the pendulum, posture and CoP correction
     cop_gain = 0.7  # share of the CoP error corrected per pass
-    trunk_amplitude = 1.0
+    trunk_amplitude = 0.75
 
 
 def _rot(beta, x: float, z: float):

@@ -15,22 +15,27 @@ import pinocchio as pin
 from ..human.model import HumanModel
 
 
-def _sigma(harmonics: int) -> np.ndarray:
-    """Lanczos σ-factors ``σ_k = sinc(k/(K + 1))``, k = 0 … K, of a series truncated after K harmonics.
+def _sigma(harmonics: int, columns: int) -> np.ndarray:
+    """(K + 1, columns) weights of the K harmonics of each coordinate, from Lanczos σ-factors ``σ_k = sinc(k/(K + 1))``.
 
     A sharp truncation of a signal with corners (the gait's events) rings near them (Gibbs); the σ-factors
     average each harmonic over one period of the first dropped one, which removes the ringing
-    (C. Lanczos, *Applied Analysis*, Prentice Hall 1956, ch. IV).
+    (C. Lanczos, *Applied Analysis*, Prentice Hall 1956, ch. IV). The pelvis and lumbar coordinates (the
+    first four, which carry the trunk's mass) get σ_k, the legs' angles √σ_k: they keep more of their
+    upper harmonics, so the feet stay on the ground (the closure tests: slip and lift under 5 mm).
     """
-    return np.sinc(np.arange(harmonics + 1) / (harmonics + 1))
+    sigma = np.sinc(np.arange(harmonics + 1) / (harmonics + 1))[:, None]
+    w = np.repeat(np.sqrt(sigma), columns, axis=1)
+    w[:, :4] = sigma[:, :1]
+    return w
 
 
 class _Fourier:
-    """A real periodic signal as a Fourier series of K harmonics with Lanczos σ-factors (:func:`_sigma`)."""
+    """Periodic signals (samples × coordinates) as Fourier series of K harmonics, σ-weighted (:func:`_sigma`)."""
 
     def __init__(self, samples: np.ndarray, period: float, harmonics: int):
         c = np.fft.rfft(samples, axis=0) / samples.shape[0]
-        self.c = c[: harmonics + 1] * _sigma(harmonics).reshape((-1,) + (1,) * (samples.ndim - 1))
+        self.c = c[: harmonics + 1] * _sigma(harmonics, samples.shape[1])
         self.period = period
 
     def __call__(self, t: np.ndarray, derivative: int = 0) -> np.ndarray:
@@ -86,7 +91,7 @@ def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: floa
     qp[:, 0] -= line
     Q = np.fft.rfft(qp, axis=0)
     Q[harmonics + 1:] = 0.0
-    Q[: harmonics + 1] *= _sigma(harmonics)[:, None]
+    Q[: harmonics + 1] *= _sigma(harmonics, Q.shape[1])
     q = np.fft.irfft(Q, n=n, axis=0)
     q[:, 0] += line
     w = 2j * math.pi * np.arange(Q.shape[0]) / period
