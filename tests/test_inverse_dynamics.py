@@ -99,34 +99,66 @@ def test_ssp_equals_independent_least_squares(human, gait, results):
         np.testing.assert_allclose(r.tau[i, :3], 0.0, atol=1e-9)
 
 
-def test_dsp_min_norm_is_the_weighted_minimum_norm_solution(human, gait, results):
-    """min_norm: minimum of ‖τ‖² + Σ‖F_k‖²/ε_k, ε_k = s_k / max(s) (1 − τ on the trailing foot, τ on the leading)."""
-    r = results["min_norm"]
+def test_dsp_min_norm_minimises_the_paper_norm_within_its_bounds(human, gait, results):
+    """min_norm: ‖τ‖² + ‖F‖² + ρ‖x − x_smooth‖² is smallest over its feasible set (a grid search finds nothing smaller).
+
+    Feasible: the equations of motion, the smooth vertical split (1 − τ on the trailing foot), each F_x within
+    QP_FX_SPAN·F_z of the smooth one and the friction cone, each CoP within its interval about the smooth CoP
+    (QP_COP_SPAN × share × foot length, inside the foot). With F_z fixed, a right-foot (F_x, CoP) pair fixes the
+    left wrench through the base rows, so a 41 × 41 grid over the right foot's box covers the whole set.
+    """
+    from robowalk_pin.dynamics.contact_solve import cop_from_wrench, wrench_for_cop
+    from robowalk_pin.dynamics.inverse import QP_COP_SPAN, QP_FX_SPAN, QP_SMOOTHING
+
+    r, sm = results["min_norm"], results["smooth"]
     trailing, progress, _ = dsp_plan(r.time, r.phase)
-    frames = np.flatnonzero((r.phase == rw.Phase.DSP) & (trailing >= 0))[::5]
+    frames = np.flatnonzero((r.phase == rw.Phase.DSP) & (trailing >= 0))[2::7]
     assert frames.size > 5
-    rng = np.random.default_rng(3)
+    feet = human.frame_positions(gait.q, ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l"))
+    g = r.ground_height
+    gains = []
     for i in frames:
         b, Jr, Jl = _b_and_jacobians(human, gait.q[i], gait.v[i], gait.a[i])
         A = np.hstack([B_MATRIX, Jr.T, Jl.T])
         x = np.concatenate([r.tau[i, 3:], r.wrenches[i, 0], r.wrenches[i, 1]])
-        assert np.abs(A @ x - b).max() <= 1e-9
-        s_trail = 1.0 - progress[i]
-        s = (s_trail, 1.0 - s_trail) if trailing[i] == 0 else (1.0 - s_trail, s_trail)
-        eps = np.array(s) / max(s)
-        w = np.sqrt(np.concatenate([np.ones(7), np.full(3, eps[0]), np.full(3, eps[1])]))
-        y, *_ = np.linalg.lstsq(A * w, b, rcond=None)  # numpy's min-norm solution of the scaled wide system
-        np.testing.assert_allclose(x, w * y, atol=1e-8)
-        null = np.linalg.svd(A * w)[2][10:]  # any other solution adds a null-space vector: larger weighted norm
-        other = y + null.T @ rng.normal(size=3)
-        assert np.linalg.norm(other) > np.linalg.norm(y)
-    # at mid double support (equal weights) it is the paper's plain minimum norm x = Aᵀ(AAᵀ)⁻¹b
-    known = np.flatnonzero((r.phase == rw.Phase.DSP) & (trailing >= 0))
-    mid = int(known[np.argmin(np.abs(progress[known] - 0.5))])
-    b, Jr, Jl = _b_and_jacobians(human, gait.q[mid], gait.v[mid], gait.a[mid])
-    Fr, Fl = rw.solve_min_norm(b, Jr, Jl)
-    assert abs(progress[mid] - 0.5) < 0.05
-    np.testing.assert_allclose(r.wrenches[mid, 0], Fr, rtol=0.2, atol=5.0)
+        assert np.abs(A @ x - b).max() <= 1e-8
+        fz = r.wrenches[i, :, 1]
+        np.testing.assert_allclose(fz[trailing[i]] / fz.sum(), 1.0 - progress[i], atol=1e-6)
+        ref = sm.wrenches[i]
+        center = cop_from_wrench(ref, sm.sole_positions[i], g, min_fz=0.0)
+        share = fz / fz.sum()
+        boxes = []
+        for k in range(2):
+            heel, toe = feet[i, 2 * k, 0], feet[i, 2 * k + 1, 0]
+            half = QP_COP_SPAN * share[k] * (toe - heel)
+            lo, hi = min(max(center[k] - half, heel), toe), max(min(center[k] + half, toe), heel)
+            span = QP_FX_SPAN * fz[k]
+            fx_lo, fx_hi = max(ref[k, 0] - span, -0.6 * fz[k]), min(ref[k, 0] + span, 0.6 * fz[k])
+            boxes.append((lo, hi, fx_lo, fx_hi))
+        cop = cop_from_wrench(r.wrenches[i], r.sole_positions[i], g, min_fz=0.0)
+        for k in range(2):
+            lo, hi, fx_lo, fx_hi = boxes[k]
+            assert lo - 1e-6 <= cop[k] <= hi + 1e-6 and fx_lo - 1e-6 <= r.wrenches[i, k, 0] <= fx_hi + 1e-6
+
+        joints = np.hstack([Jr[:, 3:].T, Jl[:, 3:].T])
+
+        def cost(F, b=b, joints=joints, ref=ref):
+            xf = F.reshape(6)
+            tau = b[3:] - joints @ xf
+            return tau @ tau + xf @ xf + QP_SMOOTHING * np.sum((xf - ref.reshape(6)) ** 2)
+
+        best = np.inf
+        lo, hi, fx_lo, fx_hi = boxes[0]
+        for fx in np.linspace(fx_lo, fx_hi, 41):
+            for c in np.linspace(lo, hi, 41):
+                Fr = wrench_for_cop(fx, fz[0], c, r.sole_positions[i, 0], g)
+                Fl = np.linalg.solve(Jl[:, :3].T, b[:3] - Jr[:, :3].T @ Fr)
+                cl = cop_from_wrench(Fl, r.sole_positions[i, 1], g, min_fz=0.0)
+                if boxes[1][0] - 1e-6 <= cl <= boxes[1][1] + 1e-6 and boxes[1][2] - 1e-6 <= Fl[0] <= boxes[1][3] + 1e-6:
+                    best = min(best, cost(np.stack([Fr, Fl])))
+        assert cost(r.wrenches[i]) <= best * (1 + 1e-6) + 1e-6
+        gains.append(cost(ref) - cost(r.wrenches[i]))
+    assert max(gains) > 1.0  # the test can fail: the smooth distribution itself is feasible but costs more
 
 
 def test_dsp_hand_over_is_continuous(human, gait, results):

@@ -116,13 +116,12 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: (speed, quantity) the built-in gait does not meet yet (issue 18, open): each is a strict xfail, so
 #: the test fails as soon as one of them comes inside its band (then remove it from this list).
 KNOWN_OUTSIDE = {
-    (0.8, "max_dtau"), (0.8, "dsp_dtau"),
-    (1.1, "ankle_pf_peak"), (1.1, "hip_ext_early"), (1.1, "knee_lr"), (1.1, "max_dtau"), (1.1, "dsp_dtau"),
-    (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "hip_flex_late"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
+    (1.1, "max_dtau"), (1.1, "dsp_dtau"),
+    (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
     (1.4, "max_dtau"), (1.4, "max_dcop_cm"), (1.4, "dsp_dtau"), (1.4, "dsp_dcop_cm"),
 }
 #: (speed, method) whose double support still steps by more than the continuity bands (strict xfails).
-KNOWN_JUMPY = {(0.8, "min_norm"), (1.1, "min_norm"), (1.4, "min_norm"), (1.1, "qp"), (1.4, "qp")}
+KNOWN_JUMPY = {(1.1, "min_norm"), (1.4, "min_norm"), (1.1, "qp"), (1.4, "qp")}
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,9 @@ import pinocchio as pin
 
 from ..human.model import HumanModel
 
+#: Power p of the σ-factors of the legs' angles (:func:`_sigma`).
+LEG_SIGMA_POWER = 0.3
+
 
 def _sigma(harmonics: int, columns: int) -> np.ndarray:
     """(K + 1, columns) weights of the K harmonics of each coordinate, from Lanczos σ-factors ``σ_k = sinc(k/(K + 1))``.
@@ -21,11 +24,12 @@ def _sigma(harmonics: int, columns: int) -> np.ndarray:
     A sharp truncation of a signal with corners (the gait's events) rings near them (Gibbs); the σ-factors
     average each harmonic over one period of the first dropped one, which removes the ringing
     (C. Lanczos, *Applied Analysis*, Prentice Hall 1956, ch. IV). The pelvis and lumbar coordinates (the
-    first four, which carry the trunk's mass) get σ_k, the legs' angles √σ_k: they keep more of their
-    upper harmonics, so the feet stay on the ground (the closure tests: slip and lift under 5 mm).
+    first four, which carry the trunk's mass) get σ_k, the legs' angles σ_k^p (p = :data:`LEG_SIGMA_POWER`):
+    they keep more of their upper harmonics, so the feet stay on the ground (σ_k on every coordinate let a
+    landing heel skid 6 mm; the closure tests allow 5).
     """
     sigma = np.sinc(np.arange(harmonics + 1) / (harmonics + 1))[:, None]
-    w = np.repeat(np.sqrt(sigma), columns, axis=1)
+    w = np.repeat(sigma**LEG_SIGMA_POWER, columns, axis=1)
     w[:, :4] = sigma[:, :1]
     return w
 
