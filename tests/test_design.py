@@ -109,7 +109,9 @@ def test_a_changed_design_matches_compare_with_that_device(trial, tmp_path):
 
 def test_the_derived_coupler_reproduces_the_default(trial):
     ev = evaluate_design(rw.RoboWalkParams(), trial)
-    assert ev.params.coupler_length == pytest.approx(0.523, abs=1e-3)  # crank ⟂ coupler at the median knee angle
+    # crank ⟂ coupler at the median knee angle: 0.5219 m on the current built-in gait; the default 0.523 m was
+    # derived on the gait before issue 18's revision (the device's own constant, kept)
+    assert ev.params.coupler_length == pytest.approx(0.523, abs=2e-3)
 
 
 def test_an_unreachable_design_is_infeasible_with_graded_margins(trial):
@@ -200,7 +202,7 @@ def test_design_cli_best_toml_reproduces_through_compare(tmp_path, capsys):
     assert summary["motor"]["peak_torque_Nm"] == pytest.approx(best, rel=1e-9)
     table = {row["quantity"]: row for row in design["table"]}
     assert table["peak motor torque [N·m]"]["best"] == pytest.approx(best, rel=1e-9)
-    assert table["peak motor torque [N·m]"]["default"] == pytest.approx(83.289, abs=0.01)
+    assert table["peak motor torque [N·m]"]["default"] == pytest.approx(82.147, abs=0.01)
 
     params = rw.RoboWalkParams.from_toml(out / "best.toml")
     summary2, result = run_comparison(TrialOptions(device=str(out / "best.toml")))

@@ -297,8 +297,8 @@ def test_joint_angles_normative(gait, side):
         assert 50.0 <= swing.max() <= 90.0
         ts = gait.time[(gait.time >= t_to) & (gait.time <= t1)]
         assert 0.62 <= (ts[np.argmax(swing)] - t0) / T <= 0.85
-        # (the built-in gait's stance knee stays flexed ~17-26° here: a known limitation, issue 18)
-        assert _window(gait, knee, t0 + 0.2 * T, t0 + 0.4 * T).max() < 30.0
+        # (the built-in gait's stance knee comes down from ~18° to ~9° here)
+        assert _window(gait, knee, t0 + 0.2 * T, t0 + 0.4 * T).max() < 20.0
         assert _window(gait, knee, t0, t1).min() > -5.0
         # ankle: plantarflexes in loading response (heel rocker), dorsiflexes in mid stance and
         # plantarflexes sharply in push-off (Perry: +10° at 48 % to -20° at 62 %)
@@ -311,7 +311,7 @@ def test_joint_angles_normative(gait, side):
         assert _at(gait, ankle, t_to) < stance_peak - 5.0
 
 
-@pytest.mark.xfail(strict=True, reason="the default gait's ankle is dorsiflexed at toe off (~+16°); normal "
+@pytest.mark.xfail(strict=True, reason="the default gait's ankle is dorsiflexed at toe off (~+13°); normal "
                    "gait is plantarflexed there (Perry & Burnfield 2010: ~-20°; Winter 2009: ~-15°): a known "
                    "limitation of the kinematic plan (robowalk_pin.motion.normal_gait docstring)")
 @pytest.mark.parametrize("side", SIDES)

@@ -20,16 +20,16 @@ total external load: ``b_base = J_r,baseᵀ F_r + J_l,baseᵀ F_l``; the other s
     mixes N and N·m, kept for reproduction);
   - :func:`solve_shared_batch` — the trailing foot carries a share ``s`` of the total vertical force
     that falls from 1 to 0 over the double-support interval (linearly by default), the leading foot
-    ``1 − s``. Each foot's force points from a nominal centre of pressure (trailing toe, leading
-    heel) at the centre of mass, the rest of ΣFx shared in proportion ``s``; the moment the base
-    still needs goes to the feet in proportion to ``F_z²`` (each CoP moves from its nominal point by
-    ``λ F_z``). Every wrench is a continuous function of ``s``, and a foot whose share is zero
-    carries nothing: the hand-over at heel strike and toe off is continuous.
+    ``1 − s``. Each foot's force points from a nominal centre of pressure (given by the caller) at the
+    centre of mass, the rest of ΣFx shared in proportion ``s``; the moment the base still needs goes
+    to the feet in proportion to ``F_zⁿ`` (n = 2: each CoP moves from its nominal point by ``λ F_z``;
+    n = 1: both by the same distance). Every wrench is a continuous function of ``s``, and a foot whose
+    share is zero carries nothing: the hand-over at heel strike and toe off is continuous.
     (:func:`solve_smooth_batch` is the older one-foot-prescribed form, kept for callers.)
-  - :class:`TorqueQP` — minimum Σ τ_j² subject to the base equations, Fz ≥ 0, friction cone
-    ``|Fx| ≤ μ Fz``, centre of pressure between heel and toe and an optional cap ``Fz ≤ F_max``
-    (the hand-over ramp of :func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`), solved with
-    ``proxsuite``.
+  - :class:`TorqueQP` — minimum Σ τ_j² (+ ε‖F‖², + ρ‖F − F_ref‖²) subject to the base equations,
+    Fz ≥ 0, friction cone ``|Fx| ≤ μ Fz``, centre of pressure within a given interval of the foot and
+    optional caps ``Fz ≤ F_max`` and bounds on Fx (how
+    :func:`~robowalk_pin.dynamics.inverse.inverse_dynamics` hands the load over), solved with ``proxsuite``.
 
 The minimum-norm solve takes per-foot weights too: ``x = W Aᵀ(A W Aᵀ)⁻¹ b`` with
 ``W = diag(I₇, ε_r I₃, ε_l I₃)`` minimises ``‖τ‖² + Σ_k ‖F_k‖²/ε_k``; ε = 1 is the paper's form and

@@ -14,8 +14,9 @@ gets the joint angles by inverse kinematics of each leg:
   at 50 %). The stance foot never slips; both feet are on the ground throughout double support.
 * **Forward motion**: the centre of mass follows the inverted pendulum ẍ = ((g + z̈)/z)(x − p)
   (the linear inverted pendulum of S. Kajita et al., IEEE/RSJ IROS 2001, with the planned CoM
-  height z(t)) driven by a centre of pressure that rolls from 20 % to 73 % of the foot length in
-  single support and moves from the trailing forefoot to the leading foot in double support. The
+  height z(t)) driven by a centre of pressure that rolls from 30 % to 70 % of the foot length in
+  single support (from the heel towards the forefoot over the foot rockers, Perry & Burnfield) and
+  moves from the trailing forefoot to the leading foot in double support. The
   pendulum's CoP is then corrected, pass by pass, until the CoP of the whole multibody motion (RNEA
   on the Fourier-truncated kinematics: swinging legs, trunk and all) is the planned one, so the
   ground reaction the motion needs stays under the feet and rolls over them as planned.
@@ -23,7 +24,9 @@ gets the joint angles by inverse kinematics of each leg:
   M. E. Wootten, *J. Orthop. Res.* 8 (1990) 383–392); mean 5°, the low end of Kadaba's range, so that
   the thigh's late-stance extension (~10–12° behind vertical, D. A. Winter, *Biomechanics and Motor
   Control of Human Movement*, 4th ed., Wiley 2009, ch. 4) reads as hip extension. Height: a
-  sinusoid twice per stride, highest at mid single support (31 %), whose peak-to-peak excursion is
+  sinusoid twice per stride, highest at 29 % (mid single support is 31 %: the model's rigid heel has no
+  pad to compress, so its loading-response knee flexion comes from the hip's motion alone, and a crest
+  2 % earlier keeps it at Perry's 15–20° up to 1.1 m/s), whose peak-to-peak excursion is
   the centre-of-mass excursion measured by M. S. Orendurff et al., *J. Rehabil. Res. Dev.* 41 (2004)
   829–834 (2.7 cm at 0.7 m/s rising 2.3 cm per m/s; scaled by leg length / 0.9 m); its mean is the
   highest that keeps the stance knee flexed at least 4° at contact and 5° at the peak (Perry), and
@@ -41,23 +44,31 @@ gets the joint angles by inverse kinematics of each leg:
   the stance knee of the next contact, and lifted 2 cm at mid swing); the swing ankle
   angle returns to neutral (or keeps a dorsiflexed toe-off angle) by 68 % and dorsiflexes on to its
   contact value, arriving at zero rate, so the toe clears the ground and the heel lands.
-* **Trunk**: ~1° forward lean with ±1° oscillation (Perry: erect trunk).
+* **Trunk**: 0.5° forward lean with ±0.75° oscillation (Perry: erect trunk).
 * **Speed only**: given the speed alone, cadence and step keep the default walk ratio step/cadence
   (constant across speeds: Y. Sekiya, H. Nagasaki, *Gait Posture* 7 (1998) 225–227), so
   cadence = √(60 v · 105 / 0.55) steps/min.
 
 Speed, cadence and step length are linked by speed = step length × cadence / 60; give any two.
-Every signal is finally represented by its Fourier series up to ``harmonics``, so q, q̇, q̈ are
-exact derivatives of one smooth periodic trajectory. The tests check the resulting joint angles
-against normative ranges and the kinematic closure (no slip, both feet down in double support).
+Every signal is finally represented by its Fourier series up to ``harmonics`` with Lanczos σ-factors
+(:func:`~robowalk_pin.motion.pendulum._sigma`: a plain truncation rings near the gait's events, and the
+ringing moved the centre of pressure by over 1 cm per 10 ms frame just before each double support), so q, q̇,
+q̈ are exact derivatives of one smooth periodic trajectory. The tests check the resulting joint angles
+against normative ranges and the kinematic closure (no slip, both feet down in double support), and
+``tests/test_normal_gait_bands.py`` the joint moments, the vertical ground reaction and their
+continuity against the bands of normal walking (Winter 2009, ch. 5 and app. A; Perry & Burnfield,
+ch. 4–6: peak ankle plantarflexor moment 1.2–1.8 N·m/kg at 40–55 %, an early-stance knee extensor
+moment, hip extensor then flexor moments of 0.3–1.2 N·m/kg, vertical ground-reaction peaks
+1.0–1.3 BW with a 0.6–0.9 BW trough).
 
-Known limitations (measured by ``tests/test_normal_gait_bands.py``, paper subject): joint angles,
-hip extension, swing knee and the vertical ground reaction are within normative bands at
-0.8–1.4 m/s (except the second GRF peak, 1.38 BW at 1.4 m/s), but above ~1 m/s the stance knee
-stays flexed (28° in loading response at 1.1 m/s), the peak ankle moment (1.8 / 2.0 N·m/kg at 1.1 /
-1.4 m/s) and the early-stance hip extensor moment (1.2 / 1.7 N·m/kg) exceed measured walking, and
-the moments still step by up to 0.17–0.27 N·m/kg between 10 ms frames; the ankle is still
-dorsiflexed at toe off.
+Known limitations (measured by ``tests/test_normal_gait_bands.py``, paper subject, ``smooth`` double
+support): at 0.8 m/s every band is met; at the default 0.96 m/s and at 1.1 m/s every band but
+continuity (joint moments step by up to 0.19 / 0.22 N·m/kg between 10 ms frames, band 0.15: the
+trailing ankle unloads within the 12 % double support). At 1.4 m/s this model's legs (0.85 m hip to
+sole) need a long step, and the ground-reaction peaks would pass 1.3 BW before the stance knee could
+straighten: it stays flexed (32° in loading response), the ankle peak is 1.83 N·m/kg, the early-stance
+hip extensor moment 1.76 N·m/kg and the second ground-reaction peak 1.41 BW. The ankle is dorsiflexed at
+toe off (~+13° at 0.96 m/s; normal walking is plantarflexed there).
 """
 
 from __future__ import annotations
