@@ -1,4 +1,4 @@
-"""The built-in gait's NumPy cubic interpolants against scipy.interpolate."""
+"""The built-in gait's NumPy cubic interpolants against scipy.interpolate, its tridiagonal solve against numpy."""
 
 from __future__ import annotations
 
@@ -24,3 +24,16 @@ def test_periodic_cubic_equals_scipy():
     x = np.linspace(-0.5, 1.7, 501)  # wrapped outside the period
     ref = interpolate.CubicSpline(xk, yk, bc_type="periodic")(x)
     np.testing.assert_allclose(periodic_cubic(xk, yk, x), ref, atol=1e-12)
+
+
+def test_cyclic_tridiagonal_equals_a_dense_solve():
+    """The pendulum's O(n) periodic tridiagonal solve (Sherman–Morrison + Thomas) against numpy's dense solve."""
+    from robowalk_pin.motion.pendulum import _cyclic_tridiagonal
+
+    rng = np.random.default_rng(4)
+    n, off = 257, 512.0**2
+    diag = -2 * off - (9.0 + rng.random(n))  # the pendulum's rows: −2/Δt² − w, w = (g + z̈)/z > 0
+    rhs = rng.normal(size=n)
+    dense = np.diag(diag) + off * (np.roll(np.eye(n), 1, axis=1) + np.roll(np.eye(n), -1, axis=1))
+    x = _cyclic_tridiagonal(off, diag, rhs)
+    np.testing.assert_allclose(x, np.linalg.solve(dense, rhs), rtol=1e-10, atol=1e-12)
