@@ -14,13 +14,32 @@ import pinocchio as pin
 
 from ..human.model import HumanModel
 
+#: Power p of the σ-factors of the legs' angles (:func:`_sigma`).
+LEG_SIGMA_POWER = 0.3
+
+
+def _sigma(harmonics: int, columns: int) -> np.ndarray:
+    """(K + 1, columns) weights of the K harmonics of each coordinate, from Lanczos σ-factors ``σ_k = sinc(k/(K + 1))``.
+
+    A sharp truncation of a signal with corners (the gait's events) rings near them (Gibbs); the σ-factors
+    average each harmonic over one period of the first dropped one, which removes the ringing
+    (C. Lanczos, *Applied Analysis*, Prentice Hall 1956, ch. IV). The pelvis and lumbar coordinates (the
+    first four, which carry the trunk's mass) get σ_k, the legs' angles σ_k^p (p = :data:`LEG_SIGMA_POWER`):
+    they keep more of their upper harmonics, so the feet stay on the ground (σ_k on every coordinate let a
+    landing heel skid 6 mm; the closure tests allow 5).
+    """
+    sigma = np.sinc(np.arange(harmonics + 1) / (harmonics + 1))[:, None]
+    w = np.repeat(sigma**LEG_SIGMA_POWER, columns, axis=1)
+    w[:, :4] = sigma[:, :1]
+    return w
+
 
 class _Fourier:
-    """A real periodic signal as a truncated Fourier series with analytic derivatives."""
+    """Periodic signals (samples × coordinates) as Fourier series of K harmonics, σ-weighted (:func:`_sigma`)."""
 
     def __init__(self, samples: np.ndarray, period: float, harmonics: int):
         c = np.fft.rfft(samples, axis=0) / samples.shape[0]
-        self.c = c[: harmonics + 1]
+        self.c = c[: harmonics + 1] * _sigma(harmonics, samples.shape[1])
         self.period = period
 
     def __call__(self, t: np.ndarray, derivative: int = 0) -> np.ndarray:
@@ -58,15 +77,46 @@ def _lipm_com(phi: np.ndarray, cop: np.ndarray, stride: float, period: float, he
     k = np.arange(Z.size)
     zdd = np.fft.irfft(-((2 * math.pi * k / period) ** 2) * Z, n=n)
     w = (gravity + zdd) / height
-    A = (np.roll(np.eye(n), 1, axis=1) + np.roll(np.eye(n), -1, axis=1) - 2 * np.eye(n)) / dt**2 - np.diag(w)
-    xt = np.linalg.solve(A, -w * (cop - stride * phi))
+    xt = _cyclic_tridiagonal(1.0 / dt**2, -2.0 / dt**2 - w, -w * (cop - stride * phi))
     return stride * phi + xt
+
+
+def _cyclic_tridiagonal(off: float, diag: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve the periodic system ``off·x_{i−1} + diag_i·x_i + off·x_{i+1} = rhs_i`` (indices mod n) in O(n).
+
+    Sherman–Morrison on the Thomas algorithm (W. H. Press et al., *Numerical Recipes*, 3rd ed., §2.7.2):
+    with γ = −diag₀, the matrix is T + u vᵀ, T tridiagonal with diag₀ − γ and diag_{n−1} − off²/γ,
+    u = (γ, 0, …, 0, off), v = (1, 0, …, 0, off/γ); x = y − (v·y)/(1 + v·z) z with T y = rhs, T z = u.
+    (The dense solve it replaces took 0.9 s of the built-in gait's plan.)
+    """
+    n = diag.size
+    gamma = -float(diag[0])
+    d = np.array(diag, dtype=float)
+    d[0] -= gamma
+    d[-1] -= off * off / gamma
+    u = np.zeros(n)
+    u[0], u[-1] = gamma, off
+    rhs2 = np.stack([np.asarray(rhs, dtype=float), u], axis=1)
+    # Thomas algorithm for both right-hand sides at once (sub- and super-diagonal both ``off``)
+    c = np.empty(n)
+    y = np.empty((n, 2))
+    c[0] = off / d[0]
+    y[0] = rhs2[0] / d[0]
+    for i in range(1, n):
+        m = d[i] - off * c[i - 1]
+        c[i] = off / m
+        y[i] = (rhs2[i] - off * y[i - 1]) / m
+    for i in range(n - 2, -1, -1):
+        y[i] -= c[i] * y[i + 1]
+    yv, zv = y[:, 0], y[:, 1]
+    factor = (yv[0] + off / gamma * yv[-1]) / (1.0 + zv[0] + off / gamma * zv[-1])
+    return yv - factor * zv
 
 
 def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: float, harmonics: int) -> np.ndarray:
     """Centre of pressure x on z = 0 of the ground reaction one cycle of motion needs (all feet together).
 
-    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the Fourier series of the periodic part, as the gait will
+    With ``b = rnea(q, q̇, q̈)`` (q, q̇, q̈ from the σ-weighted Fourier series of the periodic part, as the gait will
     have them) the base rows are the total ground wrench about the pelvis origin (x_p, z_p):
     ``c = x_p − (b₂ + z_p b₀)/b₁``.
     """
@@ -76,6 +126,7 @@ def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: floa
     qp[:, 0] -= line
     Q = np.fft.rfft(qp, axis=0)
     Q[harmonics + 1:] = 0.0
+    Q[: harmonics + 1] *= _sigma(harmonics, Q.shape[1])
     q = np.fft.irfft(Q, n=n, axis=0)
     q[:, 0] += line
     w = 2j * math.pi * np.arange(Q.shape[0]) / period
