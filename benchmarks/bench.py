@@ -357,9 +357,10 @@ def bench_realtime(calls: int = 100_000) -> dict:
     from robowalk_pin.dynamics.realtime import Controller
 
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
-    result = rw.compare(human, exo, rw.normal_gait())
+    strategy = rw.PaperStrategy(dsp_split="equal")  # the controller's split (it cannot see the coming transfer)
+    result = rw.compare(human, exo, rw.normal_gait(), strategy=strategy)
     g, contact = result.without.gait, result.without.contact
-    controller = Controller(human, exo)
+    controller = Controller(human, exo, strategy)
     n = g.n_frames
     worst = max(float(np.abs(controller.step(g.q[i], g.v[i], g.a[i], contact[i]) - result.seat.motor_torque[i]).max())
                 for i in range(n))

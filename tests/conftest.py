@@ -46,3 +46,12 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(autouse=True)
+def _fresh_kernel_tier():
+    """Each test starts on the kernel tier of a fresh process (the suite's work would move it to numba)."""
+    from robowalk_pin.multibody import kernels
+
+    kernels._TIER.update(work=0, compiled=False)
+    yield

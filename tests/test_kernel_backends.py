@@ -110,6 +110,8 @@ def test_leg_pose_agrees(motion):
 
 
 def test_the_backend_follows_the_trial_length(monkeypatch):
+    monkeypatch.setitem(kernels._TIER, "work", 0)
+    monkeypatch.setitem(kernels._TIER, "compiled", False)
     assert kernels.backend(10) is kernels_numpy
     assert kernels.backend(kernels.NUMPY_MAX_FRAMES + 1) is kernels_numba
     monkeypatch.setenv("ROBOWALK_KERNELS", "numba")
@@ -172,3 +174,17 @@ def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
 def test_the_built_in_gait_needs_no_scipy():
     mods = set(_imported_after("import robowalk_pin as rw\nrw.normal_gait(rw.HumanModel.paper(), cycles=1)"))
     assert "scipy" not in mods
+
+
+def test_a_long_lived_process_moves_to_the_compiled_kernels(monkeypatch):
+    """After TIER_WORK_FRAMES frames through the NumPy twins, every later call (however short) is compiled."""
+    monkeypatch.delenv("ROBOWALK_KERNELS", raising=False)
+    monkeypatch.setitem(kernels._TIER, "work", 0)
+    monkeypatch.setitem(kernels._TIER, "compiled", False)
+    calls = 0
+    while kernels.backend(500) is kernels_numpy:
+        calls += 1
+        assert calls <= kernels.TIER_WORK_FRAMES // 500 + 1
+    assert calls == kernels.TIER_WORK_FRAMES // 500 + 1 and kernels.backend(10) is kernels_numba
+    monkeypatch.setenv("ROBOWALK_KERNELS", "numpy")  # forcing still wins
+    assert kernels.backend(10) is kernels_numpy

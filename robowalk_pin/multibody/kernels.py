@@ -5,7 +5,10 @@ Each function here runs its NumPy twin (:mod:`robowalk_pin.multibody.kernels_num
 that. Both compute the same equations (their docstrings; ``tests/test_kernel_backends.py`` compares them).
 Why two: numba's import (~0.3 s) and its cache load (~0.4 s) dominate a command on a lab trial of a few
 hundred frames, for which the NumPy loops take milliseconds; over 10⁵ frames the compiled loops are several
-times faster and allocate no temporaries. ``ROBOWALK_KERNELS=numpy`` or ``=numba`` forces one backend.
+times faster and allocate no temporaries. A long-lived process (a notebook, a batch worker, a benchmark) that
+has run more than :data:`TIER_WORK_FRAMES` frames through the NumPy kernels switches to the compiled ones for
+every later call, however short: by then the one-off load has paid for itself (the per-frame cost of the
+NumPy twins is several times the compiled one's). ``ROBOWALK_KERNELS=numpy`` or ``=numba`` forces one backend.
 
 The layout of the work array ``out`` (13, nv, N) of :func:`planar_recursion` is :data:`ROWS`:
 0 θ, 1 cos θ, 2 sin θ, 3 o_x, 4 o_z, 5 a_x, 6 a_z (world prismatic axis), 7 ω, 8 v_x, 9 v_z,
@@ -23,14 +26,18 @@ import numpy as np
 from . import kernels_numpy as _np_kernels
 
 __all__ = [
-    "NUMPY_MAX_FRAMES", "ROWS", "announce_compilation", "backend", "batch_solve", "compile_kernels", "first_use",
-    "inverse_condition", "kernels_cached", "planar_jacobian", "planar_recursion", "points_motion", "solve_lu",
-    "uses_numpy", "wrench_forces",
+    "NUMPY_MAX_FRAMES", "ROWS", "TIER_WORK_FRAMES", "announce_compilation", "backend", "batch_solve",
+    "compile_kernels", "first_use", "inverse_condition", "kernels_cached", "planar_jacobian", "planar_recursion",
+    "points_motion", "solve_lu", "uses_numpy", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
 #: Batches of at most this many frames run the NumPy kernels, larger ones the compiled kernels.
 NUMPY_MAX_FRAMES = 5000
+#: After this many frames (summed over kernel calls) through the NumPy kernels, a process uses the compiled ones.
+TIER_WORK_FRAMES = 60_000
+
+_TIER = {"work": 0, "compiled": False}
 
 
 def backend(n: int):
@@ -44,9 +51,16 @@ def backend(n: int):
 
 
 def uses_numpy(n: int) -> bool:
-    """Whether a batch of ``n`` frames runs the NumPy kernels (``ROBOWALK_KERNELS`` forces either backend)."""
+    """Whether a batch of ``n`` frames runs the NumPy kernels (module docstring; ``ROBOWALK_KERNELS`` forces one)."""
     forced = os.environ.get("ROBOWALK_KERNELS", "").strip().lower()
-    return forced == "numpy" or (forced != "numba" and n <= NUMPY_MAX_FRAMES)
+    if forced in ("numpy", "numba"):
+        return forced == "numpy"
+    if _TIER["compiled"] or n > NUMPY_MAX_FRAMES:
+        return False
+    _TIER["work"] += n
+    if _TIER["work"] > TIER_WORK_FRAMES:
+        _TIER["compiled"] = True  # from the next call on
+    return True
 
 
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
