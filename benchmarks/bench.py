@@ -489,6 +489,11 @@ def main(argv: list[str] | None = None) -> dict:
         if unknown:
             parser.error(f"unknown benchmark(s): {', '.join(unknown)}")
         steps = [(k, fn) for k, fn in steps if k in args.only]
+    # the in-process figures are a long-lived process's steady state: the compiled kernels from the first call
+    # (a fresh command on a short trial runs the NumPy twins instead: whole_process measures that in children)
+    from robowalk_pin.multibody.kernels import use_compiled_kernels
+
+    use_compiled_kernels()
     for key, fn in steps:
         t0 = time.perf_counter()
         results[key] = fn()

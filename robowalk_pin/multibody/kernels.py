@@ -28,7 +28,7 @@ from . import kernels_numpy as _np_kernels
 __all__ = [
     "NUMPY_MAX_FRAMES", "ROWS", "TIER_WORK_FRAMES", "announce_compilation", "backend", "batch_solve",
     "compile_kernels", "first_use", "inverse_condition", "kernels_cached", "planar_jacobian", "planar_recursion",
-    "points_motion", "solve_lu", "uses_numpy", "wrench_forces",
+    "points_motion", "solve_lu", "use_compiled_kernels", "uses_numpy", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -61,6 +61,15 @@ def uses_numpy(n: int) -> bool:
     if _TIER["work"] > TIER_WORK_FRAMES:
         _TIER["compiled"] = True  # from the next call on
     return True
+
+
+def use_compiled_kernels() -> None:
+    """Run every later kernel call compiled (numba), however short.
+
+    For long-lived processes (a server, a notebook doing many trials) that would reach :data:`TIER_WORK_FRAMES`
+    anyway. ``ROBOWALK_KERNELS`` still wins.
+    """
+    _TIER["compiled"] = True
 
 
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
