@@ -314,11 +314,7 @@ class ComparisonResult:
         return comparison_dataframe(self, layout)
 
     def to_xarray(self):
-        """The per-frame results as an ``xarray.Dataset`` (dimensions time, case, coordinate, side; units).
-
-        Variables: :func:`~robowalk_pin.dynamics.result_tables.comparison_dataset`. xarray is an optional
-        dependency (``pip install "robowalk-pin[xarray]"``).
-        """
+        """The per-frame results as an ``xarray.Dataset``: :func:`~.result_tables.comparison_dataset` (xarray extra)."""
         from .result_tables import comparison_dataset
 
         return comparison_dataset(self)
