@@ -49,9 +49,11 @@ def pytest_collection_modifyitems(config, items):
 
 
 @pytest.fixture(autouse=True)
-def _fresh_kernel_tier():
-    """Each test starts on the kernel tier of a fresh process (the suite's work would move it to numba)."""
+def _fresh_kernel_tier(monkeypatch):
+    """Each test runs on the kernels of one short command: the NumPy twins up to 5000 frames, never a switch to the
+    compiled ones mid-test (the suite's work would trigger the tier; ``test_kernel_backends`` tests the tier)."""  # noqa: D205, D209
     from robowalk_pin.multibody import kernels
 
     kernels._TIER.update(work=0, compiled=False)
+    monkeypatch.setattr(kernels, "TIER_WORK_FRAMES", 10**15)
     yield

@@ -179,6 +179,7 @@ def test_the_built_in_gait_needs_no_scipy():
 def test_a_long_lived_process_moves_to_the_compiled_kernels(monkeypatch):
     """After TIER_WORK_FRAMES frames through the NumPy twins, every later call (however short) is compiled."""
     monkeypatch.delenv("ROBOWALK_KERNELS", raising=False)
+    monkeypatch.setattr(kernels, "TIER_WORK_FRAMES", 60_000)  # the module's value (conftest lifts it for the suite)
     monkeypatch.setitem(kernels._TIER, "work", 0)
     monkeypatch.setitem(kernels._TIER, "compiled", False)
     calls = 0

@@ -88,7 +88,7 @@ def test_the_overlay_follows_the_animation_in_chromium(tmp_path, comparison):
         for k, name in enumerate(("right", "left")):
             state = "stance" if wo.contact[i, k] else "swing"
             pct = cycle_percent(result.time, wo.contact[:, k])[i]
-            shown = "\u2014" if np.isnan(pct) else f"{pct:.0f} %"
+            shown = "\u2014" if np.isnan(pct) else f"{int(round(pct))} %"
             assert f"{name} {state} {shown}" in s["cycle"], (s, pct)
         assert s["support"] == (f"device support: right {'ON' if support[i, 0] else 'OFF'}, "
                                 f"left {'ON' if support[i, 1] else 'OFF'}")

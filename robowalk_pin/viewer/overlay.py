@@ -69,8 +69,8 @@ def overlay_html(time: np.ndarray, phase: np.ndarray | None, contact: np.ndarray
     if contact is not None:
         c = np.asarray(contact, dtype=bool)
         data["contact"] = [c[:, 0].astype(int).tolist(), c[:, 1].astype(int).tolist()]
-        data["cycle"] = [[None if not np.isfinite(x) else round(float(x), 1) for x in cycle_percent(t, c[:, k])]
-                         for k in range(2)]
+        data["cycle"] = [[None if not np.isfinite(x) else int(round(float(x))) for x in cycle_percent(t, c[:, k])]
+                         for k in range(2)]  # whole percent, rounded here (the page prints it as it is)
     if support is not None:
         s = np.asarray(support, dtype=bool)
         data["support"] = [s[:, 0].astype(int).tolist(), s[:, 1].astype(int).tolist()]
@@ -96,7 +96,7 @@ def overlay_html(time: np.ndarray, phase: np.ndarray | None, contact: np.ndarray
   }}
   function side(k, i) {{
     var name = k ? "left" : "right", c = D.cycle[k][i];
-    return name + " " + (D.contact[k][i] ? "stance" : "swing") + " " + (c === null ? "\\u2014" : c.toFixed(0) + " %");
+    return name + " " + (D.contact[k][i] ? "stance" : "swing") + " " + (c === null ? "\\u2014" : c + " %");
   }}
   function tick() {{
     var a = window.viewer && window.viewer.animator, s = a ? a.time : 0;
