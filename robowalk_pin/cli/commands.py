@@ -168,13 +168,10 @@ def _cmd_motor(args) -> int:
 
 def _legend(device: bool) -> str:
     """The live player's legend, printed (the HTML page shows it in its overlay)."""
-    from ..viewer.player import ARROW_METRES_PER_BW
+    from ..viewer.player import ARROW_METRES_PER_BW, legend_items
 
-    lines = ["legend: right side red, left side blue; teal arrows: ground reaction on each foot (at its centre of "
-             f"pressure); 1 body weight = {ARROW_METRES_PER_BW:g} m"]
-    if device:
-        lines.append("        magenta arrows: seat force of each device leg on the human (at the arc centre)")
-    return "\n".join(lines)
+    items = "; ".join(f"{name}: {text}" for text, _, name in legend_items(True, device))
+    return f"legend: {items}; arrows: 1 body weight = {ARROW_METRES_PER_BW:g} m"
 
 
 def _cmd_play(args) -> int:

@@ -51,7 +51,7 @@ from .scene import SCENE_ROOT, _hex, _meshcat, scene_from_urdf
 from .server import MeshcatServer
 
 __all__ = [
-    "ARROW_METRES_PER_BW", "GaitPlayer", "HTML_SIGNATURE", "is_player_html",
+    "ARROW_METRES_PER_BW", "GaitPlayer", "HTML_SIGNATURE", "is_player_html", "legend_items",
 ]
 
 #: Arrow length per body weight of force [m/BW].
@@ -71,6 +71,16 @@ _RX90 = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0
 
 
 # ---------------------------------------------------------------------------------------------- player
+def legend_items(ground: bool, seat: bool) -> list[tuple[str, tuple[float, float, float], str]]:
+    """(text, colour, colour name) of the body colours and of the arrow kinds shown (ground reactions, seat forces)."""
+    out = [("right side", (0.85, 0.15, 0.15), "red"), ("left side", (0.15, 0.35, 0.85), "blue")]
+    if ground:
+        out.append(("ground reaction on each foot (at its centre of pressure)", _GRF_COLOR, "teal"))
+    if seat:
+        out.append(("seat force of each device leg on the human (at the arc centre)", _SEAT_COLOR, "magenta"))
+    return out
+
+
 def _repetitions(count: int) -> float:
     """The ``repetitions`` meshcat gets for an animation: ``count`` ≥ 1 plays, 0 loops (three.js: Infinity)."""
     count = int(count)
@@ -260,12 +270,7 @@ class GaitPlayer:
     def legend(self) -> list[tuple[str, tuple[float, float, float]]]:
         """(text, colour) of each arrow kind drawn and of the two sides' body colours (the overlay's legend)."""
         kinds = {kind for _, kind, _ in self._arrows()}
-        out = [("right side", (0.85, 0.15, 0.15)), ("left side", (0.15, 0.35, 0.85))]
-        if "ground" in kinds:
-            out.append(("ground reaction on each foot (at its centre of pressure)", _GRF_COLOR))
-        if "seat" in kinds:
-            out.append(("seat force of each device leg on the human (at the arc centre)", _SEAT_COLOR))
-        return out
+        return [(text, colour) for text, colour, _ in legend_items("ground" in kinds, "seat" in kinds)]
 
     def overlay(self) -> str:
         """The HTML overlay of this player: time, phase, gait-cycle %, device support, legend (:mod:`.overlay`)."""
