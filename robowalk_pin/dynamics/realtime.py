@@ -39,6 +39,8 @@ __all__ = [
 
 def _as_contact(contact) -> tuple[bool, bool]:
     """``contact`` as (right, left) bools: a pair of bools or 0/1 numbers, else :class:`ParameterError`."""
+    if type(contact) is np.ndarray and contact.dtype == np.bool_ and contact.shape == (2,):  # a row of a gait's
+        return contact.tolist()  # contact array: the common case, 0.3 µs instead of 1.8
     if isinstance(contact, str | bytes) or not hasattr(contact, "__len__") or len(contact) != 2:
         raise ParameterError("contact", f"must be two booleans (right, left), got {contact!r}")
     out = []
@@ -50,6 +52,20 @@ def _as_contact(contact) -> tuple[bool, bool]:
         else:
             raise ParameterError("contact", f"must be two booleans (right, left), got {contact!r}")
     return out[0], out[1]
+
+
+def _compiled_entry(dispatcher, *args):
+    """The compiled overload of a numba ``dispatcher`` for these arguments' types, called without dispatch.
+
+    A numba dispatcher types every argument on each call (~0.1 µs an array); the overload's own entry point
+    unboxes them directly. Only for arguments whose types cannot change between calls (the controller's own
+    buffers, and states checked to be C-contiguous float64 (10,)); the dispatcher itself when the overload is
+    not compiled for exactly these types.
+    """
+    key = tuple(dispatcher.typeof_pyval(x) for x in args)
+    overload = dispatcher.overloads.get(key)
+    return dispatcher if overload is None else overload.entry_point
+
 
 class Controller:
     """Allocation-light per-frame motor torques for a human wearing RoboWalk.
@@ -101,6 +117,15 @@ class Controller:
         self._out = np.zeros(2)
         self._rows = (self._q[None], self._v[None], self._a[None])  # (1, 18) views of the worn state
         kernels.compile_kernels()
+        self._prepare = _compiled_entry(kernels.prepare, *self._prepare_args(self._q[:10], self._v[:10],
+                                                                             self._a[:10]))
+        self._motor_torques = _compiled_entry(kernels.motor_torques, np.zeros(18), self._geo, self._points, True,
+                                              False, self._params, self._out)
+
+    def _prepare_args(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple:
+        """The arguments of :func:`~robowalk_pin.dynamics.realtime_kernels.prepare` for the human state."""
+        return (*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
+                self._scratch, self._points, self._geo)
 
     def step(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, contact) -> np.ndarray:
         """Motor torques (right, left) [N·m] for the human state (q, q̇, q̈) (10,) and stance ``contact`` (2,).
@@ -115,21 +140,21 @@ class Controller:
             UnreachablePoseError: a leg's knee loop or transmission cannot close at this state, or a roller
                 runs off the rail.
         """
-        if not (type(q) is np.ndarray and q.shape == _SHAPE and q.dtype == _F64):
+        if not (type(q) is np.ndarray and q.shape == _SHAPE and q.dtype == _F64 and q.flags.c_contiguous):
             q = _as_state(q, "q")
-        if not (type(v) is np.ndarray and v.shape == _SHAPE and v.dtype == _F64):
+        if not (type(v) is np.ndarray and v.shape == _SHAPE and v.dtype == _F64 and v.flags.c_contiguous):
             v = _as_state(v, "v")
-        if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64):
+        if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64 and a.flags.c_contiguous):
             a = _as_state(a, "a")
-        status = kernels.prepare(*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
-                                 self._scratch, self._points, self._geo)
+        status = self._prepare(*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
+                               self._scratch, self._points, self._geo)
         if status:
             what = ("knee loop cannot close", "transmission cannot close",
                     "roller runs off the rail")[(status - 1) // 2]
             raise UnreachablePoseError(f"the {'right' if status % 2 else 'left'} device leg's {what} at this state")
         right, left = _as_contact(contact)
         b = pin.rnea(self._wm, self._wd, self._q, self._v, self._a)
-        kernels.motor_torques(b, self._geo, self._points, right, left, self._params, self._out)
+        self._motor_torques(b, self._geo, self._points, right, left, self._params, self._out)
         return self._out
 
 
