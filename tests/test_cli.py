@@ -184,3 +184,18 @@ def test_installed_entry_point_subcommands(argv, tmp_path):
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip()
+
+
+@pytest.mark.parametrize("argv", [
+    ["compare", "--support", "0.25", "--no-figures", "--out", "x"], ["motor", "--spec", "m.toml"],
+    ["batch", "a.mot", "--jobs", "2"], ["design", "--out", "d"], ["play", "--html", "p.html"],
+    ["--debug", "id", "m.osim", "g.mot", "--grf", "f.mot", "--strict"], ["osim", "m.osim", "--force"],
+    ["verify", "--no-engines"]])
+def test_the_parser_of_one_subcommand_parses_as_the_whole_parser(argv):
+    """main() builds only the named subcommand's arguments; the command line must parse the same."""
+    from robowalk_pin.cli import _COMMANDS, get_parser
+
+    whole = get_parser()
+    assert tuple(whole._subparsers._group_actions[0].choices) == _COMMANDS
+    command = next(w for w in argv if not w.startswith("-"))
+    assert vars(get_parser(command).parse_args(argv)) == vars(whole.parse_args(argv))

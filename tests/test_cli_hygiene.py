@@ -78,7 +78,7 @@ def test_internal_error_is_one_line_exit_3_and_traceback_with_debug(tmp_path, ca
 
     monkeypatch.setattr(cli, "_cmd_compare", broken)
     parser = cli.get_parser
-    monkeypatch.setattr(cli, "get_parser", lambda: _with_compare(parser(), broken))
+    monkeypatch.setattr(cli, "get_parser", lambda command=None: _with_compare(parser(command), broken))
     assert main(["compare", "--out", str(tmp_path / "r")]) == 3
     line = _one_line_error(capsys.readouterr().err, "compare")
     assert "internal error: ZeroDivisionError" in line and "--debug" in line

@@ -162,13 +162,17 @@ def test_a_short_comparison_needs_no_numba_nor_plotting():
 
 
 def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
-    """``robowalk id`` with plates filters and differentiates in NumPy (motion/iir.py, motion/bspline.py)."""
+    """``robowalk id`` with plates filters and differentiates in NumPy (motion/iir.py, motion/bspline.py).
+
+    Nor what only its start-up would pay for: ``numpy.ma`` (np.median's first call; ``robowalk_pin._stats``),
+    ``tomllib`` (no TOML is read), ``uuid`` and ``difflib``.
+    """
     d = data_dir
     code = (f"from robowalk_pin.cli import main\nassert main(['id', {str(d / 'subject01.osim')!r}, "
             f"{str(d / 'subject01_walk_IK.mot')!r}, '--grf', {str(d / 'subject01_walk_grf.mot')!r}, '--loads', "
             f"{str(d / 'subject01_walk_grf.xml')!r}, '--out', {str(tmp_path / 'id')!r}]) == 0")
     mods = set(_imported_after(code))
-    assert not {"scipy", "numba", "matplotlib", "opensim"} & mods
+    assert not {"scipy", "numba", "matplotlib", "opensim", "numpy.ma", "tomllib", "uuid", "difflib"} & mods
 
 
 def test_the_built_in_gait_needs_no_scipy():

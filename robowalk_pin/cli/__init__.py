@@ -12,7 +12,6 @@ import argparse
 import sys
 import traceback
 from collections.abc import Callable
-from fractions import Fraction
 
 from ._types import _cutoff, _non_negative_int, _positive_float, _positive_int, _support
 from .batch import add_arguments as add_batch_arguments
@@ -20,6 +19,13 @@ from .commands import _cmd_compare, _cmd_id, _cmd_motor, _cmd_osim, _cmd_play, _
 from .design import add_arguments as add_design_arguments
 
 __all__ = ["get_parser", "main"]
+
+
+def _fraction(x: float) -> str:
+    """``x`` as the simplest fraction within 1/1000 (the --support default reads 1/3), imported when asked."""
+    from fractions import Fraction
+
+    return str(Fraction(x).limit_denominator(1000))
 
 
 def _add_trial_arguments(p: argparse.ArgumentParser, report: bool = True) -> None:
@@ -48,7 +54,7 @@ def _add_trial_arguments(p: argparse.ArgumentParser, report: bool = True) -> Non
                    "butterworth without)")
     p.add_argument("--support", type=_support, default=d.support, metavar="P",
                    help="fraction of body weight the seat carries through a stance leg, in [0, 1) "
-                   f"(default {Fraction(d.support).limit_denominator(1000)})")
+                   f"(default {_fraction(d.support)})")
     p.add_argument("--strategy", choices=STRATEGIES, default=d.strategy,
                    help="support strategy: the paper's ON-in-stance/OFF-in-swing, or the same with the motor "
                    f"saturating at --max-torque (default: {d.strategy})")
@@ -97,8 +103,13 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see '{self.prog} --help')\n")
 
 
-def get_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``robowalk`` (separate from :func:`main` for testing and docs)."""
+def get_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``robowalk`` (separate from :func:`main` for testing and docs).
+
+    ``command``: give only this subcommand its arguments (the others keep their name and help, so ``--help``
+    lists them all); a command line parses the same, in a third of the time (:func:`main` passes the word
+    that names the subcommand). None: every subcommand complete.
+    """
     from ..choices import DSP_METHODS
     from ..pipeline.trial import TrialOptions
 
@@ -124,18 +135,19 @@ def get_parser() -> argparse.ArgumentParser:
         "report figures (PNG; PDF with --pdf) into --out. Exit 1 if a self-check fails (or, with --strict, the motor "
         "check).",
     )
-    _add_trial_arguments(cmp_)
-    cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
-    cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
-                      help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
-                      "PASS/FAIL line, summary key motor_check; motor_torque_speed.png draws its envelope")
-    cmp_.add_argument("--events", default=None, metavar="FILE", help=EVENTS_HELP)
-    cmp_.add_argument("--per-kg", action="store_true",
-                      help="strides.csv and the figures in N·m/kg and %% of body weight (default N·m and N)")
-    cmp_.add_argument("--strict", action="store_true",
-                      help="exit 1 when an input is implausible (a warning) or, with --motor-spec, the motor check "
-                      "fails")
-    cmp_.set_defaults(func=_cmd_compare)
+    if command in (None, "compare"):  # the other subcommands: their name and help only
+        _add_trial_arguments(cmp_)
+        cmp_.add_argument("--json", action="store_true", help="print summary.json to stdout instead of the table")
+        cmp_.add_argument("--motor-spec", default=None, metavar="FILE",
+                          help="also check the motors against this motor + gearbox TOML (as `robowalk motor`): one "
+                          "PASS/FAIL line, summary key motor_check; motor_torque_speed.png draws its envelope")
+        cmp_.add_argument("--events", default=None, metavar="FILE", help=EVENTS_HELP)
+        cmp_.add_argument("--per-kg", action="store_true",
+                          help="strides.csv and the figures in N·m/kg and %% of body weight (default N·m and N)")
+        cmp_.add_argument("--strict", action="store_true",
+                          help="exit 1 when an input is implausible (a warning) or, with --motor-spec, the motor check "
+                          "fails")
+        cmp_.set_defaults(func=_cmd_compare)
 
     mot = sub.add_parser(
         "motor",
@@ -144,9 +156,11 @@ def get_parser() -> argparse.ArgumentParser:
         "against the motor + gearbox envelope of --spec (a TOML file; default: the shipped example). Prints "
         "PASS/FAIL with margins and writes motor_check.png (paper Fig. 13) into --out. Exit 1 on FAIL.",
     )
-    _add_trial_arguments(mot)
-    mot.add_argument("--spec", default=None, metavar="FILE", help="motor specification TOML (default: shipped example)")
-    mot.set_defaults(func=_cmd_motor)
+    if command in (None, "motor"):  # the other subcommands: their name and help only
+        _add_trial_arguments(mot)
+        mot.add_argument("--spec", default=None, metavar="FILE",
+                         help="motor specification TOML (default: shipped example)")
+        mot.set_defaults(func=_cmd_motor)
 
     bat = sub.add_parser(
         "batch",
@@ -157,7 +171,8 @@ def get_parser() -> argparse.ArgumentParser:
         "keys flattened with dots) and DIR/errors.csv (trial, error_type, message). Trials whose results are "
         "complete are skipped unless --force. Exit 1 if any trial failed or failed its self-checks.",
     )
-    add_batch_arguments(bat)
+    if command in (None, "batch"):  # the other subcommands: their name and help only
+        add_batch_arguments(bat)
 
     dsg = sub.add_parser(
         "design",
@@ -168,8 +183,9 @@ def get_parser() -> argparse.ArgumentParser:
         "the motor envelope of --motor-spec). Writes best.toml (use as compare --device), candidates.csv, design.json "
         "and pareto.png into --out. Exit 1 if no feasible design was found or the best fails a self-check.",
     )
-    _add_trial_arguments(dsg)
-    add_design_arguments(dsg)
+    if command in (None, "design"):  # the other subcommands: their name and help only
+        _add_trial_arguments(dsg)
+        add_design_arguments(dsg)
 
     ply = sub.add_parser(
         "play",
@@ -181,13 +197,14 @@ def get_parser() -> argparse.ArgumentParser:
         "with a panel showing the time, the support phase, each side's stance/swing and %% of its gait cycle, the "
         "device's support ON/OFF and the legend of the arrows. The animation loops (see --repetitions).",
     )
-    _add_trial_arguments(ply, report=False)
-    ply.add_argument("--html", default=None, metavar="FILE", help="write a self-contained HTML animation to FILE")
-    ply.add_argument("--repetitions", type=_non_negative_int, default=0, metavar="N",
-                     help="play the animation N times (default 0: loop until closed)")
-    ply.add_argument("--no-device", action="store_true", help="show the human alone")
-    ply.add_argument("--open", action="store_true", help="live: open the URL in the default browser")
-    ply.set_defaults(func=_cmd_play)
+    if command in (None, "play"):  # the other subcommands: their name and help only
+        _add_trial_arguments(ply, report=False)
+        ply.add_argument("--html", default=None, metavar="FILE", help="write a self-contained HTML animation to FILE")
+        ply.add_argument("--repetitions", type=_non_negative_int, default=0, metavar="N",
+                         help="play the animation N times (default 0: loop until closed)")
+        ply.add_argument("--no-device", action="store_true", help="show the human alone")
+        ply.add_argument("--open", action="store_true", help="live: open the URL in the default browser")
+        ply.set_defaults(func=_cmd_play)
 
     idp = sub.add_parser(
         "id",
@@ -200,34 +217,36 @@ def get_parser() -> argparse.ArgumentParser:
         "Always writes inverse_dynamics.sto in OpenSim's format and column names; the pelvis columns are the "
         "residual forces and moments. The solve runs on the time the motion, --start/--end and the plates share.",
     )
-    idp.add_argument("model", help="human model: an OpenSim .osim, our .urdf or .toml, or 'paper'")
-    idp.add_argument("motion", help="coordinates (.mot/.sto, e.g. OpenSim IK output) or .csv")
-    idp.add_argument("--grf", default=None, metavar="GRF.mot", help="force-plate file (OpenSim .mot)")
-    idp.add_argument("--loads", default=None, metavar="LOADS.xml", help="OpenSim ExternalLoads .xml (with --grf)")
-    idp.add_argument("--lowpass", type=_cutoff, default=6.0, metavar="HZ",
-                     help="low-pass cut-off for the coordinates [Hz], or 'none' (default 6, as OpenSim's ID setup)")
-    idp.add_argument("--filter", choices=("opensim", "butterworth"), default="opensim",
-                     help="coordinate filter: 'opensim' (3rd-order Butterworth forward-backward after half-length "
-                     "point-symmetric padding, as OpenSim's ID tool; default) or 'butterworth' (4th order)")
-    idp.add_argument("--dsp", choices=DSP_METHODS, default=TrialOptions().dsp,
-                     help="without --grf: double-support distribution (default: smooth)")
-    idp.add_argument("--sagittal", action="store_true",
-                     help="with an .osim and plates: solve our 10-coordinate sagittal human (the out-of-plane "
-                     "coordinates held, the plates' loads projected on the plane) instead of the full 3-D model")
-    idp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
-                     help="sagittal model of an .osim: hold a non-sagittal coordinate at VALUE [rad or m] "
-                     "(repeatable; default 0)")
-    idp.add_argument("--match-opensim", action="store_true",
-                     help="full 3-D: differentiate the rotation axes of a CustomJoint whose coordinate drives "
-                     "several rotations (e.g. a walker knee) as OpenSim's Simbody does, instead of exactly "
-                     "(reproduces OpenSim's output to ~0.04 %% of peak; the exact default differs by up to ~0.4 %%)")
-    idp.add_argument("--start", type=float, default=None, metavar="S", help="first time to solve [s]")
-    idp.add_argument("--end", type=float, default=None, metavar="S", help="last time to solve [s]")
-    idp.add_argument("--reference", default=None, metavar="ID.sto",
-                     help="an OpenSim ID output to compare with: RMS difference per coordinate in %% of its peak")
-    idp.add_argument("--strict", action="store_true", help="exit 1 when an input is implausible (a warning)")
-    idp.add_argument("--out", default="robowalk_id", metavar="DIR", help="output directory (default ./robowalk_id)")
-    idp.set_defaults(func=_cmd_id)
+    if command in (None, "id"):  # the other subcommands: their name and help only
+        idp.add_argument("model", help="human model: an OpenSim .osim, our .urdf or .toml, or 'paper'")
+        idp.add_argument("motion", help="coordinates (.mot/.sto, e.g. OpenSim IK output) or .csv")
+        idp.add_argument("--grf", default=None, metavar="GRF.mot", help="force-plate file (OpenSim .mot)")
+        idp.add_argument("--loads", default=None, metavar="LOADS.xml", help="OpenSim ExternalLoads .xml (with --grf)")
+        idp.add_argument("--lowpass", type=_cutoff, default=6.0, metavar="HZ",
+                         help="low-pass cut-off for the coordinates [Hz], or 'none' (default 6, as OpenSim's ID setup)")
+        idp.add_argument("--filter", choices=("opensim", "butterworth"), default="opensim",
+                         help="coordinate filter: 'opensim' (3rd-order Butterworth forward-backward after half-length "
+                         "point-symmetric padding, as OpenSim's ID tool; default) or 'butterworth' (4th order)")
+        idp.add_argument("--dsp", choices=DSP_METHODS, default=TrialOptions().dsp,
+                         help="without --grf: double-support distribution (default: smooth)")
+        idp.add_argument("--sagittal", action="store_true",
+                         help="with an .osim and plates: solve our 10-coordinate sagittal human (the out-of-plane "
+                         "coordinates held, the plates' loads projected on the plane) instead of the full 3-D model")
+        idp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
+                         help="sagittal model of an .osim: hold a non-sagittal coordinate at VALUE [rad or m] "
+                         "(repeatable; default 0)")
+        idp.add_argument("--match-opensim", action="store_true",
+                         help="full 3-D: differentiate the rotation axes of a CustomJoint whose coordinate drives "
+                         "several rotations (e.g. a walker knee) as OpenSim's Simbody does, instead of exactly "
+                         "(reproduces OpenSim's output to ~0.04 %% of peak; the exact default differs by up to "
+                         "~0.4 %%)")
+        idp.add_argument("--start", type=float, default=None, metavar="S", help="first time to solve [s]")
+        idp.add_argument("--end", type=float, default=None, metavar="S", help="last time to solve [s]")
+        idp.add_argument("--reference", default=None, metavar="ID.sto",
+                         help="an OpenSim ID output to compare with: RMS difference per coordinate in %% of its peak")
+        idp.add_argument("--strict", action="store_true", help="exit 1 when an input is implausible (a warning)")
+        idp.add_argument("--out", default="robowalk_id", metavar="DIR", help="output directory (default ./robowalk_id)")
+        idp.set_defaults(func=_cmd_id)
 
     osp = sub.add_parser(
         "osim",
@@ -236,13 +255,14 @@ def get_parser() -> argparse.ArgumentParser:
         "coordinates). Writes <name>.urdf (exact geometry, usable as --model) and <name>.toml (approximate "
         "parameters) into --out and prints the import report (lumped bodies, held coordinates, knee translation).",
     )
-    osp.add_argument("model", help="OpenSim .osim file")
-    osp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
-                     help="hold a non-sagittal coordinate at VALUE [rad or m] (repeatable; default 0)")
-    osp.add_argument("--out", default=".", metavar="DIR", help="output directory (default: current)")
-    osp.add_argument("--force", action="store_true", help="replace a <name>.urdf/.toml in --out that robowalk "
-                     "did not write")
-    osp.set_defaults(func=_cmd_osim)
+    if command in (None, "osim"):  # the other subcommands: their name and help only
+        osp.add_argument("model", help="OpenSim .osim file")
+        osp.add_argument("--hold", action="append", default=[], metavar="COORD=VALUE",
+                         help="hold a non-sagittal coordinate at VALUE [rad or m] (repeatable; default 0)")
+        osp.add_argument("--out", default=".", metavar="DIR", help="output directory (default: current)")
+        osp.add_argument("--force", action="store_true", help="replace a <name>.urdf/.toml in --out that robowalk "
+                         "did not write")
+        osp.set_defaults(func=_cmd_osim)
 
     ver = sub.add_parser(
         "verify",
@@ -253,15 +273,16 @@ def get_parser() -> argparse.ArgumentParser:
         "check momentum, energy and mass-matrix invariants, on wide sinusoids, random states and the default "
         "gait. Exit 1 if any comparison fails.",
     )
-    ver.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
-    ver.add_argument("--device", default=None, help="RoboWalk parameters: 'paper' (default) or a .toml file")
-    ver.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON to FILE")
-    ver.add_argument("--force", action="store_true", help="with --json: replace a FILE that is not a verify output")
-    ver.add_argument("--out", default=None, metavar="DIR",
-                     help="write the Fig. 11-style figures (torques overlaid, differences on a log scale) to DIR")
-    ver.add_argument("--pdf", action="store_true", help="with --out: PDF figures too")
-    ver.add_argument("--no-engines", action="store_true", help="skip the MuJoCo and OpenSim comparisons")
-    ver.set_defaults(func=_cmd_verify)
+    if command in (None, "verify"):  # the other subcommands: their name and help only
+        ver.add_argument("--model", default=None, help="human model: 'paper' (default), a parameter .toml or a .urdf")
+        ver.add_argument("--device", default=None, help="RoboWalk parameters: 'paper' (default) or a .toml file")
+        ver.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON to FILE")
+        ver.add_argument("--force", action="store_true", help="with --json: replace a FILE that is not a verify output")
+        ver.add_argument("--out", default=None, metavar="DIR",
+                         help="write the Fig. 11-style figures (torques overlaid, differences on a log scale) to DIR")
+        ver.add_argument("--pdf", action="store_true", help="with --out: PDF figures too")
+        ver.add_argument("--no-engines", action="store_true", help="skip the MuJoCo and OpenSim comparisons")
+        ver.set_defaults(func=_cmd_verify)
     return parser
 
 
@@ -271,6 +292,9 @@ def get_parser() -> argparse.ArgumentParser:
 #: 130 interrupted.
 EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 2, 3, 130
 
+
+#: The subcommands (the parser's order).
+_COMMANDS = ("compare", "motor", "batch", "design", "play", "id", "osim", "verify")
 
 #: Commands whose work runs the compiled kernels.
 _COMPUTING = ("compare", "motor", "play", "id", "verify", "batch", "design")
@@ -306,8 +330,10 @@ def main(argv: list[str] | None = None) -> int:
     """
     from ..errors import RobowalkError, one_line
 
-    parser = get_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    named = next((w for w in words if not w.startswith("-")), None)  # the top level's options take no value
+    parser = get_parser(named if named in _COMMANDS else None)
+    args = parser.parse_args(words)
     if args.command in _COMPUTING:  # say so on stderr when the first computation compiles the kernels
         from ..multibody.kernels import announce_compilation
 

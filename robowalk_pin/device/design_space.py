@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from .._stats import median
 from ..choices import DESIGN_OBJECTIVES
 from ..errors import ContactError, ModelFileError, ParameterError, RobowalkError
 from ..io.toml_file import located, read_toml
@@ -380,7 +381,7 @@ def derive_coupler(params: RoboWalkParams, knee_angle: np.ndarray) -> float:
     Raises:
         ParameterError: c comes within the crank's length of the motor axis (no such coupler).
     """
-    k = float(np.median(knee_angle))
+    k = float(median(knee_angle))
     lam = params.lever_angle - k
     c = params.lever_length * np.array([math.sin(lam), math.cos(lam)])
     dist2 = float(np.sum((c - params.motor_point) ** 2))

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._stats import median, percentile
 from ..human.model import HumanModel
 from ..motion.gait import Gait
 from .measured_device import PLATE_CONTACT_N
@@ -104,13 +105,13 @@ def plate_warnings(human: HumanModel, gait: Gait, loads: dict[str, tuple[np.ndar
             continue
         own = np.abs(p[on, 0] - P[on, 4 + k, 0])
         other = np.abs(p[on, 0] - P[on, 5 - k, 0])
-        reach = float(np.percentile(own, 95))
+        reach = float(percentile(own, 95))
         if reach > COP_REACH_M:
             out.append(f"{source}: the centre of pressure on {body} lies {reach:.3g} m from that foot (95th "
                        f"percentile; expected under it, < {COP_REACH_M} m): CoP in mm, or plates of another trial?")
             continue
         lowest = np.minimum(P[on, 2 * k, 2], P[on, 2 * k + 1, 2])
-        above = float(np.percentile(lowest - p[on, 1], 95))
+        above = float(percentile(lowest - p[on, 1], 95))
         if above > FOOT_ABOVE_M:
             out.append(f"{source}: {body} is {above:.3g} m above the plate that loads it (95th percentile; "
                        f"expected < {FOOT_ABOVE_M} m): plates of another trial, or the motion offset?")
@@ -141,7 +142,7 @@ def residual_warnings(force: np.ndarray, moment: np.ndarray, weight: float, sour
         norm = norm[np.isfinite(norm)]
         if norm.size == 0:
             continue
-        share = float(np.median(norm)) / weight
+        share = float(median(norm)) / weight
         if share > limit:
             out.append(f"{source}: the pelvis residual {name} is {share:.3g} {unit} on the median frame (expected "
                        f"< {limit} {unit}): the plates and the motion disagree (plates time-shifted, scaled, of "

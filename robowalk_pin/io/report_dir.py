@@ -21,7 +21,6 @@ import os
 import shutil
 import sys
 import tempfile
-import uuid
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
@@ -291,7 +290,7 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
             os.chmod(staging, _dir_mode(out))  # mkdtemp makes it 0o700
             mark_report_dir(staging, command)
             yield staging
-            write_manifest(staging, f"{os.getpid()}-{uuid.uuid4().hex}")
+            write_manifest(staging, f"{os.getpid()}-{os.urandom(16).hex()}")
             _carry_user_files(target, staging)
             _fsync_tree(staging)
             if target.exists() and _exchange(staging, target):
@@ -299,7 +298,7 @@ def replace_report(path: str | os.PathLike[str], command: str) -> Iterator[Path]
             else:
                 old = None
                 if target.exists():
-                    old = parent / f".{target.name}{OLD_INFIX}{os.getpid()}-{uuid.uuid4().hex[:8]}"
+                    old = parent / f".{target.name}{OLD_INFIX}{os.getpid()}-{os.urandom(4).hex()}"
                     os.rename(target, old)
                 os.rename(staging, target)
                 if old is not None:

@@ -9,7 +9,6 @@ monotonicity (see :mod:`robowalk_pin.motion.filtering`).
 
 from __future__ import annotations
 
-import difflib
 import os
 import re
 from collections.abc import Iterable, Iterator, Sequence
@@ -41,6 +40,8 @@ def suggest(name: str, options: Sequence[str]) -> str:
     lowered: dict[str, str] = {}
     for option in options:
         lowered.setdefault(option.lower(), option)
+    import difflib  # only for an error message
+
     close = difflib.get_close_matches(name.lower(), list(lowered), n=3, cutoff=0.6)
     if not close:
         return ""

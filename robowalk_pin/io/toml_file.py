@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import re
-import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -44,6 +43,8 @@ def read_toml(path: str | Path, what: str) -> tuple[dict[str, Any], str]:
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise ModelFileError(where, None, f"{what} is not UTF-8 text: {exc.reason}", line=line) from None
+    import tomllib  # at first use: a command that reads no TOML does not pay its import
+
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:

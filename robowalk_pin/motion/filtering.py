@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._stats import median
 from ..errors import GaitDataError
 from . import bspline, iir
 
@@ -165,7 +166,7 @@ def sampling_rate_warning(time, source: str = "<time>") -> str | None:
     t = np.asarray(time, dtype=float)
     if t.size < 2:
         return None
-    dt = float(np.median(np.diff(t)))
+    dt = float(median(np.diff(t)))
     if not np.isfinite(dt) or dt <= 0:
         return None
     rate = 1.0 / dt

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._stats import median
 from ..conventions import COORDINATES, OPENSIM_COORDINATES
 from ..errors import DataFileError, DataWarning, GaitDataError
 from ..io.csv_table import read_csv_table, write_csv
@@ -106,7 +107,7 @@ class Gait:
     @property
     def dt(self) -> float:
         """Median sample period [s]."""
-        return float(np.median(np.diff(self.time)))
+        return float(median(np.diff(self.time)))
 
     def column(self, name: str) -> np.ndarray:
         """Q column ``name`` (one of :data:`COORDINATES`)."""

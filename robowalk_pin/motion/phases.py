@@ -43,6 +43,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from .._stats import median, percentile
 from ..errors import GaitDataError, ParameterError
 
 __all__ = [
@@ -87,10 +88,10 @@ _LAST_PLAN: tuple | None = None
 def _dsp_plan(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
     trailing = np.full(time.size, -1, dtype=int)
     progress = np.full(time.size, np.nan)
-    dt = float(np.median(np.diff(time))) if time.size > 1 else 0.0
+    dt = float(median(np.diff(time))) if time.size > 1 else 0.0
     intervals = support_intervals(phase, Phase.DSP)
     complete = [(a, b) for a, b in intervals if a > 0 and b < time.size]
-    typical = float(np.median([time[b - 1] - time[a] + dt for a, b in complete])) if complete else None
+    typical = float(median([time[b - 1] - time[a] + dt for a, b in complete])) if complete else None
     truncated: list[int] = []
     for a, b in intervals:
         before = int(phase[a - 1]) if a > 0 else None
@@ -249,13 +250,13 @@ def contact_thresholds(heights: np.ndarray, speeds: np.ndarray, ground: float | 
     heights = np.asarray(heights, dtype=float)
     speeds = np.asarray(speeds, dtype=float)
     low, slow = heights.min(axis=1), speeds.min(axis=1)
-    swing = float(np.percentile(speeds.max(axis=1), 90))
+    swing = float(percentile(speeds.max(axis=1), 90))
     speed = float(np.clip(SPEED_FRACTION * swing, *SPEED_BOUNDS))
     still = slow < STILL_FRACTION * swing
     if still.sum() < 3:  # no still frames: the slowest fifth of the trial
-        still = slow <= np.percentile(slow, 20)
-    floor = float(np.percentile(low[still], 25)) if ground is None else float(ground)
-    spread = float(np.percentile(low[still], 95) - np.percentile(low[still], 5))
+        still = slow <= percentile(slow, 20)
+    floor = float(percentile(low[still], 25)) if ground is None else float(ground)
+    spread = float(percentile(low[still], 95) - percentile(low[still], 5))
     return ContactThresholds(floor, float(np.clip(spread + HEIGHT_MARGIN, *HEIGHT_BOUNDS)), speed, swing)
 
 
@@ -300,7 +301,7 @@ def contacts_from_kinematics(time: np.ndarray, heights: np.ndarray, speeds: np.n
         raise GaitDataError("contact-point heights and speeds must be finite")
     if heights.shape[0] == 0:
         return np.zeros((0, 2), dtype=bool)
-    dt = float(np.median(np.diff(time))) if len(time) > 1 else 1.0
+    dt = float(median(np.diff(time))) if len(time) > 1 else 1.0
     n_min = max(1, int(round(min_duration / dt)))
     out = []
     for k in range(2):

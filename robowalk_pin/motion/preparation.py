@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._stats import median, percentile
 from ..human.model import HumanModel
 from .floating_base import estimate_floating_base
 from .gait import Gait
@@ -39,7 +40,7 @@ def ground_height(heights: np.ndarray) -> float:
 
     The 1st percentile over frames of the lowest point: robust to a few frames of marker noise below the floor.
     """
-    return float(np.percentile(np.asarray(heights).reshape(len(heights), -1).min(axis=1), 1.0))
+    return float(percentile(np.asarray(heights).reshape(len(heights), -1).min(axis=1), 1.0))
 
 
 def belt_speed(heights: np.ndarray, vx: np.ndarray, tolerance: float = 0.2) -> float:
@@ -58,7 +59,7 @@ def belt_speed(heights: np.ndarray, vx: np.ndarray, tolerance: float = 0.2) -> f
     flat_h = heights.reshape(n, -1)
     lowest = np.argmin(flat_h, axis=1)
     v = vx.reshape(n, -1)[np.arange(n), lowest]
-    belt = float(np.median(v))
+    belt = float(median(v))
     return belt if abs(belt) > tolerance else 0.0
 
 

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from .._stats import percentile
 from .style import new_figure, save_figure, style_axes
 
 __all__ = [
@@ -80,8 +81,8 @@ def plot_design_pareto(records: Sequence[Mapping[str, Any]], path: str | Path, d
     marks = [p for p in (_point(default), _point(best)) if p is not None]
     shown = np.vstack([feas[:, :2], np.array(marks).reshape(-1, 3)[:, :2]]) if feas.size or marks else infeas[:, :2]
     if shown.size:  # the feasible designs' range: near-singular infeasible ones reach 10⁶ N·m
-        ax.set_xlim(0.0, 1.1 * float(np.percentile(shown[:, 0], 99.5)) + 1.0)
-        ax.set_ylim(0.0, 1.1 * float(np.percentile(shown[:, 1], 99.5)) + 1.0)
+        ax.set_xlim(0.0, 1.1 * float(percentile(shown[:, 0], 99.5)) + 1.0)
+        ax.set_ylim(0.0, 1.1 * float(percentile(shown[:, 1], 99.5)) + 1.0)
     style_axes(ax, ylabel="peak ON motor torque [N·m]", xlabel="peak ON motor speed [rpm]")
     ax.set_title("RoboWalk design candidates" + (f" (objective: {objective})" if objective else ""), fontsize=11)
     ax.legend(fontsize=8, loc="upper right")

@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from .._stats import median, percentile
 from ..conventions import rotation_y
 from ..errors import GaitDataError, ModelFileError, ParameterError
 from ..io.atomic import atomic_write_text
@@ -176,7 +177,7 @@ class GaitPlayer:
                          if self.model.existFrame(f"exo_upper_{s}", pin.BODY) else None for s in "rl"]
         if ground_height is None:
             heights = human.frame_positions(self.q, ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l"))[:, :, 2]
-            ground_height = float(np.percentile(heights.min(axis=1), 1.0))
+            ground_height = float(percentile(heights.min(axis=1), 1.0))
         self.ground_height = float(ground_height)
         self.look_point = np.array([0.5 * (self.q[:, 0].min() + self.q[:, 0].max()), 0.0,
                                     self.ground_height + _LOOK_HEIGHT])
@@ -260,7 +261,7 @@ class GaitPlayer:
     @property
     def frame_rate(self) -> float:
         """The data's frame rate: 1 / median sample period [Hz] (30 for a single frame)."""
-        return 30.0 if self.n_frames < 2 else float(1.0 / np.median(np.diff(self.time)))
+        return 30.0 if self.n_frames < 2 else float(1.0 / median(np.diff(self.time)))
 
     def configuration(self, frame: int) -> np.ndarray:
         """Model configuration (18 with the device, else 10) of data frame ``frame``."""
