@@ -433,6 +433,32 @@ def test_transition_split(res_transition, res, kin, human):
     assert np.abs(r.system_newton_residual).max() <= 1e-8
 
 
+def test_transition_targets_follow_the_share_frame_by_frame(res_transition, human):
+    """support_targets on every double-support frame: the trailing leg s(τ)·pW, the other (1 − s)·pW, an
+    unknown trailing side pW/2 each (written out per frame here, against the vectorised function)."""
+    from robowalk_pin.device.seat_force import support_targets
+    from robowalk_pin.motion.phases import dsp_plan, transition_share
+
+    r = res_transition
+    trailing, progress, _ = dsp_plan(r.without.gait.time, r.without.phase)
+    trailing = trailing.copy()
+    trailing[np.flatnonzero(r.without.contact.all(axis=1))[::7]] = -1  # some frames of unknown side
+    got = support_targets(r.strategy, r.without.contact, human.weight, trailing, progress)
+    pw = SUPPORT * human.weight
+    for i in range(got.shape[0]):
+        on = r.without.contact[i]
+        if not on.any():
+            assert np.isnan(got[i]).all()
+        elif not on.all():
+            assert got[i, int(np.flatnonzero(on)[0])] == pw and np.isnan(got[i, ~on]).all()
+        elif trailing[i] < 0:
+            assert (got[i] == 0.5 * pw).all()
+        else:
+            k, s = int(trailing[i]), float(transition_share(float(progress[i])))
+            assert got[i, k] == pytest.approx(pw * s, abs=1e-12) and got[i, 1 - k] == pytest.approx(pw * (1 - s),
+                                                                                                     abs=1e-12)
+
+
 @pytest.fixture(scope="module")
 def limited(human, gait, res):
     peak_on = np.nanmax(np.where(np.isnan(res.seat.target), np.nan, np.abs(res.seat.motor_torque)))

@@ -121,14 +121,13 @@ def support_targets(strategy, contact: np.ndarray, weight: float, trailing: np.n
     both = contact.all(axis=1)
     if strategy.dsp_split == "equal" or trailing is None or progress is None:
         out[both] = 0.5 * pw
-    else:
-        for i in np.flatnonzero(both):
-            k = int(trailing[i])
-            if k < 0:
-                out[i] = 0.5 * pw
-                continue
-            s = float(transition_share(progress[i]))
-            out[i, k], out[i, 1 - k] = pw * s, pw * (1.0 - s)
+    else:  # the trailing leg takes s(τ) of p·W, the leading leg the rest; an unknown trailing side shares equally
+        rows = np.flatnonzero(both)
+        k = np.asarray(trailing, dtype=int)[rows]
+        out[rows[k < 0]] = 0.5 * pw
+        rows, k = rows[k >= 0], k[k >= 0]
+        s = transition_share(np.asarray(progress, dtype=float)[rows])
+        out[rows, k], out[rows, 1 - k] = pw * s, pw * (1.0 - s)
     return out
 
 
