@@ -114,6 +114,7 @@ def test_motor_figures_of_loaded_and_unloaded_legs(default):
     summary, result = default
     m = summary["motor"]
     assert m["off"]["peak_torque_Nm"] < 1e-9  # back-drivable: T_m = 0 in swing
+    assert m["off"]["speed_at_peak_torque_rpm"] is None  # the frame of a round-off "peak" means nothing
     assert m["on"]["peak_torque_Nm"] == pytest.approx(m["peak_torque_Nm"])
     assert m["on"]["speed_at_peak_torque_rpm"] < 5.0  # the loaded motor runs slowly at its peak
     assert m["off"]["peak_speed_rpm"] == pytest.approx(m["peak_speed_rpm"])  # the peak speed is the OFF leg's

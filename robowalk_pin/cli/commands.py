@@ -42,7 +42,9 @@ def _motor_state(d: dict, name: str) -> str:
     """One line of the motor figures of the ON or the OFF legs."""
     if d["peak_torque_Nm"] is None:
         return f"  {name}: never"
-    return (f"  {name}: peak {d['peak_torque_Nm']:.1f} N·m (at {d['speed_at_peak_torque_rpm']:.1f} rpm), peak speed "
+    at = d["speed_at_peak_torque_rpm"]
+    at = "no load" if at is None else f"at {at:.1f} rpm"
+    return (f"  {name}: peak {d['peak_torque_Nm']:.1f} N·m ({at}), peak speed "
             f"{d['peak_speed_rpm']:.1f} rpm (at {d['torque_at_peak_speed_Nm']:.1f} N·m), peak power "
             f"{d['peak_power_W']:.1f} W")
 

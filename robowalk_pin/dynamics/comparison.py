@@ -121,6 +121,11 @@ def shoe_loads_on_human(human: HumanModel, q: np.ndarray, shoe_wrench: np.ndarra
     return loads
 
 
+#: A motor torque below this [N·m] is round-off, not a load (an unloaded leg's T_m is ~1e-12): the frame of
+#: its peak defines no "speed at peak torque" (:meth:`ComparisonResult.motor_by_state` gives None).
+NEGLIGIBLE_TORQUE_NM = 1e-6
+
+
 @dataclass(frozen=True)
 class ComparisonResult:
     """Everything ``compare`` computed; arrays have time on axis 0.
@@ -239,7 +244,9 @@ class ComparisonResult:
 
         Per state: peak |T_m| [N·m], peak |speed| [rpm], peak |power| [W] over the frames and legs in
         that state, and the co-occurring points: the speed at the peak-torque frame and the torque at
-        the peak-speed frame (the same leg and frame).
+        the peak-speed frame (the same leg and frame). The speed at the peak torque is None when that peak
+        is below :data:`NEGLIGIBLE_TORQUE_NM` (an unloaded leg's torque is zero up to round-off, so the frame
+        of its "peak" is arbitrary: it moved between two kernels that agree to 1e-10).
         """
         on = ~np.isnan(self.seat.target)
         tm, rpm, pw = self.seat.motor_torque, self.seat.motor_speed_rpm, self.seat.motor_power
@@ -252,7 +259,8 @@ class ComparisonResult:
             t, r, p = np.where(mask, np.abs(tm), -1.0), np.where(mask, np.abs(rpm), -1.0), np.abs(pw)[mask]
             it, ir = np.unravel_index(np.argmax(t), t.shape), np.unravel_index(np.argmax(r), r.shape)
             out[name] = {"peak_torque_Nm": float(t[it]), "peak_speed_rpm": float(r[ir]), "peak_power_W": float(p.max()),
-                         "speed_at_peak_torque_rpm": float(abs(rpm[it])), "torque_at_peak_speed_Nm": float(abs(tm[ir]))}
+                         "speed_at_peak_torque_rpm": float(abs(rpm[it])) if t[it] > NEGLIGIBLE_TORQUE_NM else None,
+                         "torque_at_peak_speed_Nm": float(abs(tm[ir]))}
         return out
 
     def static_strut_torque(self) -> np.ndarray:
