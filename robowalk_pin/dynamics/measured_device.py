@@ -28,12 +28,16 @@ plate study uses, :mod:`robowalk_pin.verification.dsp_study`).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..conventions import PLATE_UNLOADED_N, SOLE_FRAMES
 from ..errors import GaitDataError
-from ..human.model import HumanModel
-from ..motion.gait import Gait
+
+if TYPE_CHECKING:  # annotations only: `robowalk id` on a 3-D model needs neither module
+    from ..human.model import HumanModel
+    from ..motion.gait import Gait
 
 __all__ = ["PLATE_CONTACT_N", "coupled_knee_torques", "human_newton_residual", "measured_sole_wrenches",
            "measured_with_device", "move_wrench"]

@@ -32,12 +32,16 @@ foot beside the plates for its first and last ~0.4 s):
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .._stats import median, percentile
-from ..human.model import HumanModel
-from ..motion.gait import Gait
 from .measured_device import PLATE_CONTACT_N
+
+if TYPE_CHECKING:  # annotations only: `robowalk id` on a 3-D model needs neither module
+    from ..human.model import HumanModel
+    from ..motion.gait import Gait
 
 __all__ = ["COP_REACH_M", "FOOT_ABOVE_M", "MEAN_FZ_RANGE", "RESIDUAL_FORCE_BW", "RESIDUAL_MOMENT_BW_M",
            "SWAPPED_FRACTION", "plate_force_warnings", "plate_warnings", "residual_warnings"]
