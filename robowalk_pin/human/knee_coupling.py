@@ -24,7 +24,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ..conventions import JOINT_COORDINATES, SIDES
-from ..io.osim.functions import evaluate_function
+from ..io.osim.functions import evaluate_orders
 from ..multibody.loading import load_pinocchio_model
 from ..multibody.tree import TreeKinematics
 
@@ -108,15 +108,12 @@ class CoupledKneeModel:
                   - imp.knee_translation_rate(theta - _H, side)[:, [0, 2]]) / (2 * _H)
             return T, d1, d2
         const, frame, axes, sign = fast
-        out = []
-        for order in (0, 1, 2):
-            acc = np.zeros((theta.size, 3))
-            for function, axis in axes:
-                vals = evaluate_function(function, sign * theta, order)
-                acc += (sign**order) * vals[:, None] * axis[None, :]
-            mapped = _map_rows(acc @ frame.T)
-            out.append(mapped + const if order == 0 else mapped)
-        return out[0], out[1], out[2]
+        acc = [np.zeros((theta.size, 3)) for _ in range(3)]
+        for function, axis in axes:  # f, f', f'' of each function from one interval search
+            for order, vals in enumerate(evaluate_orders(function, sign * theta, 2)):
+                acc[order] += (sign**order) * vals[:, None] * axis[None, :]
+        out = [_map_rows(a @ frame.T) for a in acc]
+        return out[0] + const, out[1], out[2]
 
     def _build_fast_path(self) -> None:
         """Precompute the knee translation as a sum of the CustomJoint's functions (see :meth:`_knee_terms`)."""
