@@ -281,13 +281,14 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
     # centre of pressure per foot in contact (NaN when Fz < 1 N) and the checks on it
     fz = F[..., 1]
     cop = np.where(contact, cop_from_wrench(F, soles, ground), np.nan)
-    lo = heel_toe[..., 0].min(axis=2) - 0.01
-    hi = heel_toe[..., 0].max(axis=2) + 0.01
+    heel, toe = heel_toe[:, :, 0], heel_toe[:, :, 1]  # (N, 2, 2) x, z of each foot's heel and toe
+    lo = np.minimum(heel[..., 0], toe[..., 0]) - 0.01  # elementwise: a reduction over an axis of 2 is slower
+    hi = np.maximum(heel[..., 0], toe[..., 0]) + 0.01
     with np.errstate(invalid="ignore"):
         outside = ~np.isnan(cop) & ((cop < lo) | (cop > hi))
     flags["negative_fz"] = np.flatnonzero((contact & (fz < -1.0)).any(axis=1))
     flags["cop_outside_foot"] = np.flatnonzero(outside.any(axis=1))
-    lowest = heel_toe[..., 1].min(axis=2) - ground  # (N, 2) lowest contact point of each foot above the ground
+    lowest = np.minimum(heel[..., 1], toe[..., 1]) - ground  # (N, 2) lowest contact point of each foot above ground
     flags["foot_off_ground"] = np.flatnonzero((contact & (lowest > FOOT_OFF_GROUND_M)).any(axis=1))
     flags["implausible_motion"] = implausible_motion(gait)
     for key in ("qp_fallback", "dsp_unknown_trailing"):
