@@ -54,10 +54,10 @@ def _continuity(res, mass: float, weight: float, inner: np.ndarray) -> tuple[flo
     return float(dtau), float(100.0 * dcop.max())
 
 
-def measure(human: rw.HumanModel, speed: float, dsp: str = "smooth") -> dict[str, float]:
+def measure(human: rw.HumanModel, speed: float, dsp: str = "smooth", transition: str = "linear") -> dict[str, float]:
     """The band quantities of the built-in gait at ``speed`` (right leg, strides inside the trial)."""
     gait = rw.normal_gait(human, speed=speed, cycles=4)
-    res = rw.inverse_dynamics(human, gait, dsp=dsp)
+    res = rw.inverse_dynamics(human, gait, dsp=dsp, transition=transition)
     mass, weight = human.total_mass, human.weight
     t = gait.time
     hs = np.array(gait.events.heel_strike["r"])
@@ -115,6 +115,10 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 
 #: (speed, quantity) the built-in gait does not meet yet (issue 18, open): each is a strict xfail, so
 #: the test fails as soon as one of them comes inside its band (then remove it from this list).
+#: The largest joint-moment step at 0.96 and 1.1 m/s is not in double support: it is the stance ankle's
+#: in the last single-support frame before the other heel strikes (0.19 / 0.22 N·m/kg at ~49 % of the
+#: cycle), where the whole body's CoP moves 12–13 mm in 10 ms under 1.2 BW (module docstring of
+#: :mod:`robowalk_pin.motion.normal_gait`); at 1.4 m/s it is the stance hip at ~46 % (0.44 N·m/kg).
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
@@ -160,6 +164,31 @@ def test_double_support_continuous_for_every_method(human, speed, dsp):
     print(f"\n{speed} m/s {dsp}: joint moment step {row['dsp_dtau']:.3f} N·m/kg, CoP step {row['dsp_dcop_cm']:.2f} cm")
     assert row["dsp_dtau"] <= BANDS["dsp_dtau"][1]
     assert row["dsp_dcop_cm"] <= BANDS["dsp_dcop_cm"][1]
+
+
+def test_cop_share_keeps_each_foot_cop_where_the_supports_leave_it(human):
+    """``transition="cop"``: the shares follow the whole body's CoP, so no foot's CoP has to move to balance it.
+
+    Checked against the single supports on either side: in the middle of each double support (τ in
+    0.25–0.75, inside the envelope) the trailing foot's CoP is still where its single support left it (within
+    1 mm), and every CoP step in double support stays under 1 cm at every speed (the linear share: 1.3–2.1 cm).
+    """
+    for speed in SPEEDS:
+        assert measure(human, speed, transition="cop")["dsp_dcop_cm"] <= 1.0, speed
+    gait = rw.normal_gait(human, speed=1.1, cycles=3)
+    res = rw.inverse_dynamics(human, gait, transition="cop")
+    dsp = res.phase == rw.Phase.DSP
+    starts = np.flatnonzero(dsp[1:] & ~dsp[:-1]) + 1
+    checked = 0
+    for a in starts:
+        e = a + int(np.argmax(~dsp[a:])) if (~dsp[a:]).any() else dsp.size
+        if e >= dsp.size or a == 0:
+            continue
+        trail = 0 if res.phase[a - 1] == rw.Phase.SSP_RIGHT else 1
+        mid = np.arange(a, e)[(np.arange(a, e) - a + 1) / (e - a + 1) > 0.25][: max(1, (e - a) // 2)]
+        assert np.max(np.abs(res.cop[mid, trail] - res.cop[a - 1, trail])) < 1e-3
+        checked += 1
+    assert checked >= 3
 
 
 if __name__ == "__main__":  # a quick look: python tests/test_normal_gait_bands.py

@@ -76,6 +76,9 @@ SMOOTH_MOMENT_POWER = 1.0
 #: Largest difference of a foot's F_x from the smooth distribution's in the QPs of ``min_norm`` and ``qp``, per
 #: newton of that foot's F_z (as a friction coefficient would: it opens with the load).
 QP_FX_SPAN = 0.1
+#: Fraction h of a double support at each end within which the ``"cop"`` transition's share is pinned towards
+#: 1 (start) and 0 (end): ``1 − τ/h ≤ s ≤ (1 − τ)/h`` (:func:`_cop_shares`).
+COP_SHARE_ENVELOPE = 0.2
 #: Half-width of a foot's CoP interval in the QPs of ``min_norm`` and ``qp``, per unit of its load share, as a
 #: fraction of the foot length (:func:`_cop_range`).
 QP_COP_SPAN = 0.35
@@ -200,7 +203,11 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
         friction: friction coefficient of the QP's cone.
         transition: shape of the smooth transition: ``"linear"`` (default: the trailing foot's share
             of the load falls linearly over double support, which matched the force plates of the
-            subject01 trial best, see :mod:`robowalk_pin.verification.dsp_study`) or ``"cosine"``.
+            subject01 trial best, see :mod:`robowalk_pin.verification.dsp_study`), ``"cosine"`` or ``"cop"``
+            (the share that puts the load-weighted mean of the nominal CoPs on the whole body's centre of
+            pressure, :func:`_cop_shares`: neither foot's CoP moves to balance the base; on the built-in gait
+            every CoP step in double support stays under 1 cm, but on subject01's plates its vertical
+            forces are 1.5–1.7 % BW further off than the linear share's). ``smooth`` only.
         known_forces: (N, 10) generalised forces of known external loads on the human, ``Σ J_eᵀ F_e``
             (e.g. RoboWalk's seat and shoe forces, eq. 15; :func:`generalized_forces`). They are
             moved to the left-hand side: ``b = M q̈ + h − Σ J_eᵀ F_e``. The gait must then carry its
@@ -306,6 +313,30 @@ def _shares(trailing: np.ndarray, progress: np.ndarray, transition: str = "linea
     return np.where((trailing == 0)[:, None], np.stack([s, 1 - s], axis=1), np.stack([1 - s, s], axis=1))
 
 
+def _cop_shares(b: np.ndarray, terms: HumanTerms, idx: np.ndarray, trail: np.ndarray, progress: np.ndarray,
+                nominal: np.ndarray, ground: float) -> np.ndarray:
+    """(M, 2) shares of ΣF_z that put the load-weighted mean of the nominal CoPs on the whole body's CoP.
+
+    With p the centre of pressure of the total ground wrench the motion needs (the base rows of ``b``, as one
+    wrench at the trailing sole point), c̄_t and c̄_l the trailing and leading nominal CoPs
+    (:func:`_nominal_cops`): ``s = (c̄_l − p)/(c̄_l − c̄_t)``, so ``s c̄_t + (1 − s) c̄_l = p`` and neither CoP
+    has to move to balance the base; kept within ``[1 − τ/h, (1 − τ)/h] ∩ [0, 1]`` (h =
+    :data:`COP_SHARE_ENVELOPE`), so the trailing foot carries everything at τ = 0 and nothing at τ = 1.
+    """
+    rows = np.arange(idx.size)
+    whole = solve_single_batch(b, terms.J[idx, trail])
+    p = cop_from_wrench(whole, terms.soles[idx, trail], ground, min_fz=0.0)
+    c_t, c_l = nominal[rows, trail], nominal[rows, 1 - trail]
+    gap = c_l - c_t
+    linear = 1.0 - progress
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(np.abs(gap) > 1e-6, (c_l - p) / gap, linear)
+    s = np.where(np.isfinite(s), s, linear)
+    h = COP_SHARE_ENVELOPE
+    s = np.clip(np.clip(s, 1.0 - progress / h, (1.0 - progress) / h), 0.0, 1.0)
+    return np.where((trail == 0)[:, None], np.stack([s, 1 - s], axis=1), np.stack([1 - s, s], axis=1))
+
+
 def _min_norm(b: np.ndarray, J: np.ndarray, F: np.ndarray, idx: np.ndarray, weights: np.ndarray | None = None) -> None:
     if idx.size:
         F[idx, 0], F[idx, 1] = solve_min_norm_batch(b[idx], J[idx, 0], J[idx, 1], weights)
@@ -327,7 +358,10 @@ def _smooth(b: np.ndarray, terms: HumanTerms, F: np.ndarray, idx: np.ndarray, tr
     if not idx.size:
         return
     nominal = _nominal_cops(terms, F, idx, trailing, progress, ground, phase)
-    s = _shares(trailing[idx], progress[idx], transition)
+    if transition == "cop":
+        s = _cop_shares(b[idx], terms, idx, trailing[idx], progress[idx], nominal, ground)
+    else:
+        s = _shares(trailing[idx], progress[idx], transition)
     com = terms.com[idx][:, [0, 2]]
     F[idx, 0], F[idx, 1] = solve_shared_batch(b[idx], terms.J[idx, 0], terms.J[idx, 1], s[:, 0], nominal,
                                               terms.soles[idx], com, ground, SMOOTH_MOMENT_POWER)

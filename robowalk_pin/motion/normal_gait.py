@@ -61,14 +61,17 @@ ch. 4–6: peak ankle plantarflexor moment 1.2–1.8 N·m/kg at 40–55 %, an ea
 moment, hip extensor then flexor moments of 0.3–1.2 N·m/kg, vertical ground-reaction peaks
 1.0–1.3 BW with a 0.6–0.9 BW trough).
 
-Known limitations (measured by ``tests/test_normal_gait_bands.py``, paper subject, ``smooth`` double
-support): at 0.8 m/s every band is met; at the default 0.96 m/s and at 1.1 m/s every band but
-continuity (joint moments step by up to 0.19 / 0.22 N·m/kg between 10 ms frames, band 0.15: the
-trailing ankle unloads within the 12 % double support). At 1.4 m/s this model's legs (0.85 m hip to
-sole) need a long step, and the ground-reaction peaks would pass 1.3 BW before the stance knee could
-straighten: it stays flexed (32° in loading response), the ankle peak is 1.83 N·m/kg, the early-stance
-hip extensor moment 1.76 N·m/kg and the second ground-reaction peak 1.41 BW. The ankle is dorsiflexed at
-toe off (~+13° at 0.96 m/s; normal walking is plantarflexed there).
+Known limitations (``tests/test_normal_gait_bands.py``, paper subject, ``smooth``): 0.8 m/s meets every band;
+0.96 and 1.1 m/s every band but continuity. Their largest moment step (0.19 / 0.22 N·m/kg per 10 ms, band
+0.15) is the stance ankle's in the last single-support frame before the other heel strikes: the whole
+body's CoP moves 12–13 mm in that frame under 1.2 BW. The linear share needs the CoP to jump from ~0.2 m/s
+(rolling over the foot) to ~3.3 m/s (across the step) at heel strike; a band-limited motion cannot, so the
+passes leave a spread corner and ±8 mm ringing just before it. Delaying or smoothing the planned corner moves
+the step into double support (the foot CoPs must then shift to balance the base); ``transition="cop"``
+(:func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`) removes that shift (CoP steps < 1 cm) but not this
+single-support step. At 1.4 m/s (0.85 m legs, long steps) the stance knee stays flexed (32° in loading
+response), ankle peak 1.83 N·m/kg, early hip extensor 1.76 N·m/kg, second GRF peak 1.41 BW, and the stance
+hip steps 0.44 N·m/kg at 46 % (the swing leg's upper harmonics, σ^0.3). The ankle is dorsiflexed at toe off.
 """
 
 from __future__ import annotations

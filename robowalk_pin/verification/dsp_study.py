@@ -17,10 +17,11 @@ On the subject01 trial (OpenSim Gait10dof18musc, its own model imported) single 
 and its error (~3 % BW) is the inconsistency of kinematics and plates (the pelvis residual of
 measured-load ID is of the same size); double support decides the ranking. A linear decay of the
 trailing foot's share beat the cosine decay, the torque QP and the minimum-norm solution in
-vertical force. Prescribing the lighter foot at its lowest point, with its force pointing at the
-centre of mass, halved the centre-of-pressure and antero-posterior errors. That is the default
-(:func:`robowalk_pin.dynamics.inverse.inverse_dynamics`). It was chosen on this one trial, so check it on
-your own plates with this module.
+vertical force (and the share that follows the whole body's centre of pressure, ``"cop"``, by
+1.5–1.7 % BW per foot: 4.88 / 4.25 against 3.15 / 2.66). Prescribing the lighter foot at its lowest
+point, with its force pointing at the centre of mass, halved the centre-of-pressure and antero-posterior
+errors. That is the default (:func:`robowalk_pin.dynamics.inverse.inverse_dynamics`). It was chosen on this
+one trial, so check it on your own plates with this module.
 """
 
 from __future__ import annotations
@@ -40,7 +41,8 @@ __all__ = [
 
 #: (label, dsp, transition) of the methods compared.
 METHODS = (("smooth (linear)", "smooth", "linear"), ("smooth (cosine)", "smooth", "cosine"),
-           ("torque QP", "qp", "linear"), ("minimum norm (eq. 17)", "min_norm", "linear"))
+           ("torque QP", "qp", "linear"), ("minimum norm (eq. 17)", "min_norm", "linear"),
+           ("smooth (CoP share)", "smooth", "cop"))
 
 
 @dataclass(frozen=True)
