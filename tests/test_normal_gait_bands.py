@@ -187,6 +187,9 @@ def test_cop_share_keeps_each_foot_cop_where_the_supports_leave_it(human):
         trail = 0 if res.phase[a - 1] == rw.Phase.SSP_RIGHT else 1
         mid = np.arange(a, e)[(np.arange(a, e) - a + 1) / (e - a + 1) > 0.25][: max(1, (e - a) // 2)]
         assert np.max(np.abs(res.cop[mid, trail] - res.cop[a - 1, trail])) < 1e-3
+        # the hand-over stays gradual: the arriving foot starts light, the leaving foot ends light
+        fz = res.wrenches[:, :, 1] / human.weight
+        assert fz[a, 1 - trail] < 0.12 and fz[e - 1, trail] < 0.12, (fz[a], fz[e - 1])
         checked += 1
     assert checked >= 3
 
