@@ -29,8 +29,13 @@ ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alp
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, p):
-    """Coordinate d (parent p) for row i of (q, v, a) into column ``col`` of ``out`` (13, nv, ·)."""
+def recursion_step(revolute, theta0, sigma, p0x, p0z, axis_x, axis_z, qd, vd, ad, out, col, d, p):
+    """Coordinate d (parent p) at (q_d, q̇_d, q̈_d) into column ``col`` of ``out`` (13, nv, ·).
+
+    The coordinate's constants (revolute?, θ₀, σ, p₀ (x, z), the prismatic axis (x, z)) come as scalars, so
+    that a loop over frames keeps them in registers (read from the layout arrays inside the loop, every
+    iteration reloads them: the compiler cannot tell that the stores into ``out`` leave them alone).
+    """
     if p < 0:
         thp, c, s = 0.0, 1.0, 0.0
         oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
@@ -39,22 +44,21 @@ def recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, c
         oxp, ozp = out[3, p, col], out[4, p, col]
         wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
         alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
-    rx, rz = c * p0[d, 0] + s * p0[d, 1], c * p0[d, 1] - s * p0[d, 0]
-    ex, ez = c * axis[d, 0] + s * axis[d, 1], c * axis[d, 1] - s * axis[d, 0]
-    qd, vd, ad = q[i, d], v[i, d], a[i, d]
-    if revolute[d]:
-        th = thp + theta0[d] + sigma[d] * qd
-        w, al = wp + sigma[d] * vd, alp + sigma[d] * ad
+    rx, rz = c * p0x + s * p0z, c * p0z - s * p0x
+    ex, ez = c * axis_x + s * axis_z, c * axis_z - s * axis_x
+    if revolute:
+        th = thp + theta0 + sigma * qd
+        w, al = wp + sigma * vd, alp + sigma * ad
     else:
-        th = thp + theta0[d]
+        th = thp + theta0
         rx, rz = rx + ex * qd, rz + ez * qd
         w, al = wp, alp
     out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
     out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
-    out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute[d] else (ex, ez)
+    out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute else (ex, ez)
     vx, vz = vxp + wp * rz, vzp - wp * rx
     accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
-    if not revolute[d]:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
+    if not revolute:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
         vx, vz = vx + ex * vd, vz + ez * vd
         accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
     out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
@@ -65,7 +69,8 @@ def recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, c
 def recursion_at(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col):
     """The recursion for row i of (q, v, a) (N, ≥nv) into column ``col`` of ``out`` (13, nv, ·)."""
     for d in range(parent.shape[0]):
-        recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, col, d, parent[d])
+        recursion_step(revolute[d], theta0[d], sigma[d], p0[d, 0], p0[d, 1], axis[d, 0], axis[d, 1],
+                       q[i, d], v[i, d], a[i, d], out, col, d, parent[d])
 
 
 @njit(cache=True, error_model="numpy")
@@ -73,13 +78,14 @@ def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
     """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (module docstring).
 
     Coordinates outside, frames inside: each coordinate's rows are written contiguously (its parent's
-    rows are complete by then, parents coming first).
+    rows are complete by then, parents coming first), its constants read once.
     """
     n = q.shape[0]
     for d in range(parent.shape[0]):
-        p = parent[d]
+        p, rev, th0, sg = parent[d], revolute[d], theta0[d], sigma[d]
+        p0x, p0z, ax, az = p0[d, 0], p0[d, 1], axis[d, 0], axis[d, 1]
         for i in range(n):
-            recursion_step(parent, revolute, theta0, sigma, p0, axis, q, v, a, i, out, i, d, p)
+            recursion_step(rev, th0, sg, p0x, p0z, ax, az, q[i, d], v[i, d], a[i, d], out, i, d, p)
 
 
 @njit(cache=True, error_model="numpy")
