@@ -44,7 +44,9 @@ def test_planar_recursion_jacobian_and_points_agree(motion):
         local = RNG.normal(size=(4, 3))
         pos, vel, acc = (np.empty((4, q.shape[0], 3)) for _ in range(3))
         k.points_motion(state, dofs, local, pos, vel, acc)
-        outs.append((state, jac, pos, vel, acc))
+        jacs = np.empty((4, q.shape[0], 3, human.tree.nv))
+        k.planar_jacobians(human.tree.support, layout[1], layout[3], state, dofs, pos, jacs)
+        outs.append((state, jac, pos, vel, acc, jacs))
         RNG.bit_generator.state = np.random.default_rng(7).bit_generator.state  # the same s, local for both
     for x, y in zip(*outs, strict=True):
         np.testing.assert_allclose(x, y, rtol=0, atol=1e-10)

@@ -32,6 +32,9 @@ def _worst_errors(model: pin.Model, tree: TreeKinematics, n: int, seed: int, pla
     jac = [state.jacobian(f) for f in range(len(model.frames))]
     sag = [state.sagittal_jacobian(f) for f in range(len(model.frames))]
     sag_point = [state.sagittal_point_jacobian(tree.frame(f)[0], state.position(f)) for f in range(len(model.frames))]
+    fids = list(range(len(model.frames)))
+    batch_pos, batch_vel, batch_acc = state.frames_point_motion(fids)  # all frames in one call, (P, N, 3)
+    batch_sag = state.frames_sagittal_jacobian(fids)
     com = state.com()
     forces = state.subtree_forces(list(range(1, model.njoints)))
     tau = tree.rnea(q, v, a)
@@ -57,6 +60,10 @@ def _worst_errors(model: pin.Model, tree: TreeKinematics, n: int, seed: int, pla
             worse("jacobian", jac[f][i], J)
             worse("sagittal", sag[f][i], J[[0, 2, 4]])
             worse("sagittal", sag_point[f][i], J[[0, 2, 4]])
+            worse("position", batch_pos[f, i], data.oMf[f].translation)
+            worse("velocity", batch_vel[f, i], vel.linear)
+            worse("acceleration", batch_acc[f, i], acc.linear)
+            worse("sagittal", batch_sag[f, i], J[[0, 2, 4]])
         pin.centerOfMass(model, data, q[i], v[i], a[i])
         worse("com", np.r_[com[0][i], com[1][i], com[2][i]], np.r_[data.com[0], data.vcom[0], data.acom[0]])
         worse("rnea", tau[i], pin.rnea(model, data, q[i], v[i], a[i]))

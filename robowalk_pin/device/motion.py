@@ -79,21 +79,18 @@ def loop_points_and_jacobians(worn: WornModel, q: np.ndarray) -> tuple[np.ndarra
     """
     fids = _loop_frames(worn)
     state = worn.tree.state(q)
-    P = np.empty((q.shape[0], 9, 2))
-    JP = np.empty((q.shape[0], 9, 2, worn.model.nv))
-    for j, fid in enumerate(fids):
-        s = state.position(fid)
-        P[:, j] = s[:, 0:3:2]
-        JP[:, j] = state.sagittal_point_jacobian(worn.tree.frame(fid)[0], s)[:, :2]
+    S = state.frames_point_motion(fids)[0]  # (9, N, 3): the loop frames on axis 0
+    JP = state.frames_sagittal_jacobian(fids, S)  # (9, N, 3, nv)
+    P = S[..., 0:3:2]
     R = worn.exo.params.arc_radius
     J = np.empty((q.shape[0], 8, worn.model.nv))
     for k in range(2):
         o = 1 + 4 * k
         for j in range(2):
-            u = (P[:, o + j] - P[:, 0]) / R
-            J[:, 4 * k + j] = np.einsum("ni,nij->nj", u, JP[:, o + j] - JP[:, 0])
-        J[:, 4 * k + 2:4 * k + 4] = JP[:, o + 2] - JP[:, o + 3]
-    return P, J
+            u = (P[o + j] - P[0]) / R
+            J[:, 4 * k + j] = np.einsum("ni,nij->nj", u, JP[o + j, :, :2] - JP[0, :, :2])
+        J[:, 4 * k + 2:4 * k + 4] = JP[o + 2, :, :2] - JP[o + 3, :, :2]
+    return np.ascontiguousarray(np.swapaxes(P, 0, 1)), J
 
 
 def _loop_drifts(worn: WornModel, q: np.ndarray, v: np.ndarray, P: np.ndarray) -> np.ndarray:
@@ -103,22 +100,17 @@ def _loop_drifts(worn: WornModel, q: np.ndarray, v: np.ndarray, P: np.ndarray) -
     """
     fids = _loop_frames(worn)
     n = q.shape[0]
-    state = worn.tree.state(q, v, np.zeros_like(v))
-    V = np.empty((n, 9, 2))
-    Acc = np.empty((n, 9, 2))
-    for j, fid in enumerate(fids):
-        _, vel, acc = state.frame_point_motion(fid)
-        V[:, j] = vel[:, 0:3:2]
-        Acc[:, j] = acc[:, 0:3:2]
+    _, V, Acc = worn.tree.state(q, v, np.zeros_like(v)).frames_point_motion(fids)  # (9, N, 3) each
+    V, Acc, P = V[..., 0:3:2], Acc[..., 0:3:2], np.swapaxes(P, 0, 1)  # the loop frames on axis 0
     R = worn.exo.params.arc_radius
     out = np.empty((n, 8))
     for k in range(2):
         o = 1 + 4 * k
         for j in range(2):
-            dv = V[:, o + j] - V[:, 0]
-            out[:, 4 * k + j] = (np.sum(dv * dv, axis=1) + np.sum((P[:, o + j] - P[:, 0]) * (Acc[:, o + j] - Acc[:, 0]),
-                                                                  axis=1)) / R
-        out[:, 4 * k + 2:4 * k + 4] = Acc[:, o + 2] - Acc[:, o + 3]
+            dv = V[o + j] - V[0]
+            out[:, 4 * k + j] = (np.sum(dv * dv, axis=1)
+                                 + np.sum((P[o + j] - P[0]) * (Acc[o + j] - Acc[0]), axis=1)) / R
+        out[:, 4 * k + 2:4 * k + 4] = Acc[o + 2] - Acc[o + 3]
     return out
 
 

@@ -27,8 +27,8 @@ from . import kernels_numpy as _np_kernels
 
 __all__ = [
     "NUMPY_MAX_FRAMES", "ROWS", "TIER_WORK_FRAMES", "announce_compilation", "backend", "batch_solve",
-    "compile_kernels", "first_use", "inverse_condition", "kernels_cached", "planar_jacobian", "planar_recursion",
-    "points_motion", "solve_lu", "use_compiled_kernels", "uses_numpy", "wrench_forces",
+    "compile_kernels", "first_use", "inverse_condition", "kernels_cached", "planar_jacobian", "planar_jacobians",
+    "planar_recursion", "points_motion", "solve_lu", "use_compiled_kernels", "uses_numpy", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -83,6 +83,14 @@ def planar_jacobian(cols, revolute, sigma, state, s, out):
     Column k (k in ``cols``): revolute ``σ_k (s_z − o_kz, −(s_x − o_kx), 1)``, prismatic ``(a_kx, a_kz, 0)``.
     """
     return backend(s.shape[0]).planar_jacobian(cols, revolute, sigma, state, s, out)
+
+
+def planar_jacobians(support, revolute, sigma, state, dofs, s, out):
+    """:func:`planar_jacobian` of P world points s (P, N, 3), point p on the body of coordinate ``dofs[p]``.
+
+    Into ``out`` (P, N, 3, nv); the columns of point p are the k with ``support[dofs[p], k]`` (none for −1).
+    """
+    return backend(s.shape[1]).planar_jacobians(support, revolute, sigma, state, dofs, s, out)
 
 
 def points_motion(state, dofs, local, pos, vel, acc):
@@ -168,6 +176,8 @@ def compile_kernels() -> None:
     state = np.zeros((13, 2, 1))
     k.planar_recursion(*layout, q, q, q, state)
     k.planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
+    k.planar_jacobians(np.ones((2, 2), dtype=np.bool_), layout[1], layout[3], state, np.array([1]), np.zeros((1, 1, 3)),
+                       np.zeros((1, 1, 3, 2)))
     points = np.zeros((1, 1, 3))
     k.points_motion(state, np.array([0]), np.zeros((1, 3)), points, points.copy(), points.copy())
     k.solve_lu(np.eye(2)[None], np.ones((1, 2, 1)), np.zeros((1, 2, 1)))

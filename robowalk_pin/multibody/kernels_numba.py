@@ -21,8 +21,8 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "ROWS", "inverse_condition", "planar_jacobian", "planar_recursion", "points_motion", "recursion_at",
-    "solve_lu", "wrench_forces",
+    "ROWS", "inverse_condition", "planar_jacobian", "planar_jacobians", "planar_recursion", "points_motion",
+    "recursion_at", "solve_lu", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -106,6 +106,34 @@ def planar_jacobian(cols, revolute, sigma, state, s, out):
                 out[i, 2, k] = sigma[k]
             else:
                 out[i, 0, k], out[i, 1, k] = state[5, k, i], state[6, k, i]
+
+
+@njit(cache=True, error_model="numpy")
+def planar_jacobians(support, revolute, sigma, state, dofs, s, out):
+    """:func:`planar_jacobian` of P points at once into ``out`` (P, N, 3, nv) (zeroed first).
+
+    Point p is the world point ``s[p]`` (N, 3) moving with the body of coordinate ``dofs[p]`` (−1: the
+    world, a zero Jacobian); its columns are the coordinates k with ``support[dofs[p], k]`` (the tree's
+    (nv, nv) support matrix).
+    """
+    out[:] = 0.0
+    nv = support.shape[1]
+    for p in range(dofs.shape[0]):
+        d = dofs[p]
+        if d < 0:
+            continue
+        for k in range(nv):
+            if not support[d, k]:
+                continue
+            sg = sigma[k]
+            if revolute[k]:
+                for i in range(s.shape[1]):
+                    out[p, i, 0, k] = sg * (s[p, i, 2] - state[4, k, i])
+                    out[p, i, 1, k] = -sg * (s[p, i, 0] - state[3, k, i])
+                    out[p, i, 2, k] = sg
+            else:
+                for i in range(s.shape[1]):
+                    out[p, i, 0, k], out[p, i, 1, k] = state[5, k, i], state[6, k, i]
 
 
 @njit(cache=True, error_model="numpy")

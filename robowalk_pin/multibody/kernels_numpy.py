@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["inverse_condition", "planar_jacobian", "planar_recursion", "points_motion", "solve_lu",
+__all__ = ["inverse_condition", "planar_jacobian", "planar_jacobians", "planar_recursion", "points_motion",
+           "solve_lu",
            "wrench_forces"]
 
 
@@ -66,6 +67,14 @@ def planar_jacobian(cols, revolute, sigma, state, s, out):
             out[:, 2, k] = sigma[k]
         else:
             out[:, 0, k], out[:, 1, k] = state[5, k], state[6, k]
+
+
+def planar_jacobians(support, revolute, sigma, state, dofs, s, out):
+    """:func:`planar_jacobian` of P points s (P, N, 3), point p on the body of ``dofs[p]``, into out (P, N, 3, nv)."""
+    out[:] = 0.0
+    for p in range(dofs.shape[0]):
+        if dofs[p] >= 0:
+            planar_jacobian(np.flatnonzero(support[dofs[p]]), revolute, sigma, state, s[p], out[p])
 
 
 def points_motion(state, dofs, local, pos, vel, acc):

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .kernels import planar_jacobian, planar_recursion, points_motion
+from .kernels import planar_jacobian, planar_jacobians, planar_recursion, points_motion
 from .mass import mass_weighted, subtree_sums
 
 if TYPE_CHECKING:
@@ -156,6 +156,41 @@ class PlanarTreeState:
         """(position, linear velocity, classical linear acceleration) of frame ``fid``'s origin, each (N, 3)."""
         d, _, pf = self.tree.frame(fid)
         return self.point_motion(d, pf)
+
+    def _frame_points(self, fids) -> tuple[np.ndarray, np.ndarray]:
+        """(coordinate (P,), local origin with its body's constant y added (P, 3)) of each frame of ``fids``."""
+        frames = [self.tree.frame(fid) for fid in fids]
+        dofs = np.array([d for d, _, _ in frames], dtype=np.int64)
+        local = np.array([pf for _, _, pf in frames], dtype=float).reshape(-1, 3)
+        for p, d in enumerate(dofs):
+            if d >= 0:
+                local[p, 1] += self.tree.planar.y[d]
+        return dofs, local
+
+    def frames_point_motion(self, fids) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """:meth:`frame_point_motion` of several frames in one compiled call: each (P, N, 3), frames on axis 0.
+
+        Velocity and acceleration are None when the state has no v (no a).
+        """
+        dofs, local = self._frame_points(fids)
+        pos, vel, acc = (np.empty((dofs.size, self.n, 3)) for _ in range(3))
+        points_motion(self._state, dofs, local, pos, vel, acc)
+        return pos, None if self._w is None else vel, None if self._al is None else acc
+
+    def frames_sagittal_jacobian(self, fids, points: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`sagittal_jacobian` of several frames in one compiled call: (P, N, 3, nv), frames on axis 0.
+
+        ``points``: (P, N, 3) the world points (moving with each frame's body) to take the Jacobians at;
+        default the frames' origins.
+        """
+        dofs, _ = self._frame_points(fids)
+        if points is None:
+            points = self.frames_point_motion(fids)[0]
+        pl = self.tree.planar
+        out = np.empty((dofs.size, self.n, 3, self.tree.nv))
+        planar_jacobians(self.tree.support, pl.layout[1], pl.layout[3], self._state, dofs,
+                         np.ascontiguousarray(points, dtype=float), out)
+        return out
 
     # ------------------------------------------------------------------ mass distribution
     def body_coms(self) -> list[tuple[int, float, np.ndarray, np.ndarray | None, np.ndarray | None]]:

@@ -179,6 +179,20 @@ class TreeState:
         d, _, pf = self._frame(fid)
         return self.point_motion(d, pf)
 
+    def frames_point_motion(self, fids) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """:meth:`frame_point_motion` of several frames: each (P, N, 3), frames on axis 0 (None without v, a)."""
+        if self.omega is None:
+            return np.stack([self.position(fid) for fid in fids]), None, None
+        pos, vel, acc = zip(*(self.frame_point_motion(fid) for fid in fids), strict=True)
+        return np.stack(pos), np.stack(vel), None if self.acc is None else np.stack(acc)
+
+    def frames_sagittal_jacobian(self, fids, points: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`sagittal_jacobian` of several frames: (P, N, 3, nv); ``points`` (P, N, 3) default the origins."""
+        if points is None:
+            return np.stack([self.sagittal_jacobian(fid) for fid in fids])
+        return np.stack([self.sagittal_point_jacobian(self._frame(fid)[0], s) for fid, s in zip(fids, points,
+                                                                                                 strict=True)])
+
     # ------------------------------------------------------------------ mass distribution
     def body_coms(self) -> list[tuple[int, float, np.ndarray, np.ndarray | None, np.ndarray | None]]:
         """Per body with mass: (joint id, mass, CoM position, velocity, classical acceleration).
