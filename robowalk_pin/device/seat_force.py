@@ -310,14 +310,12 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     state = tree.state(q, v, a)
     forces = state.subtree_forces([jid for leg in joints for jid in leg])  # the linear part of data.f, world axes
     free = np.stack([np.stack([forces[jid][:, 0:3:2] for jid in leg], axis=1) for leg in joints], axis=1)
-    E[:] = state.position(seat_id)[:, _XZ]
-    jac = np.zeros((n, 2, 3, 3, model.nv))  # per leg: shoe (vx, vz, ωy), b tip and point c (vx, vz)
-    for k, s in enumerate("rl"):
-        jac[:, k, 0] = state.sagittal_jacobian(ids[s]["shoe"])
-        jac[:, k, 1, :2] = state.sagittal_jacobian(ids[s]["b_tip"])[:, :2]
-        jac[:, k, 2, :2] = state.sagittal_jacobian(ids[s]["c"])[:, :2]
-        for j, fid in enumerate(ids[s]["rollers"]):
-            rollers[:, k, j] = state.position(fid)[:, 0:3:2]
+    points = state.frames_point_motion([seat_id, *ids["r"]["rollers"], *ids["l"]["rollers"]])[0][..., _XZ]
+    E[:] = points[0]
+    rollers[:] = np.moveaxis(points[1:].reshape(2, 2, n, 2), 2, 0)  # (N, leg, roller, x/z)
+    # per leg: shoe (vx, vz, ωy), b tip and point c (vx, vz)
+    jac = np.moveaxis(state.frames_sagittal_jacobian([ids[s][key] for s in "rl" for key in ("shoe", "b_tip", "c")])
+                      .reshape(2, 3, n, 3, model.nv), 2, 0)
     inertial[:] = free[:, :, 0]
     for k, s in enumerate("rl"):
         rows = ids[s]["rows"]

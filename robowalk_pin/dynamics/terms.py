@@ -70,15 +70,10 @@ def human_terms(human: HumanModel, gait: Gait) -> HumanTerms:
     n = q.shape[0]
     b = tree.rnea(q, v, a)
     state = tree.state(q, v, a)  # with the rates: the comparison's later passes reuse this state
-    J = np.empty((n, 2, 3, 10))
-    soles = np.empty((n, 2, 2))
-    heel_toe = np.empty((n, 2, 2, 2))
-    points = (human.contact_ids[0:2], human.contact_ids[2:4])
-    for k, fid in enumerate(human.sole_ids):
-        s = state.position(fid)
-        soles[:, k] = s[:, _XZ]
-        J[:, k] = state.sagittal_point_jacobian(tree.frame(fid)[0], s)
-        for j in range(2):
-            heel_toe[:, k, j] = state.position(points[k][j])[:, _XZ]
+    # the soles and the heel and toe points of each foot (contact_ids: right heel, toe, left heel, toe)
+    s = state.frames_point_motion([*human.sole_ids, *human.contact_ids[0:4]])[0][..., _XZ]  # (6, N, 2)
+    soles = np.ascontiguousarray(np.moveaxis(s[:2], 0, 1))
+    heel_toe = np.ascontiguousarray(np.moveaxis(s[2:].reshape(2, 2, n, 2), 2, 0))
+    J = np.ascontiguousarray(np.moveaxis(state.frames_sagittal_jacobian(human.sole_ids), 0, 1))
     com = state.com()[0]
     return HumanTerms(q=q, v=v, a=a, b=b, J=J, soles=soles, heel_toe=heel_toe, com=com)
