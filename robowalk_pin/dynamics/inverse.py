@@ -383,21 +383,18 @@ def _nominal_cops(terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: n
     rows = np.arange(idx.size)
     c_trail = heel_toe[rows, trail, 1].copy()  # fallback: toe of the trailing foot
     c_end = heel_toe[rows, 1 - trail, 0].copy()  # fallback: heel of the leading foot
-    if phase is not None:
+    if phase is not None:  # all double supports at once: each frame of idx takes its interval's CoPs
         n = phase.size
-        ssp = {0: int(Phase.SSP_RIGHT), 1: int(Phase.SSP_LEFT)}
-        position = np.full(n, -1)
-        position[idx] = rows
-        for a, e in support_intervals(phase, Phase.DSP):
-            m = position[a:e]
-            m = m[m >= 0]
-            if not m.size:
-                continue
-            k = int(trailing[a])
-            if a > 0 and phase[a - 1] == ssp[k]:
-                c_trail[m] = cop_from_wrench(F[a - 1, k], terms.soles[a - 1, k], ground)
-            if e < n and phase[e] == ssp[1 - k]:
-                c_end[m] = cop_from_wrench(F[e, 1 - k], terms.soles[e, 1 - k], ground)
+        ssp = np.array([int(Phase.SSP_RIGHT), int(Phase.SSP_LEFT)])
+        start, end = np.array(support_intervals(phase, Phase.DSP), dtype=int).reshape(-1, 2).T
+        which = np.searchsorted(start, idx, side="right") - 1  # the interval of each frame of idx
+        k = trailing[start[which]]  # the trailing foot of that interval
+        a, e = start[which], end[which]
+        before, after = np.maximum(a - 1, 0), np.minimum(e, n - 1)
+        has_before = (a > 0) & (phase[before] == ssp[k])
+        has_after = (e < n) & (phase[after] == ssp[1 - k])
+        c_trail = np.where(has_before, cop_from_wrench(F[before, k], terms.soles[before, k], ground), c_trail)
+        c_end = np.where(has_after, cop_from_wrench(F[after, 1 - k], terms.soles[after, 1 - k], ground), c_end)
     lead = 1 - trail
     c_lead = heel_toe[rows, lead, 0] + progress[idx] * (np.clip(c_end, lo[rows, lead], hi[rows, lead])
                                                        - heel_toe[rows, lead, 0])
