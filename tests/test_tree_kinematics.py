@@ -132,3 +132,24 @@ def test_first_compilation_is_announced_once(monkeypatch, capsys):
     human.tree.state(np.zeros((2, 10)))
     human.tree.state(np.zeros((3, 10)))
     assert capsys.readouterr().err.count("compiling the numeric kernels") == 1
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_shared_positions_give_the_full_recursions_state(backend, monkeypatch):
+    """Inside ``sharing``, a state for the same q with other rates reuses the positions (planar_rates):
+    bit for bit the state of a fresh full recursion, on both kernel backends; another q recomputes."""
+    monkeypatch.setenv("ROBOWALK_KERNELS", backend)
+    human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
+    tree = rw.WornModel(human, exo).tree
+    rng = np.random.default_rng(5)
+    q, v, a = (rng.normal(size=(40, tree.nv)) for _ in range(3))
+    fresh = [tree.state(q, v, np.zeros_like(v))._state, tree.state(q, v, a)._state]
+    with tree.sharing():
+        first = tree.state(q)
+        rates = [tree.state(q, v, np.zeros_like(v)), tree.state(q, v, a)]
+        other = tree.state(q + 1e-3, v, a)
+    for state, ref in zip(rates, fresh, strict=True):
+        assert state is not first
+        np.testing.assert_array_equal(state._state, ref)
+    np.testing.assert_array_equal(other._state[:7], tree.state(q + 1e-3)._state[:7])
+    assert not np.array_equal(other._state[:7], first._state[:7])

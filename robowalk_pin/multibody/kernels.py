@@ -28,7 +28,8 @@ from . import kernels_numpy as _np_kernels
 __all__ = [
     "NUMPY_MAX_FRAMES", "ROWS", "TIER_WORK_FRAMES", "announce_compilation", "backend", "batch_solve",
     "compile_kernels", "first_use", "inverse_condition", "kernels_cached", "planar_jacobian", "planar_jacobians",
-    "planar_recursion", "points_motion", "solve_lu", "use_compiled_kernels", "uses_numpy", "wrench_forces",
+    "planar_rates", "planar_recursion", "points_motion", "solve_lu", "use_compiled_kernels", "uses_numpy",
+    "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -75,6 +76,15 @@ def use_compiled_kernels() -> None:
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
     """Every frame of (q, v, a) (N, nv) into ``out`` (13, nv, N) (:data:`ROWS`; the recursion of planar_state)."""
     return backend(q.shape[0]).planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out)
+
+
+def planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
+    """Rows 7–12 of :func:`planar_recursion` (ω, v, α, classical acceleration) when rows 0–6 hold q's already.
+
+    For another (q̇, q̈) at the same q: ``v_j = v_p + ω_p × r``, ``a_j = a_p + α_p × r − ω_p² r`` (+ the slide
+    terms) with the lever r from the parent's cos, sin; no trigonometry.
+    """
+    return backend(q.shape[0]).planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out)
 
 
 def planar_jacobian(cols, revolute, sigma, state, s, out):
@@ -175,6 +185,7 @@ def compile_kernels() -> None:
     q = np.zeros((1, 2))
     state = np.zeros((13, 2, 1))
     k.planar_recursion(*layout, q, q, q, state)
+    k.planar_rates(*layout, q, q, q, state)
     k.planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
     k.planar_jacobians(np.ones((2, 2), dtype=np.bool_), layout[1], layout[3], state, np.array([1]), np.zeros((1, 1, 3)),
                        np.zeros((1, 1, 3, 2)))

@@ -21,11 +21,42 @@ import numpy as np
 from numba import njit
 
 __all__ = [
-    "ROWS", "inverse_condition", "planar_jacobian", "planar_jacobians", "planar_recursion", "points_motion",
-    "recursion_at", "solve_lu", "wrench_forces",
+    "ROWS", "inverse_condition", "planar_jacobian", "planar_jacobians", "planar_rates", "planar_recursion",
+    "points_motion", "recursion_at", "solve_lu", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lever(revolute, c, s, p0x, p0z, axis_x, axis_z, qd):
+    """(r_x, r_z, a_x, a_z): the offset r = o_d − o_p and the world prismatic axis, parent pitch (cos c, sin s)."""
+    rx, rz = c * p0x + s * p0z, c * p0z - s * p0x
+    ex, ez = c * axis_x + s * axis_z, c * axis_z - s * axis_x
+    if not revolute:
+        rx, rz = rx + ex * qd, rz + ez * qd
+    return rx, rz, ex, ez
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rates_step(revolute, sigma, rx, rz, ex, ez, vd, ad, out, col, d, p):
+    """Rows 7–12 (ω, v, α, classical acceleration) of coordinate d from its parent's and the lever r."""
+    if p < 0:
+        wp = vxp = vzp = alp = axp = azp = 0.0
+    else:
+        wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
+        alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
+    if revolute:
+        w, al = wp + sigma * vd, alp + sigma * ad
+    else:
+        w, al = wp, alp
+    vx, vz = vxp + wp * rz, vzp - wp * rx
+    accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
+    if not revolute:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
+        vx, vz = vx + ex * vd, vz + ez * vd
+        accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
+    out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
+    out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -37,32 +68,16 @@ def recursion_step(revolute, theta0, sigma, p0x, p0z, axis_x, axis_z, qd, vd, ad
     iteration reloads them: the compiler cannot tell that the stores into ``out`` leave them alone).
     """
     if p < 0:
-        thp, c, s = 0.0, 1.0, 0.0
-        oxp = ozp = wp = vxp = vzp = alp = axp = azp = 0.0
+        thp, c, s, oxp, ozp = 0.0, 1.0, 0.0, 0.0, 0.0
     else:
         thp, c, s = out[0, p, col], out[1, p, col], out[2, p, col]
         oxp, ozp = out[3, p, col], out[4, p, col]
-        wp, vxp, vzp = out[7, p, col], out[8, p, col], out[9, p, col]
-        alp, axp, azp = out[10, p, col], out[11, p, col], out[12, p, col]
-    rx, rz = c * p0x + s * p0z, c * p0z - s * p0x
-    ex, ez = c * axis_x + s * axis_z, c * axis_z - s * axis_x
-    if revolute:
-        th = thp + theta0 + sigma * qd
-        w, al = wp + sigma * vd, alp + sigma * ad
-    else:
-        th = thp + theta0
-        rx, rz = rx + ex * qd, rz + ez * qd
-        w, al = wp, alp
+    rx, rz, ex, ez = _lever(revolute, c, s, p0x, p0z, axis_x, axis_z, qd)
+    th = thp + theta0 + sigma * qd if revolute else thp + theta0
     out[0, d, col], out[1, d, col], out[2, d, col] = th, math.cos(th), math.sin(th)
     out[3, d, col], out[4, d, col] = oxp + rx, ozp + rz
     out[5, d, col], out[6, d, col] = (0.0, 0.0) if revolute else (ex, ez)
-    vx, vz = vxp + wp * rz, vzp - wp * rx
-    accx, accz = axp + alp * rz - wp * wp * rx, azp - alp * rx - wp * wp * rz
-    if not revolute:  # the slide: a_j q̇, a_j q̈ + 2 ω_p × a_j q̇
-        vx, vz = vx + ex * vd, vz + ez * vd
-        accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
-    out[7, d, col], out[8, d, col], out[9, d, col] = w, vx, vz
-    out[10, d, col], out[11, d, col], out[12, d, col] = al, accx, accz
+    _rates_step(revolute, sigma, rx, rz, ex, ez, vd, ad, out, col, d, p)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -86,6 +101,23 @@ def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
         p0x, p0z, ax, az = p0[d, 0], p0[d, 1], axis[d, 0], axis[d, 1]
         for i in range(n):
             recursion_step(rev, th0, sg, p0x, p0z, ax, az, q[i, d], v[i, d], a[i, d], out, i, d, p)
+
+
+@njit(cache=True, error_model="numpy")
+def planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
+    """Rows 7–12 of :func:`planar_recursion` for (q, v, a) when rows 0–6 already hold q's (another v, a).
+
+    The same equations and operations as the full recursion (the lever r from the parent's cos, sin),
+    without the trigonometry.
+    """
+    n = q.shape[0]
+    for d in range(parent.shape[0]):
+        p, rev, sg = parent[d], revolute[d], sigma[d]
+        p0x, p0z, ax, az = p0[d, 0], p0[d, 1], axis[d, 0], axis[d, 1]
+        for i in range(n):
+            c, s = (1.0, 0.0) if p < 0 else (out[1, p, i], out[2, p, i])
+            rx, rz, ex, ez = _lever(rev, c, s, p0x, p0z, ax, az, q[i, d])
+            _rates_step(rev, sg, rx, rz, ex, ez, v[i, d], a[i, d], out, i, d, p)
 
 
 @njit(cache=True, error_model="numpy")

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["inverse_condition", "planar_jacobian", "planar_jacobians", "planar_recursion", "points_motion",
-           "solve_lu",
+__all__ = ["inverse_condition", "planar_jacobian", "planar_jacobians", "planar_rates", "planar_recursion",
+           "points_motion", "solve_lu",
            "wrench_forces"]
 
 
@@ -54,6 +54,14 @@ def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
             accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
         out[7, d], out[8, d], out[9, d] = w, vx, vz
         out[10, d], out[11, d], out[12, d] = al, accx, accz
+
+
+def planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
+    """Rows 7–12 of :func:`planar_recursion` when rows 0–6 already hold q's: here the whole recursion again.
+
+    (Vectorised over frames, the trigonometry costs little; the positions come out identical.)
+    """
+    planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out)
 
 
 def planar_jacobian(cols, revolute, sigma, state, s, out):

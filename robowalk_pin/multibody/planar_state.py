@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .kernels import planar_jacobian, planar_jacobians, planar_recursion, points_motion
+from .kernels import planar_jacobian, planar_jacobians, planar_rates, planar_recursion, points_motion
 from .mass import mass_weighted, subtree_sums
 
 if TYPE_CHECKING:
@@ -44,16 +44,26 @@ class PlanarTreeState:
     Jacobians, centres of mass, subtree forces), computed from the module docstring's recursion.
     """
 
-    def __init__(self, tree: TreeKinematics, q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None):
-        """Run the planar recursion (:func:`~robowalk_pin.multibody.kernels.planar_recursion`)."""
+    def __init__(self, tree: TreeKinematics, q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None,
+                 positions: PlanarTreeState | None = None):
+        """Run the planar recursion (:func:`~robowalk_pin.multibody.kernels.planar_recursion`).
+
+        ``positions``: a state of the same tree at the same q (the caller checks), whose position rows are
+        taken instead of computed again (:func:`~robowalk_pin.multibody.kernels.planar_rates`).
+        """
         self.tree = tree
         n = q.shape[0]
         self.n = n
         has_v, has_a = v is not None, v is not None and a is not None
         zero = np.zeros((n, tree.nv))
         state = np.empty((13, tree.nv, n))
-        planar_recursion(*tree.planar.layout, np.ascontiguousarray(q), zero if v is None else np.ascontiguousarray(v),
-                         np.ascontiguousarray(a) if has_a else zero, state)
+        args = (np.ascontiguousarray(q), zero if v is None else np.ascontiguousarray(v),
+                np.ascontiguousarray(a) if has_a else zero, state)
+        if positions is None:
+            planar_recursion(*tree.planar.layout, *args)
+        else:
+            state[:7] = positions._state[:7]
+            planar_rates(*tree.planar.layout, *args)
         self._state = state
         self._th, self._c, self._s, self._ox, self._oz, self._ux, self._uz = state[:7]
         self._w, self._vx, self._vz = state[7:10] if has_v else (None, None, None)

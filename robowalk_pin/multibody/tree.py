@@ -187,16 +187,21 @@ class TreeKinematics:
 
         Inside :meth:`sharing`, the last state is kept: a call with the same q (and, where given, the
         same v and a; compared by value) returns it, so the passes of one comparison share one recursion
-        per tree.
+        per tree. A planar state for the same q with other v, a takes the last one's positions (only the
+        rates are computed).
         """
         cls = PlanarTreeState if planar and self.planar is not None else TreeState
         arrays = [None if x is None else np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a)]
         last = self._last
-        if last is not None and type(last[1]) is cls and all(
-                x is None or (y is not None and x.shape == y.shape and np.array_equal(x, y))
-                for x, y in zip(arrays, last[0], strict=True)):
+        same = last is not None and type(last[1]) is cls and [
+            x is None or (y is not None and x.shape == y.shape and np.array_equal(x, y))
+            for x, y in zip(arrays, last[0], strict=True)]
+        if same and all(same):
             return last[1]
-        state = cls(self, *arrays)
+        if same and same[0] and cls is PlanarTreeState:
+            state = PlanarTreeState(self, *arrays, positions=last[1])
+        else:
+            state = cls(self, *arrays)
         if self._sharing:
             self._last = ([None if x is None else x.copy() for x in arrays], state)
         return state
