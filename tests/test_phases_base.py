@@ -15,7 +15,7 @@ import pytest
 
 import robowalk_pin as rw
 from robowalk_pin.errors import GaitDataError
-from robowalk_pin.motion.phases import Phase, support_intervals
+from robowalk_pin.motion.phases import Phase, support_bounds, support_intervals
 
 CONTACTS = ("p1_heel_r", "p2_toe_r", "p3_heel_l", "p4_toe_l")
 # Hip joint centre in the OpenSim pelvis frame (subject01.osim, hip_r location), x forward, y up [m].
@@ -289,3 +289,22 @@ def test_subject01_contacts_restrict_lowest_point(subject, subject_model):
     n = hidden.n_frames
     any_down = plates.any(axis=1)
     assert np.all(plates[np.arange(n)[any_down], feet[any_down]])
+
+
+def test_support_bounds_are_the_runs_of_the_phase():
+    """support_bounds / support_intervals against a plain scan for runs, on random phase sequences."""
+    rng = np.random.default_rng(1)
+    for n in (0, 1, 2, 3, 10, 50):
+        for _ in range(50):
+            phase = rng.integers(0, 4, n)
+            runs, i = [], 0
+            while i < n:
+                j = i
+                while j < n and phase[j] == int(Phase.DSP):
+                    j += 1
+                if j > i:
+                    runs.append((i, j))
+                i = max(j, i + 1)
+            starts, ends = support_bounds(phase, Phase.DSP)
+            assert list(zip(starts.tolist(), ends.tolist(), strict=True)) == runs
+            assert support_intervals(phase, Phase.DSP) == runs

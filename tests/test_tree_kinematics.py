@@ -35,6 +35,8 @@ def _worst_errors(model: pin.Model, tree: TreeKinematics, n: int, seed: int, pla
     fids = list(range(len(model.frames)))
     batch_pos, batch_vel, batch_acc = state.frames_point_motion(fids)  # all frames in one call, (P, N, 3)
     batch_sag = state.frames_sagittal_jacobian(fids)
+    assert state.frames_point_motion([])[0].shape == (0, n, 3)
+    assert state.frames_sagittal_jacobian([]).shape == (0, n, 3, model.nv)
     com = state.com()
     forces = state.subtree_forces(list(range(1, model.njoints)))
     tau = tree.rnea(q, v, a)

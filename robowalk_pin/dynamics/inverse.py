@@ -47,7 +47,7 @@ from ..motion.phases import (
     Phase,
     dsp_plan,
     phase_from_contacts,
-    support_intervals,
+    support_bounds,
     transition_share,
 )
 from ..motion.preparation import FOOT_OFF_GROUND_M, detect_contacts, ground_height, implausible_motion, prepare_gait
@@ -182,8 +182,8 @@ def generalized_forces(human: HumanModel, q: np.ndarray, loads: dict[str, np.nda
     """
     state = human.tree.state(np.atleast_2d(q))
     out = np.zeros((state.n, 10))
-    for name, load in loads.items():
-        J = state.sagittal_jacobian(human.model.getFrameId(name))
+    jacobians = state.frames_sagittal_jacobian([human.model.getFrameId(name) for name in loads])
+    for J, load in zip(jacobians, loads.values(), strict=True):
         out += np.einsum("nij,ni->nj", J, load)
     return out
 
@@ -300,12 +300,23 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
     flags["implausible_motion"] = implausible_motion(gait)
     for key in ("qp_fallback", "dsp_unknown_trailing"):
         flags.setdefault(key, np.zeros(0, dtype=int))
-    flags = {k: np.unique(np.asarray(v, dtype=int)) for k, v in flags.items()}
+    flags = {k: _frame_set(v) for k, v in flags.items()}
     return InverseDynamicsResult(
         time=gait.time.copy(), tau=tau, joint_names=COORDINATES, wrenches=F, sole_positions=soles.copy(),
         cop=cop, phase=phase, contact=contact, ground_height=ground, dsp_method=dsp, flags=flags, gait=gait,
         terms=terms,
     )
+
+
+def _frame_set(frames) -> np.ndarray:
+    """Sorted distinct frame indices (int) of ``frames``; an already increasing array is kept as it is.
+
+    ``np.unique(frames)`` (most flags come from ``np.flatnonzero``, already sorted and distinct).
+    """
+    v = np.asarray(frames, dtype=int)
+    if v.ndim == 1 and (v.size < 2 or bool((v[1:] > v[:-1]).all())):
+        return v
+    return np.unique(v)
 
 
 def _shares(trailing: np.ndarray, progress: np.ndarray, transition: str = "linear") -> np.ndarray:
@@ -386,7 +397,7 @@ def _nominal_cops(terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: n
     if phase is not None:  # all double supports at once: each frame of idx takes its interval's CoPs
         n = phase.size
         ssp = np.array([int(Phase.SSP_RIGHT), int(Phase.SSP_LEFT)])
-        start, end = np.array(support_intervals(phase, Phase.DSP), dtype=int).reshape(-1, 2).T
+        start, end = support_bounds(phase, Phase.DSP)
         which = np.searchsorted(start, idx, side="right") - 1  # the interval of each frame of idx
         k = trailing[start[which]]  # the trailing foot of that interval
         a, e = start[which], end[which]

@@ -212,7 +212,7 @@ class HumanModel:
     def frame_positions(self, q: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World positions of ``frames`` over a trajectory: q (N, 10) → (N, len(frames), 3) [m]."""
         state = self.tree.state(np.atleast_2d(q))
-        return np.stack([state.position(self.model.getFrameId(f)) for f in frames], axis=1)
+        return np.moveaxis(state.frames_point_motion([self.model.getFrameId(f) for f in frames])[0], 0, 1)
 
     def frame_velocities(self, q: np.ndarray, v: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World linear velocities of ``frames`` (N, len(frames), 3) [m/s]."""

@@ -20,6 +20,7 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
         contacts_from_kinematics,
         dsp_plan,
         phase_from_contacts,
+        support_bounds,
         support_intervals,
         transition_share,
     )
@@ -51,6 +52,7 @@ _EXPORTS = {
     "contacts_from_kinematics": ".phases",
     "dsp_plan": ".phases",
     "phase_from_contacts": ".phases",
+    "support_bounds": ".phases",
     "support_intervals": ".phases",
     "transition_share": ".phases",
     "belt_speed": ".preparation",
@@ -86,6 +88,7 @@ __all__ = [
     "prepare_gait",
     "resample",
     "spline_derivatives",
+    "support_bounds",
     "support_intervals",
     "transition_share",
 ]

@@ -48,7 +48,7 @@ from ..errors import GaitDataError, ParameterError
 
 __all__ = [
     "transition_share", "dsp_plan", "Phase", "GaitEvents", "phase_from_contacts", "contacts_from_events",
-    "contacts_from_forces", "contacts_from_kinematics", "support_intervals", "ContactThresholds",
+    "contacts_from_forces", "contacts_from_kinematics", "support_bounds", "support_intervals", "ContactThresholds",
     "contact_thresholds",
 ]
 
@@ -317,12 +317,18 @@ def contacts_from_kinematics(time: np.ndarray, heights: np.ndarray, speeds: np.n
 
 def support_intervals(phase: np.ndarray, which: Phase) -> list[tuple[int, int]]:
     """Half-open frame intervals [a, b) where ``phase == which``."""
+    starts, ends = support_bounds(phase, which)
+    return list(zip(starts.tolist(), ends.tolist(), strict=False))
+
+
+def support_bounds(phase: np.ndarray, which: Phase) -> tuple[np.ndarray, np.ndarray]:
+    """(starts, ends) (M,) int arrays of the half-open intervals [a, b) where ``phase == which``, in order."""
     m = np.asarray(phase) == int(which)
     edges = np.flatnonzero(np.diff(m.astype(np.int8)))
-    starts = list(edges[m[edges + 1]] + 1) if m.size > 1 else []
-    ends = list(edges[~m[edges + 1]] + 1) if m.size > 1 else []
+    starts = edges[m[edges + 1]] + 1 if m.size > 1 else np.zeros(0, dtype=int)
+    ends = edges[~m[edges + 1]] + 1 if m.size > 1 else np.zeros(0, dtype=int)
     if m.size and m[0]:
-        starts = [0] + starts
+        starts = np.concatenate(([0], starts))
     if m.size and m[-1]:
-        ends = ends + [m.size]
-    return list(zip((int(s) for s in starts), (int(e) for e in ends), strict=False))
+        ends = np.concatenate((ends, [m.size]))
+    return starts.astype(int), ends.astype(int)

@@ -181,6 +181,9 @@ class TreeState:
 
     def frames_point_motion(self, fids) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """:meth:`frame_point_motion` of several frames: each (P, N, 3), frames on axis 0 (None without v, a)."""
+        if not len(fids):
+            empty = np.zeros((0, self.n, 3))
+            return empty, None if self.omega is None else empty, None if self.acc is None else empty
         if self.omega is None:
             return np.stack([self.position(fid) for fid in fids]), None, None
         pos, vel, acc = zip(*(self.frame_point_motion(fid) for fid in fids), strict=True)
@@ -188,6 +191,8 @@ class TreeState:
 
     def frames_sagittal_jacobian(self, fids, points: np.ndarray | None = None) -> np.ndarray:
         """:meth:`sagittal_jacobian` of several frames: (P, N, 3, nv); ``points`` (P, N, 3) default the origins."""
+        if not len(fids):
+            return np.zeros((0, self.n, 3, self.tree.nv))
         if points is None:
             return np.stack([self.sagittal_jacobian(fid) for fid in fids])
         return np.stack([self.sagittal_point_jacobian(self._frame(fid)[0], s) for fid, s in zip(fids, points,
