@@ -207,7 +207,7 @@ def leg_ik(exo: RoboWalkParams, arc_center: np.ndarray, human_ankle: np.ndarray,
     if bad.size:
         raise UnreachablePoseError(f"{leg} device transmission (links a, b) cannot close", bad, short[bad, 1])
     rail_pos = angles[:, 4:6]
-    off = np.flatnonzero(np.abs(rail_pos).max(axis=1) > exo.rail_half_span)
+    off = np.flatnonzero(np.maximum(np.abs(rail_pos[:, 0]), np.abs(rail_pos[:, 1])) > exo.rail_half_span)
     if off.size:
         excess = np.abs(rail_pos[off]).max(axis=1) - exo.rail_half_span
         raise UnreachablePoseError(

@@ -41,7 +41,8 @@ def _residuals(P: np.ndarray, R: float) -> np.ndarray:
     out = np.empty((*P.shape[:-2], 8))
     for k in range(2):
         o = 1 + 4 * k
-        out[..., 4 * k:4 * k + 2] = np.linalg.norm(P[..., o:o + 2, :] - P[..., :1, :], axis=-1) - R
+        d = P[..., o:o + 2, :] - P[..., :1, :]
+        out[..., 4 * k:4 * k + 2] = np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]) - R
         out[..., 4 * k + 2:4 * k + 4] = P[..., o + 2, :] - P[..., o + 3, :]
     return out
 
@@ -108,8 +109,9 @@ def _loop_drifts(worn: WornModel, q: np.ndarray, v: np.ndarray, P: np.ndarray) -
         o = 1 + 4 * k
         for j in range(2):
             dv = V[o + j] - V[0]
-            out[:, 4 * k + j] = (np.sum(dv * dv, axis=1)
-                                 + np.sum((P[o + j] - P[0]) * (Acc[o + j] - Acc[0]), axis=1)) / R
+            dp, da = P[o + j] - P[0], Acc[o + j] - Acc[0]
+            out[:, 4 * k + j] = ((dv[:, 0] * dv[:, 0] + dv[:, 1] * dv[:, 1])
+                                 + (dp[:, 0] * da[:, 0] + dp[:, 1] * da[:, 1])) / R  # |Δv|² + Δp·Δα
         out[:, 4 * k + 2:4 * k + 4] = Acc[o + 2] - Acc[o + 3]
     return out
 

@@ -118,7 +118,7 @@ def support_targets(strategy, contact: np.ndarray, weight: float, trailing: np.n
     contact = np.asarray(contact, dtype=bool)
     pw = strategy.support * weight
     out = np.where(contact, pw, np.nan)
-    both = contact.all(axis=1)
+    both = contact[:, 0] & contact[:, 1]
     if strategy.dsp_split == "equal" or trailing is None or progress is None:
         out[both] = 0.5 * pw
     else:  # the trailing leg takes s(τ) of p·W, the leading leg the rest; an unknown trailing side shares equally
@@ -326,7 +326,7 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
     row = np.zeros((n, 2, 6))
     row[..., 2] = 1.0
     x, saturated, cond = solve_with_strategy_batch(A, rhs, row, target + inertial[..., 1], max_torque)
-    ill = np.flatnonzero(cond.max(axis=1) > ILL_CONDITIONED)
+    ill = np.flatnonzero(np.maximum(cond[:, 0], cond[:, 1]) > ILL_CONDITIONED)  # either leg
     tm = x[..., 0].copy()
     shoe = x[..., 1:4].copy()
     out["seat"] = x[..., 1:3] - inertial
@@ -344,7 +344,8 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
                               (u1[..., 0] * f[..., 1] - f[..., 0] * u1[..., 1]) / det], axis=-1)
     r = rollers - E[:, None, None, :]
     fr_ = out["roller"][..., None] * dirs
-    worst_moment = float(np.abs(np.sum(r[..., 1] * fr_[..., 0] - r[..., 0] * fr_[..., 1], axis=-1)).max())
+    moment = r[..., 1] * fr_[..., 0] - r[..., 0] * fr_[..., 1]  # (N, leg, roller)
+    worst_moment = float(np.abs(moment[..., 0] + moment[..., 1]).max())
     speed = np.stack([v[:, exo.v_index["motor_r"]], v[:, exo.v_index["motor_l"]]], axis=1)
     # joint reactions with the solved loop loads: RNEA is linear in the external forces, and the world
     # linear part of the force through joint j is Σ over its subtree of (m a − m g) − Σ loads applied there,
@@ -354,8 +355,13 @@ def solve_seat_forces(exo: RoboWalk, q: np.ndarray, v: np.ndarray, a: np.ndarray
         load_joints = (ids[s]["shoe_joint"], ids[s]["b_tip_joint"], ids[s]["c_joint"])
         for j, name in enumerate(reported, start=1):
             jid = joints[k][j]
+            f = free[:, k, j].copy()
             inside = [m for m, lj in enumerate(load_joints) if jid in model.supports[lj]]
-            f = free[:, k, j] - load_forces[:, k, inside].sum(axis=1)
+            if inside:  # Σ over the loads on the subtree, in order (a reduction over that short axis is slower)
+                total = load_forces[:, k, inside[0]]
+                for m in inside[1:]:
+                    total = total + load_forces[:, k, m]
+                f -= total
             out[name][:, k] = -f if name in ("A", "B") else f
     return SeatForceResult(
         roller_forces=out["roller"], force_directions=dirs, seat_force=out["seat"], shoe_wrench=shoe,

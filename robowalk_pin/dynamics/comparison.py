@@ -88,7 +88,7 @@ def double_support_with_device(without: np.ndarray, loads: dict[str, np.ndarray]
     if not idx.size:
         return out
     fz = without[idx, :, 1]
-    total = fz.sum(axis=1, keepdims=True)
+    total = (fz[:, 0] + fz[:, 1])[:, None]  # the two feet (a reduction over an axis of 2 is slower)
     share = np.where(total > 0, fz / np.where(total > 0, total, 1.0), 0.5)
     seat = loads["seat_arc_center"][idx]
     for k, name in enumerate(("sole_r", "sole_l")):
@@ -114,7 +114,7 @@ def shoe_loads_on_human(human: HumanModel, q: np.ndarray, shoe_wrench: np.ndarra
     """
     soles = human.frame_positions(q, ("sole_r", "sole_l"))[:, :, _XZ]
     loads = {"seat_arc_center": np.zeros((q.shape[0], 3))}
-    loads["seat_arc_center"][:, :2] = seat_force.sum(axis=1)
+    loads["seat_arc_center"][:, :2] = seat_force[:, 0] + seat_force[:, 1]  # both legs
     for k, name in enumerate(("sole_r", "sole_l")):
         F = -shoe_wrench[:, k]
         loads[name] = move_wrench(F[:, :2], F[:, 2], ankle[:, k], soles[:, k])
@@ -411,7 +411,8 @@ def _system_newton(worn: WornModel, gait: Gait, motion: DeviceMotion, wrenches: 
     a = np.hstack([gait.a, motion.a])
     ac = worn.tree.state(q, v, a).com()[2]
     g = worn.human.gravity
-    return wrenches[:, :, :2].sum(axis=1) - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
+    ground = wrenches[:, 0, :2] + wrenches[:, 1, :2]  # both feet
+    return ground - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
 
 
 def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float = 1.0 / 3.0, *,
@@ -451,7 +452,7 @@ def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float 
         raise ParameterError("gait", f"must be a Gait, got {type(gait).__name__}")
     strategy = strategy or PaperStrategy(support=support)
     exo = exo or RoboWalk.paper()
-    if not np.allclose(exo.model.gravity.linear, human.model.gravity.linear, rtol=0.0, atol=1e-15):
+    if not (np.abs(exo.model.gravity.linear - human.model.gravity.linear) <= 1e-15).all():  # (np.allclose is slow)
         exo = RoboWalk(exo.params, source=exo.source)  # the device lives in the human's gravity
         exo.model.gravity = human.model.gravity
         exo.data = exo.model.createData()

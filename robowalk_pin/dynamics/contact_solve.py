@@ -124,11 +124,11 @@ def solve_shared_batch(b: np.ndarray, Jr: np.ndarray, Jl: np.ndarray, share: np.
     s = np.stack([share, 1.0 - share], axis=1)
     fz = s * b[:, 1:2]
     f = fz * (com[:, None, 0] - nominal_cop) / (com[:, None, 1] - ground)
-    fx = f + s * (b[:, 0] - f.sum(axis=1))[:, None]
+    fx = f + s * (b[:, 0] - (f[:, 0] + f[:, 1]))[:, None]
     F = wrench_for_cop(fx, fz, nominal_cop, soles, ground)
     rest = b[:, :3] - np.einsum("mij,mi->mj", Jr[:, :, :3], F[:, 0]) - np.einsum("mij,mi->mj", Jl[:, :, :3], F[:, 1])
     weight = np.abs(fz) ** moment_power
-    F[:, :, 2] += weight / np.sum(weight, axis=1, keepdims=True) * rest[:, 2:3]
+    F[:, :, 2] += weight / (weight[:, 0] + weight[:, 1])[:, None] * rest[:, 2:3]
     return F[:, 0], F[:, 1]
 
 

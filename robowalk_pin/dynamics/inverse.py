@@ -293,10 +293,12 @@ def inverse_dynamics(human: HumanModel, gait: Gait, dsp: str = "smooth", *, cont
     hi = np.maximum(heel[..., 0], toe[..., 0]) + 0.01
     with np.errstate(invalid="ignore"):
         outside = ~np.isnan(cop) & ((cop < lo) | (cop > hi))
-    flags["negative_fz"] = np.flatnonzero((contact & (fz < -1.0)).any(axis=1))
-    flags["cop_outside_foot"] = np.flatnonzero(outside.any(axis=1))
+    pulls = contact & (fz < -1.0)
+    flags["negative_fz"] = np.flatnonzero(pulls[:, 0] | pulls[:, 1])  # either foot (faster than .any(axis=1))
+    flags["cop_outside_foot"] = np.flatnonzero(outside[:, 0] | outside[:, 1])
     lowest = np.minimum(heel[..., 1], toe[..., 1]) - ground  # (N, 2) lowest contact point of each foot above ground
-    flags["foot_off_ground"] = np.flatnonzero((contact & (lowest > FOOT_OFF_GROUND_M)).any(axis=1))
+    off = contact & (lowest > FOOT_OFF_GROUND_M)
+    flags["foot_off_ground"] = np.flatnonzero(off[:, 0] | off[:, 1])
     flags["implausible_motion"] = implausible_motion(gait)
     for key in ("qp_fallback", "dsp_unknown_trailing"):
         flags.setdefault(key, np.zeros(0, dtype=int))
@@ -389,7 +391,8 @@ def _nominal_cops(terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: n
     that foot's heel and toe.
     """
     heel_toe = terms.heel_toe[idx, :, :, 0]  # (M, foot, heel/toe)
-    lo, hi = heel_toe.min(axis=2), heel_toe.max(axis=2)
+    heel, toe = heel_toe[..., 0], heel_toe[..., 1]
+    lo, hi = np.minimum(heel, toe), np.maximum(heel, toe)  # elementwise: faster than reductions over an axis of 2
     trail = trailing[idx]
     rows = np.arange(idx.size)
     c_trail = heel_toe[rows, trail, 1].copy()  # fallback: toe of the trailing foot
@@ -412,7 +415,7 @@ def _nominal_cops(terms: HumanTerms, F: np.ndarray, idx: np.ndarray, trailing: n
     nominal = np.empty((idx.size, 2))
     nominal[rows, trail] = np.clip(c_trail, lo[rows, trail], hi[rows, trail])
     nominal[rows, lead] = c_lead
-    return np.where(np.isfinite(nominal), nominal, heel_toe.mean(axis=2))
+    return np.where(np.isfinite(nominal), nominal, (heel + toe) / 2.0)  # the mid-foot (heel_toe.mean(axis=2))
 
 
 def _cop_range(heel_toe_x: np.ndarray, share: float, center: float) -> tuple[float, float]:

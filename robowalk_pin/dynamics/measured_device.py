@@ -107,7 +107,7 @@ def measured_with_device(measured: np.ndarray, contact: np.ndarray, loads: dict[
     contact = np.asarray(contact, dtype=bool)
     out = measured.copy()
     fz = np.where(contact, measured[:, :, 1], 0.0)
-    total = fz.sum(axis=1, keepdims=True)
+    total = (fz[:, 0] + fz[:, 1])[:, None]  # the two feet
     share = np.where(total > 0, fz / np.where(total > 0, total, 1.0), 0.0)
     names = tuple(SOLE_FRAMES)
     seat = loads["seat_arc_center"]
@@ -125,7 +125,8 @@ def measured_with_device(measured: np.ndarray, contact: np.ndarray, loads: dict[
 def human_newton_residual(human: HumanModel, gait: Gait, wrenches: np.ndarray) -> np.ndarray:
     """ΣG − m_h(a_h − g) per frame (x, z): the human's own imbalance (the measured trial's pelvis residual force)."""
     ac = human.tree.state(gait.q, gait.v, gait.a).com()[2]
-    return wrenches[:, :, :2].sum(axis=1) - human.total_mass * np.stack([ac[:, 0], ac[:, 2] + human.gravity], axis=1)
+    ground = wrenches[:, 0, :2] + wrenches[:, 1, :2]  # both feet
+    return ground - human.total_mass * np.stack([ac[:, 0], ac[:, 2] + human.gravity], axis=1)
 
 
 def coupled_knee_torques(human: HumanModel, gait: Gait, plates: np.ndarray, with_device: np.ndarray,

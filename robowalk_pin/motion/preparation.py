@@ -103,6 +103,8 @@ def implausible_motion(gait: Gait) -> np.ndarray:
     The first two coordinates are the base translation [m], the others angles [rad].
     """
     v_lin, v_ang, a_lin, a_ang = IMPLAUSIBLE_LIMITS
-    bad = ((np.abs(gait.v[:, :2]) > v_lin).any(axis=1) | (np.abs(gait.v[:, 2:]) > v_ang).any(axis=1)
-           | (np.abs(gait.a[:, :2]) > a_lin).any(axis=1) | (np.abs(gait.a[:, 2:]) > a_ang).any(axis=1))
-    return np.flatnonzero(bad)
+    nv = gait.v.shape[1]
+    v_max = np.where(np.arange(nv) < 2, v_lin, v_ang)  # per coordinate: base translation, then angles
+    a_max = np.where(np.arange(nv) < 2, a_lin, a_ang)
+    bad = (np.abs(gait.v) > v_max) | (np.abs(gait.a) > a_max)
+    return np.flatnonzero(bad.any(axis=1))
