@@ -20,6 +20,8 @@ from . import kernels_numpy as _np_kernels
 
 __all__ = ["leg_pose", "pose_constants"]
 
+_COMPILED = {"leg_pose": None}
+
 
 def leg_pose(E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short):
     """One leg's pose over N frames (module docstring).
@@ -38,9 +40,11 @@ def leg_pose(E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short):
     if _rule.uses_numpy(E.shape[0]):
         return _np_kernels.leg_pose(E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short)
     _rule.first_use()
-    from .kernels_numba import leg_pose as compiled
+    if _COMPILED["leg_pose"] is None:  # imported on first use (numba's import is slow); then kept
+        from .kernels_numba import leg_pose as compiled
 
-    return compiled(E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short)
+        _COMPILED["leg_pose"] = compiled
+    return _COMPILED["leg_pose"](E, ankle, foot_pitch, pelvis_pitch, consts, points, angles, short)
 
 
 def pose_constants(exo) -> np.ndarray:

@@ -39,6 +39,7 @@ NUMPY_MAX_FRAMES = 5000
 TIER_WORK_FRAMES = 60_000
 
 _TIER = {"work": 0, "compiled": False}
+_COMPILED = {"module": None}
 
 
 def backend(n: int):
@@ -46,9 +47,11 @@ def backend(n: int):
     if uses_numpy(n):
         return _np_kernels
     first_use()
-    from . import kernels_numba
+    if _COMPILED["module"] is None:  # imported on first use (numba's import is slow); then kept
+        from . import kernels_numba
 
-    return kernels_numba
+        _COMPILED["module"] = kernels_numba
+    return _COMPILED["module"]
 
 
 def uses_numpy(n: int) -> bool:

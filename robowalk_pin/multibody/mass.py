@@ -16,11 +16,18 @@ __all__ = [
 
 # ---------------------------------------------------------------------- shared by both state classes
 def mass_weighted(bodies, total_mass: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
-    """Centre of mass, velocity, acceleration ``Σ m_i x_i / M`` of ``body_coms()`` entries."""
-    c = sum(m * x for _, m, x, _, _ in bodies) / total_mass
-    vc = None if bodies[0][3] is None else sum(m * x for _, m, _, x, _ in bodies) / total_mass
-    ac = None if bodies[0][4] is None else sum(m * x for _, m, _, _, x in bodies) / total_mass
-    return c, vc, ac
+    """Centre of mass, velocity, acceleration ``Σ m_i x_i / M`` of ``body_coms()`` entries.
+
+    Each sum over the bodies in their order, as one reduction over the stacked ``m_i x_i`` (P, N, 3).
+    """
+    masses = np.array([m for _, m, _, _, _ in bodies])[:, None, None]
+
+    def weighted(k: int) -> np.ndarray | None:
+        if bodies[0][k] is None:
+            return None
+        return np.add.reduce(masses * np.stack([body[k] for body in bodies]), axis=0) / total_mass
+
+    return weighted(2), weighted(3), weighted(4)
 
 
 def subtree_sums(model: pin.Model, bodies, joints: list[int], n: int) -> dict[int, np.ndarray]:
