@@ -119,6 +119,9 @@ class Controller:
         kernels.compile_kernels()
         self._prepare = _compiled_entry(kernels.prepare, *self._prepare_args(self._q[:10], self._v[:10],
                                                                              self._a[:10]))
+        # the prepare kernel's fixed arguments before and after (q, v, a), unpacked per call from two tuples
+        self._head = (*self._layout, self._frame_dof, self._frame_local, self._consts)
+        self._tail = (*self._rows, self._scratch, self._points, self._geo)
         self._motor_torques = _compiled_entry(kernels.motor_torques, np.zeros(18), self._geo, self._points, True,
                                               False, self._params, self._out)
 
@@ -146,8 +149,7 @@ class Controller:
             v = _as_state(v, "v")
         if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64 and a.flags.c_contiguous):
             a = _as_state(a, "a")
-        status = self._prepare(*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
-                               self._scratch, self._points, self._geo)
+        status = self._prepare(*self._head, q, v, a, *self._tail)
         if status:
             what = ("knee loop cannot close", "transmission cannot close",
                     "roller runs off the rail")[(status - 1) // 2]
