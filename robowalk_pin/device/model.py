@@ -53,6 +53,11 @@ class RoboWalk:
         self.frame_ids = {n: self.model.getFrameId(n) for n in [*names, "exo_seat"]}
 
     @functools.cached_property
+    def data(self) -> pin.Data:
+        """Pinocchio's work data for :attr:`model`, made at first use (a comparison runs on :attr:`tree` alone)."""
+        return self.model.createData()
+
+    @functools.cached_property
     def tree(self) -> TreeKinematics:
         """The device model's trajectory kinematics (:mod:`robowalk_pin.multibody.tree`)."""
         return TreeKinematics(self.model)
@@ -132,11 +137,15 @@ class WornModel:
         except TypeError:  # parameters that cannot be hashed: build without the cache
             self.model = _worn_tree.__wrapped__(source, exo.params)
         self.model.gravity = human.model.gravity
-        self.data = self.model.createData()
         self.total_mass = float(sum(inertia.mass for inertia in self.model.inertias))
         names = [f"{f}_{s}" for s in "rl" for f in ("roller1", "roller2", "point_c", "b_tip")]
         self.frame_ids = {n: self.model.getFrameId(n) for n in [*names, "seat_arc_center", "sole_r", "sole_l"]}
         self.device_slice = slice(10, 18)
+
+    @functools.cached_property
+    def data(self) -> pin.Data:
+        """Pinocchio's work data for :attr:`model`, made at first use (a comparison runs on :attr:`tree` alone)."""
+        return self.model.createData()
 
     @functools.cached_property
     def tree(self) -> TreeKinematics:

@@ -197,14 +197,17 @@ def points_motion(state, dofs, local, pos, vel, acc):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _solve_one(A, B, X, a, b):
+def _solve_one(A, B, X, a, b, m, k):
     """X (m, k) with A X = B (Gaussian elimination with partial pivoting in the work arrays a, b).
 
-    Returns True (and X NaN) when a pivot is exactly zero.
+    Returns True (and X NaN) when a pivot is exactly zero. The sizes m, k come as arguments: the callers
+    pass literals for the common small systems, so that the compiler unrolls the loops (:func:`_solve_all`).
     """
-    m, k = B.shape
-    a[:, :] = A
-    b[:, :] = B
+    for r in range(m):
+        for j in range(m):
+            a[r, j] = A[r, j]
+        for j in range(k):
+            b[r, j] = B[r, j]
     for c in range(m):
         piv, best = c, abs(a[c, c])
         for r in range(c + 1, m):
@@ -244,9 +247,30 @@ def solve_lu(A, B, X):
     singular = np.zeros(M, dtype=np.bool_)
     a = np.empty((m, m))
     b = np.empty((m, k))
-    for n in range(M):
-        singular[n] = _solve_one(A[n], B[n], X[n], a, b)
+    if m == 3 and k == 1:  # the sizes of the contact and device-leg solves, as literals (unrolled loops)
+        _solve_all(A, B, X, singular, a, b, 3, 1)
+    elif m == 4 and k == 1:
+        _solve_all(A, B, X, singular, a, b, 4, 1)
+    else:
+        _solve_all(A, B, X, singular, a, b, m, k)
     return singular
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _solve_all(A, B, X, singular, a, b, m, k):
+    """:func:`_solve_one` for every system of the batch."""
+    for n in range(A.shape[0]):
+        singular[n] = _solve_one(A[n], B[n], X[n], a, b, m, k)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _invert(A, eye, X, a, b, m):
+    """:func:`_solve_one` with B = I; the seat-force and augmented systems' sizes (6, 5) as literals."""
+    if m == 6:
+        return _solve_one(A, eye, X, a, b, 6, 6)
+    if m == 5:
+        return _solve_one(A, eye, X, a, b, 5, 5)
+    return _solve_one(A, eye, X, a, b, m, m)
 
 
 @njit(cache=True, error_model="numpy")
@@ -265,7 +289,7 @@ def inverse_condition(A, inverse, cond):
             for c in range(m):
                 if not np.isfinite(A[n, r, c]):
                     finite = False
-        if not finite or _solve_one(A[n], eye, inverse[n], a, b):
+        if not finite or _invert(A[n], eye, inverse[n], a, b, m):
             inverse[n] = np.nan
             cond[n] = np.inf
             continue
