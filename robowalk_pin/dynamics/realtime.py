@@ -100,9 +100,6 @@ class Controller:
         self._frame_dof = np.array([tree.frame(f)[0] for f in frames], dtype=np.int64)
         self._frame_local = np.array([(tree.frame(f)[2][0], tree.frame(f)[2][2],
                                        math.atan2(tree.frame(f)[1][0, 2], tree.frame(f)[1][0, 0])) for f in frames])
-        self._scratch = np.zeros((13, tree.nv, 1))
-        self._points = np.zeros((3, 9))
-        self._geo = np.zeros((2, 14))
         ek = p.arc_center_in_upper
         self._consts = np.array([p.lower_length, float(np.hypot(*ek)), p.crank_length, p.coupler_length,
                                  math.atan2(ek[0], ek[1]), p.knee_branch, p.transmission_branch,
@@ -111,24 +108,22 @@ class Controller:
                                 dtype=float)
         self._params = np.array([float(self.strategy.support) * human.weight,
                                  float(getattr(self.strategy, "max_torque", None) or 0.0), float(p.arc_radius)])
-        self._q = np.zeros(18)
-        self._v = np.zeros(18)
-        self._a = np.zeros(18)
+        # the prepare kernel's fixed arguments in three buffers; the worn state (q, v, a (18,)), the scratch,
+        # points and geometry are views into the work buffer
+        self._ints, self._floats, self._work, views = kernels.pack(self._layout, self._frame_dof, self._frame_local,
+                                                                   self._consts, 18)
+        self._q, self._v, self._a = views["q"], views["v"], views["a"]
+        self._scratch, self._points, self._geo = views["scratch"], views["points"], views["geo"]
         self._out = np.zeros(2)
-        self._rows = (self._q[None], self._v[None], self._a[None])  # (1, 18) views of the worn state
         kernels.compile_kernels()
         self._prepare = _compiled_entry(kernels.prepare, *self._prepare_args(self._q[:10], self._v[:10],
                                                                              self._a[:10]))
-        # the prepare kernel's fixed arguments before and after (q, v, a), unpacked per call from two tuples
-        self._head = (*self._layout, self._frame_dof, self._frame_local, self._consts)
-        self._tail = (*self._rows, self._scratch, self._points, self._geo)
         self._motor_torques = _compiled_entry(kernels.motor_torques, np.zeros(18), self._geo, self._points, True,
                                               False, self._params, self._out)
 
     def _prepare_args(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple:
         """The arguments of :func:`~robowalk_pin.dynamics.realtime_kernels.prepare` for the human state."""
-        return (*self._layout, self._frame_dof, self._frame_local, self._consts, q, v, a, *self._rows,
-                self._scratch, self._points, self._geo)
+        return self._ints, self._floats, q, v, a, self._work
 
     def step(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, contact) -> np.ndarray:
         """Motor torques (right, left) [N·m] for the human state (q, q̇, q̈) (10,) and stance ``contact`` (2,).
@@ -149,7 +144,7 @@ class Controller:
             v = _as_state(v, "v")
         if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64 and a.flags.c_contiguous):
             a = _as_state(a, "a")
-        status = self._prepare(*self._head, q, v, a, *self._tail)
+        status = self._prepare(self._ints, self._floats, q, v, a, self._work)
         if status:
             what = ("knee loop cannot close", "transmission cannot close",
                     "roller runs off the rail")[(status - 1) // 2]

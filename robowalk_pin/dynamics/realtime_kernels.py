@@ -28,7 +28,7 @@ from ..device.kernels_numba import intersect, wrap
 from ..multibody.kernels_numba import recursion_at
 
 __all__ = [
-    "human_points", "device_state", "motor_torques", "prepare",
+    "human_points", "device_state", "motor_torques", "pack", "prepare",
 ]
 
 #: Columns of the per-leg geometry rows written by :func:`device_state`.
@@ -204,16 +204,53 @@ def motor_torques(b, geo, points, on_r, on_l, params, out):
 
 
 @njit(cache=True, error_model="numpy")
-def prepare(parent, revolute, theta0, sigma, p0, axis, frame_dof, frame_local, consts, q, v, a, wq, wv, wa,
-            scratch, points, geo):
+def prepare(ints, floats, q, v, a, work):
     """One call before the RNEA: :func:`human_points` then :func:`device_state`; returns the latter's status.
 
-    The human state q, v, a (nv,) is first copied into the worn rows wq, wv, wa (1, 18).
+    The fixed arguments come packed (:func:`pack`: a numba call unboxes each array argument, ~80 ns, so
+    three buffers instead of fifteen arrays); the human state q, v, a (nv,) is first copied into the worn
+    rows of ``work``.
     """
+    nv, nf, nw = ints[0], ints[1], ints[2]
+    parent, revolute, frame_dof = ints[3:3 + nv], ints[3 + nv:3 + 2 * nv], ints[3 + 2 * nv:3 + 2 * nv + nf]
+    theta0, sigma = floats[0:nv], floats[nv:2 * nv]
+    p0, axis = floats[2 * nv:4 * nv].reshape((nv, 2)), floats[4 * nv:6 * nv].reshape((nv, 2))
+    frame_local = floats[6 * nv:6 * nv + 3 * nf].reshape((nf, 3))
+    consts = floats[6 * nv + 3 * nf:6 * nv + 3 * nf + 18]
+    rows = work[0:3 * nw].reshape((3, nw))
+    o = 3 * nw
+    scratch = work[o:o + 13 * nv].reshape((13, nv, 1))
+    o += 13 * nv
+    points = work[o:o + 9 * nf].reshape((nf, 9))
+    o += 9 * nf
+    geo = work[o:o + 28].reshape((2, 14))
+    wq, wv, wa = rows[0:1], rows[1:2], rows[2:3]
     for j in range(q.shape[0]):
         wq[0, j], wv[0, j], wa[0, j] = q[j], v[j], a[j]
     human_points(parent, revolute, theta0, sigma, p0, axis, wq, wv, wa, frame_dof, frame_local, scratch, points)
     return device_state(points, consts, wq[0], wv[0], wa[0], geo)
+
+
+def pack(layout, frame_dof, frame_local, consts, nw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """The packed arguments of :func:`prepare` and named views into its work buffer.
+
+    ``ints``: nv, F, nw, parent (nv), revolute (nv, 0/1), frame_dof (F); ``floats``: θ₀ (nv), σ (nv),
+    p₀ (nv, 2), axis (nv, 2), frame_local (F, 3), consts (18); ``work``: the worn rows q, q̇, q̈ (3, nw), the
+    recursion's scratch (13, nv, 1), the frame points (F, 9) and the leg geometry (2, 14). The views (keys
+    q, v, a, scratch, points, geo) alias ``work``: what the kernel writes there, they show.
+    """
+    parent, revolute, theta0, sigma, p0, axis = layout
+    nv, nf = parent.shape[0], frame_dof.shape[0]
+    ints = np.concatenate([[nv, nf, nw], parent, revolute.astype(np.int64), frame_dof]).astype(np.int64)
+    floats = np.concatenate([theta0, sigma, np.ravel(p0), np.ravel(axis), np.ravel(frame_local), consts])
+    sizes = {"rows": 3 * nw, "scratch": 13 * nv, "points": 9 * nf, "geo": 28}
+    work = np.zeros(sum(sizes.values()))
+    ends = np.cumsum(list(sizes.values()))
+    parts = {k: work[e - n:e] for (k, n), e in zip(sizes.items(), ends, strict=True)}
+    rows = parts["rows"].reshape(3, nw)
+    views = {"q": rows[0], "v": rows[1], "a": rows[2], "scratch": parts["scratch"].reshape(13, nv, 1),
+             "points": parts["points"].reshape(nf, 9), "geo": parts["geo"].reshape(2, 14)}
+    return ints, floats, work, views
 
 
 def compile_kernels() -> None:
@@ -227,6 +264,5 @@ def compile_kernels() -> None:
     device_state(points, np.ones(18), np.zeros(18), np.zeros(18), np.zeros(18), np.zeros((2, 14)))
     motor_torques(np.zeros(18), np.ones((2, 14)), points, True, False, np.ones(3), np.zeros(2))
     layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
-    rows = np.zeros((1, 18))
-    prepare(*layout, np.array([1, 1, 1]), np.zeros((3, 3)), np.ones(18), np.zeros(2), np.zeros(2), np.zeros(2), rows,
-            rows.copy(), rows.copy(), np.zeros((13, 2, 1)), np.zeros((3, 9)), np.zeros((2, 14)))
+    ints, floats, work, _ = pack(layout, np.array([1, 1, 1]), np.zeros((3, 3)), np.ones(18), 18)
+    prepare(ints, floats, np.zeros(2), np.zeros(2), np.zeros(2), work)
