@@ -138,11 +138,11 @@ class Controller:
             UnreachablePoseError: a leg's knee loop or transmission cannot close at this state, or a roller
                 runs off the rail.
         """
-        if not (type(q) is np.ndarray and q.shape == _SHAPE and q.dtype == _F64 and q.flags.c_contiguous):
+        if not (type(q) is np.ndarray and q.shape == _SHAPE and q.dtype == _F64 and q.strides == _STRIDES):
             q = _as_state(q, "q")
-        if not (type(v) is np.ndarray and v.shape == _SHAPE and v.dtype == _F64 and v.flags.c_contiguous):
+        if not (type(v) is np.ndarray and v.shape == _SHAPE and v.dtype == _F64 and v.strides == _STRIDES):
             v = _as_state(v, "v")
-        if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64 and a.flags.c_contiguous):
+        if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64 and a.strides == _STRIDES):
             a = _as_state(a, "a")
         status = self._prepare(self._ints, self._floats, q, v, a, self._work)
         if status:
@@ -157,6 +157,7 @@ class Controller:
 
 _SHAPE = (10,)
 _F64 = np.dtype(np.float64)
+_STRIDES = (8,)  # C-contiguous (10,) float64 (cheaper to test than .flags.c_contiguous)
 
 
 def _as_state(x, name: str) -> np.ndarray:
