@@ -411,8 +411,7 @@ def _system_newton(worn: WornModel, gait: Gait, motion: DeviceMotion, wrenches: 
     a = np.hstack([gait.a, motion.a])
     ac = worn.tree.state(q, v, a).com()[2]
     g = worn.human.gravity
-    ground = wrenches[:, 0, :2] + wrenches[:, 1, :2]  # both feet
-    return ground - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
+    return (wrenches[:, 0, :2] + wrenches[:, 1, :2]) - worn.total_mass * np.stack([ac[:, 0], ac[:, 2] + g], axis=1)
 
 
 def compare(human: HumanModel, exo: RoboWalk | None, gait: Gait, support: float = 1.0 / 3.0, *,
