@@ -126,13 +126,17 @@ def _cmd_compare(args) -> int:
 
     spec = None if args.motor_spec is None else MotorSpec.from_toml(args.motor_spec)  # a bad spec fails first
     with replace_report(args.out, "compare") as staging:  # refuses a foreign or busy --out before computing
-        summary, result = _compare(args)
-        if spec is not None:
-            check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
-            summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
-                                      "lines": check.lines()}
-        files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf,
-                             per_kg=getattr(args, "per_kg", False))
+        files = _compare_streamed(args, staging, spec)  # a long gait file: streamed to the report
+        if files is None:
+            summary, result = _compare(args)
+            if spec is not None:
+                check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
+                summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name,
+                                          "passed": bool(check.passed), "lines": check.lines()}
+            files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf,
+                                 per_kg=getattr(args, "per_kg", False))
+        else:
+            files, summary = files
     files = _shown(files, staging, args.out)
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -145,6 +149,24 @@ def _cmd_compare(args) -> int:
     if not all(summary["checks_passed"].values()):
         return 1
     return 1 if args.strict and spec is not None and not summary["motor_check"]["passed"] else 0
+
+
+def _compare_streamed(args, staging: Path, spec):
+    """``(files, summary)`` of a long gait file compared chunk by chunk into ``staging``; None for any other trial.
+
+    :func:`~robowalk_pin.pipeline.long_trial.run_long_comparison`: the same report in memory that does not grow
+    with the trial (no figures; ``summary.json`` says so).
+    """
+    from ..pipeline.long_trial import long_trial_stream, run_long_comparison
+
+    options = TrialOptions.from_mapping(args)
+    stream = long_trial_stream(options, args.gait)
+    if stream is None:
+        return None
+    summary, files = run_long_comparison(options, args.gait, staging, stream=stream, progress=_progress,
+                                         per_kg=getattr(args, "per_kg", False), motor_spec=spec,
+                                         motor_spec_file=args.motor_spec)
+    return files, summary
 
 
 def _cmd_motor(args) -> int:

@@ -40,7 +40,7 @@ from ..errors import GaitDataError, ModelFileError, ParameterError
 from ..io.atomic import atomic_write_text
 from ..io.toml_file import check_float_range, key_line, located, read_toml
 
-__all__ = ["EXAMPLE_MOTOR_SPEC", "MotorCheck", "MotorSpec", "check_motor", "required_points"]
+__all__ = ["EXAMPLE_MOTOR_SPEC", "MotorCheck", "MotorSpec", "check_motor", "merge_motor_checks", "required_points"]
 
 #: The shipped example motor + gearbox spec (representative values, see the file's header).
 EXAMPLE_MOTOR_SPEC = MOTORS_DIR / "example_flat_bldc_gearbox.toml"
@@ -374,3 +374,28 @@ def check_motor(spec: MotorSpec, torque_Nm, speed_rpm) -> MotorCheck:
         thermal_margin=float(thermal_margin),
         points_outside=points_outside,
     )
+
+
+def merge_motor_checks(checks: list[MotorCheck]) -> MotorCheck:
+    """The :func:`check_motor` of all the points of several checks of one spec (e.g. the chunks of a long trial).
+
+    Peaks are maxima, the speed margin the minimum, points outside a sum, and the RMS torque
+    ``sqrt(Σ_c n_c T_rms,c² / Σ_c n_c)``; the torque and thermal margins and the verdict follow from them as
+    in :func:`check_motor`.
+
+    Raises:
+        GaitDataError: no checks.
+    """
+    if not checks:
+        raise GaitDataError("no motor checks to merge")
+    spec = checks[0].spec
+    n = sum(c.n_points for c in checks)
+    peak = max(c.peak_torque_Nm for c in checks)
+    rms = float(np.sqrt(sum(c.n_points * c.rms_torque_Nm**2 for c in checks) / n))
+    outside = sum(c.points_outside for c in checks)
+    thermal = 1.0 - rms / spec.output_nominal_torque
+    return MotorCheck(spec=spec, passed=bool(outside == 0 and thermal >= -_RTOL), n_points=int(n), peak_torque_Nm=peak,
+                      peak_speed_rpm=max(c.peak_speed_rpm for c in checks), rms_torque_Nm=rms,
+                      torque_margin=float(1.0 - peak / spec.output_peak_torque),
+                      speed_margin=min(c.speed_margin for c in checks), thermal_margin=float(thermal),
+                      points_outside=int(outside))

@@ -13,9 +13,10 @@ import os
 import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import BinaryIO
 
 __all__ = [
-    "atomic_write_text", "atomic_write_bytes", "atomic_write_lines", "atomic_path",
+    "atomic_write_text", "atomic_write_bytes", "atomic_write_lines", "atomic_open", "atomic_path",
 ]
 
 
@@ -176,3 +177,21 @@ def atomic_write_lines(path: str | os.PathLike[str], blocks: Iterable[str], enco
     with atomic_path(path) as tmp, open(tmp, "w", encoding=encoding, newline="", errors="backslashreplace") as fh:
         for block in blocks:
             fh.write(block)
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary file handle to write ``path`` piece by piece; on success the complete file replaces ``path``.
+
+    For a file written over a long run from many places (the per-frame tables of a streamed trial): the
+    handle writes a temporary file beside ``path`` (:func:`atomic_path`), which is fsynced and renamed onto
+    ``path`` when the block ends without an exception; otherwise it is removed and ``path`` is untouched.
+
+    Args:
+        path: target file.
+
+    Yields:
+        The open handle (``write(bytes)``).
+    """
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        yield fh

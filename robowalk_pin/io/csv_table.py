@@ -27,7 +27,7 @@ from .table import (
 )
 
 __all__ = [
-    "read_csv_table", "write_csv", "CSV_SUFFIXES",
+    "csv_header", "read_csv_table", "write_csv", "CSV_SUFFIXES",
 ]
 
 #: File suffixes read as CSV tables.
@@ -52,6 +52,57 @@ def _drop_trailing_empty(fields: list[str], width: int | None = None) -> list[st
     return fields[:keep]
 
 
+def csv_header(lines: Sequence[str], where: str, time_column: str = "time"
+               ) -> tuple[dict[str, str], dict[str, int], list[str], int, int]:
+    """The header of a CSV table's ``lines``: (metadata, its line numbers, labels, label line index, time index).
+
+    The label row is the first line that is neither blank nor a ``#`` comment; ``# key=value`` comments
+    before it are metadata. Shared by :func:`read_csv_table` and the block reader of long files
+    (:mod:`robowalk_pin.io.stream_table`).
+
+    Raises:
+        DataFileError: no label row, bad labels, or no time column.
+    """
+    header: dict[str, str] = {}
+    lines_of: dict[str, int] = {}
+    labels: list[str] | None = None
+    label_index = 0
+    for index, line in enumerate(lines):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            match = _KEY_VALUE.match(stripped[1:])
+            if match is not None:
+                header[match.group(1)] = match.group(2)
+                lines_of[match.group(1)] = index + 1
+            continue
+        labels = _drop_trailing_empty(_split_csv(stripped))
+        label_index = index
+        _check_labels(labels, where, index + 1, first_is_time=False)
+        break
+    if labels is None:
+        raise DataFileError(
+            where, "no header row with column labels (only comments)", line=len(lines)
+        )
+    if time_column in labels:
+        t_index = labels.index(time_column)
+    else:
+        folded = [
+            i for i, lab in enumerate(labels) if lab.lower() == time_column.lower()
+        ]
+        if len(folded) != 1:
+            hint = suggest(time_column, labels)
+            raise DataFileError(
+                where,
+                f"no time column; {hint}columns are: {', '.join(labels)}",
+                line=label_index + 1,
+                column=time_column,
+            )
+        t_index = folded[0]
+    return header, lines_of, labels, label_index, t_index
+
+
 def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> Table:
     """Read a CSV table with one header row of labels.
 
@@ -73,49 +124,17 @@ def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> T
 
     """
     where, lines = _read_lines(path)
-    header: dict[str, str] = {}
-    lines_of: dict[str, int] = {}
-    labels: list[str] | None = None
-    label_lineno = 0
+    header, lines_of, labels, label_index, t_index = csv_header(lines, where, time_column)
+    label_lineno = label_index + 1
     rows: list[list[float]] = []
     row_lines: list[int] = []
-    for index, line in enumerate(lines):
-        stripped = line.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            match = _KEY_VALUE.match(stripped[1:])
-            if match is not None and labels is None:
-                header[match.group(1)] = match.group(2)
-                lines_of[match.group(1)] = index + 1
-            continue
-        if labels is None:
-            labels = _drop_trailing_empty(_split_csv(stripped))
-            label_lineno = index + 1
-            _check_labels(labels, where, label_lineno, first_is_time=False)
+    for index in range(label_index + 1, len(lines)):
+        stripped = lines[index].strip()
+        if not stripped or stripped.startswith("#"):
             continue
         fields = _drop_trailing_empty(_split_csv(stripped), width=len(labels))
         rows.append(_parse_row(fields, labels, where, index + 1))
         row_lines.append(index + 1)
-    if labels is None:
-        raise DataFileError(
-            where, "no header row with column labels (only comments)", line=len(lines)
-        )
-    if time_column in labels:
-        t_index = labels.index(time_column)
-    else:
-        folded = [
-            i for i, lab in enumerate(labels) if lab.lower() == time_column.lower()
-        ]
-        if len(folded) != 1:
-            hint = suggest(time_column, labels)
-            raise DataFileError(
-                where,
-                f"no time column; {hint}columns are: {', '.join(labels)}",
-                line=label_lineno,
-                column=time_column,
-            )
-        t_index = folded[0]
     if not rows:
         raise DataFileError(
             where, "no data rows after the header row", line=label_lineno

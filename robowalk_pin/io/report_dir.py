@@ -253,7 +253,8 @@ def write_manifest(staging: Path, run_id: str) -> None:
     files = {}
     for f in sorted(staging.rglob("*")):
         if f.is_file() and f.name != MANIFEST:
-            files[f.relative_to(staging).as_posix()] = hashlib.sha256(f.read_bytes()).hexdigest()
+            with open(f, "rb") as fh:  # in blocks: a streamed trial's tables are gigabytes
+                files[f.relative_to(staging).as_posix()] = hashlib.file_digest(fh, "sha256").hexdigest()
     atomic_write_text(staging / MANIFEST, json.dumps({"run": run_id, "files": files}, indent=1) + "\n")
 
 

@@ -45,7 +45,7 @@ from .table import (
 )
 
 __all__ = [
-    "read_storage", "read_table", "write_storage", "STORAGE_SUFFIXES",
+    "read_storage", "read_table", "storage_header", "write_storage", "STORAGE_SUFFIXES",
 ]
 
 #: File suffixes read as OpenSim storage files.
@@ -67,27 +67,14 @@ def _header_int(
     return None
 
 
-def read_storage(path: str | os.PathLike[str]) -> Table:
-    """Read an OpenSim storage file (``.mot``/``.sto``, OpenSim 3.x/4.x format).
+def storage_header(lines: Sequence[str], where: str) -> tuple[str, dict[str, str], dict[str, int], int, list[str]]:
+    """The header of a storage file's ``lines``: (name, key=value entries, their lines, label line index, labels).
 
-    The name line is optional when the file starts directly with a header entry such
-    as ``version=1``. Trailing whitespace and tabs, and blank lines, are tolerated.
-
-    Args:
-        path: the file.
-
-    Returns:
-        The table; time [s] and values in the file's units (angles in degrees when
-        :attr:`Table.in_degrees` is True).
+    Shared by :func:`read_storage` and the block reader of long files (:mod:`robowalk_pin.io.stream_table`).
 
     Raises:
-        DataFileError: if the file is missing, empty or malformed: no ``endheader``, no
-            label line, first label not ``time``, duplicate labels, a row with the wrong
-            number of values or a non-numeric value, no data rows, or ``nRows`` /
-            ``nColumns`` disagreeing with the data (``nColumns`` counts time).
-
+        DataFileError: no ``endheader``, no label line, or bad labels.
     """
-    where, lines = _read_lines(path)
     first = lines[0].strip()
     match = _KEY_VALUE.match(first)
     if first.lower() == "endheader" or (
@@ -138,6 +125,31 @@ def read_storage(path: str | os.PathLike[str]) -> Table:
     else:
         labels = label_line.split()
     _check_labels(labels, where, label_index + 1, first_is_time=True)
+    return name, header, lines_of, label_index, labels
+
+
+def read_storage(path: str | os.PathLike[str]) -> Table:
+    """Read an OpenSim storage file (``.mot``/``.sto``, OpenSim 3.x/4.x format).
+
+    The name line is optional when the file starts directly with a header entry such
+    as ``version=1``. Trailing whitespace and tabs, and blank lines, are tolerated.
+
+    Args:
+        path: the file.
+
+    Returns:
+        The table; time [s] and values in the file's units (angles in degrees when
+        :attr:`Table.in_degrees` is True).
+
+    Raises:
+        DataFileError: if the file is missing, empty or malformed: no ``endheader``, no
+            label line, first label not ``time``, duplicate labels, a row with the wrong
+            number of values or a non-numeric value, no data rows, or ``nRows`` /
+            ``nColumns`` disagreeing with the data (``nColumns`` counts time).
+
+    """
+    where, lines = _read_lines(path)
+    name, header, lines_of, label_index, labels = storage_header(lines, where)
 
     rows: list[list[float]] = []
     row_lines: list[int] = []

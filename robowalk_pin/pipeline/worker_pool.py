@@ -26,12 +26,13 @@ PRELOAD = ["pinocchio", "robowalk_pin.pipeline.trial", "robowalk_pin.dynamics.co
            "robowalk_pin.report.files", "robowalk_pin.pipeline.batch", "robowalk_pin.pipeline._preload"]
 
 
-def process_pool(max_workers: int) -> cf.Executor:
+def process_pool(max_workers: int, initializer=None, initargs: tuple = ()) -> cf.Executor:
     """A process pool whose workers fork from a clean, single-threaded server that has imported the package.
 
     The ``forkserver`` start method never forks the (possibly multi-threaded) parent; with the heavy
     imports preloaded (Pinocchio, the toolkit) a worker starts without paying ~2 s of imports. Where
-    forkserver is unavailable, spawn is used.
+    forkserver is unavailable, spawn is used. ``initializer(*initargs)``, if given, runs in each worker after
+    its own set-up (a streamed trial loads its models there once per worker).
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):  # one BLAS thread per worker:
         os.environ.setdefault(var, "1")  # the workers are the parallelism (no oversubscribed cores)
@@ -41,14 +42,14 @@ def process_pool(max_workers: int) -> cf.Executor:
     except ValueError:
         ctx = multiprocessing.get_context("spawn")
     return cf.ProcessPoolExecutor(max_workers=max_workers, mp_context=ctx, initializer=_init_worker,
-                                  initargs=(os.getpid(),))
+                                  initargs=(os.getpid(), initializer, tuple(initargs)))
 
 
 #: How often a worker checks that the batch that started it is alive [s].
 WATCHDOG_INTERVAL_S = 0.5
 
 
-def _init_worker(batch_pid: int) -> None:
+def _init_worker(batch_pid: int, then=None, args: tuple = ()) -> None:
     """Worker initializer: the worker ends when the batch process ends, however it ends.
 
     A worker's parent is the fork server (itself a child of the batch, which exits when the batch's end
@@ -69,6 +70,8 @@ def _init_worker(batch_pid: int) -> None:
                 os._exit(1)
 
     threading.Thread(target=watch, name="robowalk-batch-watchdog", daemon=True).start()
+    if then is not None:
+        then(*args)
 
 
 def _set_parent_death_signal() -> None:

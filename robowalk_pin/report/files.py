@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-__all__ = ["stride_rows", "write_report"]
+__all__ = ["STRIDE_COLUMNS", "TABLES", "report_tables", "stride_curves", "stride_rows", "stride_text", "write_report"]
 
 STRIDE_COLUMNS = ("side", "quantity", "unit", "percent", "strides", "without_mean", "without_sd", "with_mean",
                   "with_sd")
@@ -26,18 +26,33 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
 
     from ..motion.strides import side_strides, stride_mean_sd, strides_resampled
 
+    rows, counts = [], {}
+    pct = np.arange(101)
+    for k, (side, curves) in enumerate(stride_curves(result, per_kg=per_kg).items()):
+        strides = side_strides(result.without.contact[:, k])
+        counts[side] = len(strides)
+        if not strides:
+            continue
+        for name, (unit, a, b) in curves.items():
+            ma, sa = stride_mean_sd(strides_resampled(result.time, a, strides))
+            mb, sb = stride_mean_sd(strides_resampled(result.time, b, strides))
+            rows += [(side, name, unit, int(p), len(strides), ma[p], sa[p], mb[p], sb[p]) for p in pct]
+    return rows, counts
+
+
+def stride_curves(result, forces=None, per_kg: bool = False) -> dict[str, dict[str, tuple]]:
+    """The curves of ``strides.csv`` per side: ``{side: {quantity: (unit, without (N,), with (N,))}}``, scaled.
+
+    ``forces``: ``result.joint_forces()`` when already computed. A streamed trial folds the same curves
+    stride by stride (:mod:`robowalk_pin.report.stream_report`).
+    """
     wo, wi = result.without, result.with_device
     mass, weight = result.human_mass, result.body_weight
     moment = (1.0 / mass, "N·m/kg") if per_kg else (1.0, "N·m")
     force = (100.0 / weight, "% BW") if per_kg else (1.0, "N")
-    forces = result.joint_forces()
-    rows, counts = [], {}
-    pct = np.arange(101)
+    forces = result.joint_forces() if forces is None else forces
+    out = {}
     for k, side in enumerate("rl"):
-        strides = side_strides(wo.contact[:, k])
-        counts[side] = len(strides)
-        if not strides:
-            continue
         curves = {}
         for joint in ("hip", "knee", "ankle"):
             j = wo.joint_names.index(f"{joint}_{side}")
@@ -47,11 +62,68 @@ def stride_rows(result, per_kg: bool = False) -> tuple[list[tuple], dict[str, in
         if forces is not None:
             c = forces["without"].column(f"knee_{side}")
             curves["knee_joint_force"] = (force, forces["without"].magnitude[:, c], forces["with"].magnitude[:, c])
-        for name, ((scale, unit), a, b) in curves.items():
-            ma, sa = stride_mean_sd(strides_resampled(result.time, a * scale, strides))
-            mb, sb = stride_mean_sd(strides_resampled(result.time, b * scale, strides))
-            rows += [(side, name, unit, int(p), len(strides), ma[p], sa[p], mb[p], sb[p]) for p in pct]
-    return rows, counts
+        out[side] = {name: (unit, a * scale, b * scale) for name, ((scale, unit), a, b) in curves.items()}
+    return out
+
+
+def stride_text(rows: list[tuple]) -> str:
+    """The text of ``strides.csv``: the header :data:`STRIDE_COLUMNS` and the rows of :func:`stride_rows`."""
+    lines = [",".join(STRIDE_COLUMNS)] + [",".join(str(v) if isinstance(v, str | int) else repr(float(v)) for v in r)
+                                          for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+#: The per-frame tables of a report, in the order they are written.
+TABLES = ("joint_torques.csv", "device.csv", "ground_reactions.csv", "felt_load.csv", "joint_forces.csv")
+
+
+def report_tables(result, forces=None) -> list[tuple]:
+    """The per-frame tables of the report: (file name, column labels, (N, k) values) in :data:`TABLES` order.
+
+    ``forces``: ``result.joint_forces()`` when already computed (joint_forces.csv is left out when None and the
+    result has no model). A streamed trial writes the same tables chunk by chunk
+    (:mod:`robowalk_pin.report.stream_report`).
+    """
+    import numpy as np
+
+    wo, wi, seat = result.without, result.with_device, result.seat
+    names = wo.joint_names[3:]
+    cols = ([f"tau_{n}_without" for n in names] + [f"tau_{n}_with" for n in names]
+            + ["felt_z_r_without", "felt_z_l_without", "felt_z_r_with", "felt_z_l_with", "grf_z_r_with",
+               "grf_z_l_with", "phase"])
+    data = np.column_stack([wo.tau[:, 3:], wi.tau[:, 3:], wo.wrenches[:, :, 1], result.felt_load[:, :, 1],
+                            wi.wrenches[:, :, 1], wo.phase.astype(float)])
+    out = [(TABLES[0], cols, data)]
+    dcols = [f"{q}_{s}" for s in "rl" for q in ("F1", "F2", "seat_fx", "seat_fz", "target_fz", "motor_torque",
+                                                 "motor_speed_rpm", "motor_power", "knee_torque")]
+    ddata = np.column_stack([np.column_stack([seat.roller_forces[:, k], seat.seat_force[:, k], seat.target[:, k],
+                                              seat.motor_torque[:, k], seat.motor_speed_rpm[:, k],
+                                              seat.motor_power[:, k], seat.knee_torque[:, k]]) for k in range(2)])
+    out.append((TABLES[1], dcols, ddata))
+    gcols = [f"{q}_{s}_{case}" for case in ("without", "with") for s in "rl"
+             for q in ("fx", "fz", "my_sole", "cop_x", "felt_fx", "felt_fz")]
+    gdata = []
+    for res, felt in ((wo, wo.wrenches[:, :, :2]), (wi, result.felt_load)):
+        for k in range(2):
+            gdata += [res.wrenches[:, k, 0], res.wrenches[:, k, 1], res.wrenches[:, k, 2], res.cop[:, k],
+                      felt[:, k, 0], felt[:, k, 1]]
+    out.append((TABLES[2], gcols, np.column_stack(gdata)))
+    dec = result.felt_load_decomposition()
+    parts = ("reduction", "support", "swing_leg_weight", "swing_leg_inertia")
+    fdata = np.full((wo.time.size, 1 + len(parts)), np.nan)
+    fdata[dec["frame"], 0] = dec["stance"]
+    for c, key in enumerate(parts, start=1):
+        fdata[dec["frame"], c] = dec[key]
+    out.append((TABLES[3], ["stance_side", *(f"{k}_N" for k in parts)], fdata))
+    forces = result.joint_forces() if forces is None else forces
+    if forces is not None:
+        jcols, jdata = [], []
+        for case, f in forces.items():
+            for c, name in enumerate(f.names):
+                jcols += [f"{name}_{q}_{case}" for q in ("fx", "fz", "axial", "magnitude")]
+                jdata += [f.world[:, c, 0], f.world[:, c, 1], f.axial[:, c], f.magnitude[:, c]]
+        out.append((TABLES[4], jcols, np.column_stack(jdata)))
+    return out
 
 
 def write_report(out: Path, summary: dict, result, human=None, figures: bool = False, pdf: bool = False,
@@ -66,59 +138,19 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``), the figures of
     :mod:`robowalk_pin.report.figures` if ``figures``, summary.json (with ``strides``: strides per side).
     """
-    import numpy as np
-
     from ..io.atomic import atomic_write_text
     from ..io.csv_table import write_csv
 
     out.mkdir(parents=True, exist_ok=True)
-    wo, wi, seat = result.without, result.with_device, result.seat
-    names = wo.joint_names[3:]
-    cols = ([f"tau_{n}_without" for n in names] + [f"tau_{n}_with" for n in names]
-            + ["felt_z_r_without", "felt_z_l_without", "felt_z_r_with", "felt_z_l_with", "grf_z_r_with",
-               "grf_z_l_with", "phase"])
-    data = np.column_stack([wo.tau[:, 3:], wi.tau[:, 3:], wo.wrenches[:, :, 1], result.felt_load[:, :, 1],
-                            wi.wrenches[:, :, 1], wo.phase.astype(float)])
-    files = [out / "joint_torques.csv", out / "device.csv", out / "ground_reactions.csv", out / "summary.json"]
-    write_csv(files[0], cols, wo.time, data)
-    gcols = [f"{q}_{s}_{case}" for case in ("without", "with") for s in "rl"
-             for q in ("fx", "fz", "my_sole", "cop_x", "felt_fx", "felt_fz")]
-    gdata = []
-    for res, felt in ((wo, wo.wrenches[:, :, :2]), (wi, result.felt_load)):
-        for k in range(2):
-            gdata += [res.wrenches[:, k, 0], res.wrenches[:, k, 1], res.wrenches[:, k, 2], res.cop[:, k],
-                      felt[:, k, 0], felt[:, k, 1]]
-    write_csv(files[2], gcols, wo.time, np.column_stack(gdata))
-    dcols = [f"{q}_{s}" for s in "rl" for q in ("F1", "F2", "seat_fx", "seat_fz", "target_fz", "motor_torque",
-                                                 "motor_speed_rpm", "motor_power", "knee_torque")]
-    ddata = np.column_stack([np.column_stack([seat.roller_forces[:, k], seat.seat_force[:, k], seat.target[:, k],
-                                              seat.motor_torque[:, k], seat.motor_speed_rpm[:, k],
-                                              seat.motor_power[:, k], seat.knee_torque[:, k]]) for k in range(2)])
-    write_csv(files[1], dcols, wo.time, ddata)
-    n = wo.time.size
-    dec = result.felt_load_decomposition()
-    parts = ("reduction", "support", "swing_leg_weight", "swing_leg_inertia")
-    fdata = np.full((n, 1 + len(parts)), np.nan)
-    fdata[dec["frame"], 0] = dec["stance"]
-    for c, key in enumerate(parts, start=1):
-        fdata[dec["frame"], c] = dec[key]
-    files.insert(3, out / "felt_load.csv")
-    write_csv(files[3], ["stance_side", *(f"{k}_N" for k in parts)], wo.time, fdata)
-    forces = result.joint_forces()
-    if forces is not None:
-        jcols, jdata = [], []
-        for case, f in forces.items():
-            for c, name in enumerate(f.names):
-                jcols += [f"{name}_{q}_{case}" for q in ("fx", "fz", "axial", "magnitude")]
-                jdata += [f.world[:, c, 0], f.world[:, c, 1], f.axial[:, c], f.magnitude[:, c]]
-        files.insert(4, out / "joint_forces.csv")
-        write_csv(files[4], jcols, wo.time, np.column_stack(jdata))
+    files = []
+    for name, cols, data in report_tables(result):
+        files.append(out / name)
+        write_csv(files[-1], cols, result.time, data)
+    files.append(out / "summary.json")
     rows, counts = stride_rows(result, per_kg)
     summary["strides"] = {**counts, "per_kg": per_kg}
     files.insert(-1, out / "strides.csv")
-    lines = [",".join(STRIDE_COLUMNS)] + [",".join(str(v) if isinstance(v, str | int) else repr(float(v)) for v in r)
-                                          for r in rows]
-    atomic_write_text(files[-2], "\n".join(lines) + "\n")
+    atomic_write_text(files[-2], stride_text(rows))
     if figures:
         from .figures import write_report_figures
 
