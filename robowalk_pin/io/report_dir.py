@@ -249,12 +249,20 @@ def recover_report_dir(path: str | os.PathLike[str]) -> None:
 
 
 def write_manifest(staging: Path, run_id: str) -> None:
-    """Record ``run_id`` and the SHA-256 of every file of the finished report in :data:`MANIFEST`."""
-    files = {}
-    for f in sorted(staging.rglob("*")):
-        if f.is_file() and f.name != MANIFEST:
-            with open(f, "rb") as fh:  # in blocks: a streamed trial's tables are gigabytes
-                files[f.relative_to(staging).as_posix()] = hashlib.file_digest(fh, "sha256").hexdigest()
+    """Record ``run_id`` and the SHA-256 of every file of the finished report in :data:`MANIFEST`.
+
+    Files are read in blocks (a streamed trial's tables are gigabytes), several at a time (the hash releases
+    the interpreter lock).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    def digest(f: Path) -> str:
+        with open(f, "rb") as fh:
+            return hashlib.file_digest(fh, "sha256").hexdigest()
+
+    names = [f for f in sorted(staging.rglob("*")) if f.is_file() and f.name != MANIFEST]
+    with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1, len(names)))) as pool:
+        files = {f.relative_to(staging).as_posix(): h for f, h in zip(names, pool.map(digest, names), strict=True)}
     atomic_write_text(staging / MANIFEST, json.dumps({"run": run_id, "files": files}, indent=1) + "\n")
 
 

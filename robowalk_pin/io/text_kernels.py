@@ -109,7 +109,7 @@ def _digits(ax, hi_table, lo_table, exact10):
     return d, e10
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _write_number(x, out, pos, hi_table, lo_table, exact10, digits):
     """Write ``%.17g`` of x into out[pos:]; returns the new position."""
     if x != x:
@@ -126,6 +126,24 @@ def _write_number(x, out, pos, hi_table, lo_table, exact10, digits):
         out[pos] = 48
         return pos + 1
     d, e10 = _digits(x, hi_table, lo_table, exact10)
+    if 0 <= e10 < 17:  # the common case: digits, a point after the (E + 1)-th, trailing zeros dropped
+        end = pos + 18  # 17 digits and the point
+        u = np.uint64(d)
+        j = end - 1
+        point = pos + e10 + 1
+        for _ in range(17):
+            if j == point:
+                out[j] = 46
+                j -= 1
+            out[j] = 48 + u % np.uint64(10)
+            u = u // np.uint64(10)
+            j -= 1
+        k = end - 1
+        while out[k] == 48 and k > point:
+            k -= 1
+        if k == point:
+            return point
+        return k + 1
     u = np.uint64(d)
     for i in range(16, 0, -2):  # two digits per division
         r = u % np.uint64(100)
@@ -137,25 +155,14 @@ def _write_number(x, out, pos, hi_table, lo_table, exact10, digits):
     while last > 0 and digits[last] == 0:
         last -= 1
     if -4 <= e10 < 17:
-        if e10 < 0:
-            out[pos], out[pos + 1] = 48, 46  # "0."
-            pos += 2
-            for _ in range(-e10 - 1):
-                out[pos] = 48
-                pos += 1
-            for i in range(last + 1):
-                out[pos] = 48 + digits[i]
-                pos += 1
-            return pos
-        for i in range(e10 + 1):
+        out[pos], out[pos + 1] = 48, 46  # "0."
+        pos += 2
+        for _ in range(-e10 - 1):
+            out[pos] = 48
+            pos += 1
+        for i in range(last + 1):
             out[pos] = 48 + digits[i]
             pos += 1
-        if last > e10:
-            out[pos] = 46
-            pos += 1
-            for i in range(e10 + 1, last + 1):
-                out[pos] = 48 + digits[i]
-                pos += 1
         return pos
     out[pos] = 48 + digits[0]
     pos += 1

@@ -40,7 +40,7 @@ from ..errors import DataWarning
 __all__ = ["CHUNK_FRAMES", "PAD_S", "default_workers", "long_trial_stream", "run_long_comparison"]
 
 #: Frames of one compared chunk (without its padding).
-CHUNK_FRAMES = 4000
+CHUNK_FRAMES = 5000
 #: Padding of each compared chunk on both sides [s]: longer than any double support of walking.
 PAD_S = 1.0
 _STATE: dict[str, Any] = {}  # a worker process's own models and stores (set once by _init_stream_worker)
@@ -145,26 +145,29 @@ def _compare_task(prepared: str, rows: int, lo: int, hi: int, a: int, b: int, co
     human, exo = _STATE["models"]
     w = _store(prepared, 31, rows).read(lo, hi)
     gait = Gait(w[:, 0], w[:, 1:11], w[:, 11:21], w[:, 21:31], True, None, stream.path, options.lowpass)
-    try:
-        r = compare(human, exo, gait, strategy=options.support_strategy(), dsp=options.dsp, contact=contact,
-                    ground=ground)
-    except UnreachablePoseError as exc:  # the frames in the trial's numbering
-        raise UnreachablePoseError(exc.reason, frames=[f + lo for f in exc.frames], shortfall=exc.shortfall) from None
+    with human.tree.sharing():  # the joint forces reuse the comparison's kinematics pass of the human
+        try:
+            r = compare(human, exo, gait, strategy=options.support_strategy(), dsp=options.dsp, contact=contact,
+                        ground=ground)
+        except UnreachablePoseError as exc:  # the frames in the trial's numbering
+            raise UnreachablePoseError(exc.reason, frames=[f + lo for f in exc.frames],
+                                       shortfall=exc.shortfall) from None
+        forces = r.joint_forces()
     own = slice(a - lo, b - lo)
-    forces = r.joint_forces()
     motor = None
     if with_motor:
         motor = (r.seat.motor_torque[own].copy(), r.seat.motor_speed_rpm[own].copy())
-    return chunk_summary(r, own, forces), chunk_output(r, own, forces, per_kg), motor, (os.getpid(), _peak_rss())
+    return chunk_summary(r, own, forces), chunk_output(r, own, forces, per_kg), motor, _usage()
 
 
-def _peak_rss() -> int:
-    """This process's peak resident memory so far [bytes] (``ru_maxrss``)."""
+def _usage() -> tuple[int, int, float]:
+    """(pid, peak resident memory so far [bytes], CPU time so far [s]) of this process."""
     import resource
     import sys
 
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return int(peak if sys.platform == "darwin" else peak * 1024)
+    use = resource.getrusage(resource.RUSAGE_SELF)
+    peak = use.ru_maxrss if sys.platform == "darwin" else use.ru_maxrss * 1024
+    return os.getpid(), int(peak), use.ru_utime + use.ru_stime
 
 
 # ----------------------------------------------------------------------------- the run
@@ -316,11 +319,11 @@ def run_long_comparison(options, gait: str | os.PathLike[str], out: str | os.Pat
             fold, motor = SummaryFold(), _MotorFold(motor_spec)
             calls = ((str(prepared.path), prepared.rows, w0 + lo, w0 + hi, w0 + a, w0 + b, contact[lo:hi], ground,
                       per_kg, motor_spec is not None) for lo, hi, a, b in _windows(frames, chunk_frames, pad))
-            peaks: dict[int, int] = {}
+            peaks: dict[int, tuple[int, float]] = {}
             with StreamedReport(Path(out), per_kg=per_kg) as report:
                 done = 0
-                for part, output, points, (pid, rss) in run.map(_compare_task, calls):
-                    peaks[pid] = max(peaks.get(pid, 0), rss)
+                for part, output, points, (pid, rss, cpu) in run.map(_compare_task, calls):
+                    peaks[pid] = (max(peaks.get(pid, (0, 0.0))[0], rss), cpu)
                     fold.add(part)
                     report.add(output)
                     motor.add(points)
@@ -328,9 +331,13 @@ def run_long_comparison(options, gait: str | os.PathLike[str], out: str | os.Pat
                     if progress is not None:
                         progress(done, frames)
                 summary = _summary(options, stream, human, exo, fold.summary(), notes, workers, frames, chunk_frames)
-                peaks[os.getpid()] = _peak_rss()
-                summary["streamed"]["peak_rss_MiB"] = {"this process": round(peaks.pop(os.getpid()) / 2**20, 1),
-                                                       "workers": [round(v / 2**20, 1) for v in peaks.values()]}
+                pid, rss, cpu = _usage()
+                peaks[pid] = (rss, cpu)  # (in-process: the one entry)
+                mine = peaks.pop(pid)
+                summary["streamed"]["peak_rss_MiB"] = {"this process": round(mine[0] / 2**20, 1),
+                                                       "workers": [round(v[0] / 2**20, 1) for v in peaks.values()]}
+                summary["streamed"]["cpu_s"] = {"this process": round(mine[1], 2),
+                                                "workers": [round(v[1], 2) for v in peaks.values()]}
                 if motor_spec is not None:
                     summary["motor_check"] = {"spec": str(motor_spec_file), **motor.result()}
                 summary["wall_time_s"] = time.perf_counter() - t0
