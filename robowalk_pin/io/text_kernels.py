@@ -80,9 +80,8 @@ def _scaled(ax, k, hi_table, lo_table):
 
 
 @njit(cache=True, inline="always")
-def _rounded(ax, e10, hi_table, lo_table):
-    """The integer nearest to |x| · 10^(16−E) (ties to even), from its double-double value."""
-    h, low = _scaled(ax, 16 - e10, hi_table, lo_table)
+def _rounded(h, low):
+    """The integer nearest to the double-double h + low (ties to even); h ≥ 2^53 (an integer)."""
     d = np.int64(h)
     f = low + (h - float(d))
     fl = math.floor(f)
@@ -95,17 +94,24 @@ def _rounded(ax, e10, hi_table, lo_table):
 
 @njit(cache=True, inline="always")
 def _digits(ax, hi_table, lo_table, exact10):
-    """(D, E): 17 significant digits D and the decimal exponent E of ax > 0 (module docstring)."""
+    """(D, E): 17 significant digits D and the decimal exponent E of ax > 0 (module docstring).
+
+    E is exact: ``10^16 ≤ |x| · 10^(16−E) < 10^17`` is tested on the double-double product, before rounding (a
+    double just under a power of ten, such as 1e-7, belongs to the decade below); D rounded up to 10^17 moves E.
+    """
     e10 = int(math.floor((math.frexp(ax)[1] - 1) * 0.30102999566398120))  # log10(2): E or E − 1
     if e10 < 308 and ax >= exact10[e10 + 331]:
         e10 += 1
-    d = _rounded(ax, e10, hi_table, lo_table)
-    if d >= 100000000000000000:  # a guess one too low (|x| just under a power of 10 rounds up, or 10^E inexact)
-        e10 += 1
-        d = _rounded(ax, e10, hi_table, lo_table)
-    elif d < 10000000000000000:
+    h, low = _scaled(ax, 16 - e10, hi_table, lo_table)
+    if h < 1e16 or (h == 1e16 and low < 0.0):
         e10 -= 1
-        d = _rounded(ax, e10, hi_table, lo_table)
+        h, low = _scaled(ax, 16 - e10, hi_table, lo_table)
+    elif h > 1e17 or (h == 1e17 and low >= 0.0):
+        e10 += 1
+        h, low = _scaled(ax, 16 - e10, hi_table, lo_table)
+    d = _rounded(h, low)
+    if d >= 100000000000000000:  # rounded up into the next decade
+        return np.int64(10000000000000000), e10 + 1
     return d, e10
 
 

@@ -1,0 +1,192 @@
+"""Long trials streamed from the file to the report (issue 20): the same report as the whole-trial path, chunk
+borders that do not change the numbers, and memory that does not grow with the trial.
+
+The reference is independent of the streamed path: ``run_comparison`` on the trial read whole, one ``compare``
+call and ``write_report``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robowalk_pin as rw
+from robowalk_pin.device.motor import MotorSpec, check_motor, merge_motor_checks
+from robowalk_pin.dynamics.streaming import compare_long
+from robowalk_pin.dynamics.summary_stream import SummaryFold, chunk_summary
+from robowalk_pin.io.stream_table import open_table_stream
+from robowalk_pin.motion.gait_stream import clean_runs
+from robowalk_pin.motion.phases import _clean_runs
+from robowalk_pin.motion.preparation import detect_contacts
+from robowalk_pin.pipeline import trial
+from robowalk_pin.pipeline.long_trial import run_long_comparison
+from robowalk_pin.report.files import TABLES, stride_rows, write_report
+from robowalk_pin.report.stream_report import StrideFold, chunk_output
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from long_trial import write_long_trial  # noqa: E402
+
+
+def _close(a, b, path="summary", rel=1e-8, floor=1e-9, skip=()):
+    """Nested summaries equal: floats to ``rel`` (or ``floor`` absolute: round-off quantities), the rest exactly."""
+    if path in skip:
+        return
+    if isinstance(a, dict):
+        assert set(a) == set(b), (path, set(a) ^ set(b))
+        for k in a:
+            _close(a[k], b[k], f"{path}.{k}", rel, floor, skip)
+    elif isinstance(a, float) and not isinstance(b, bool):
+        assert b == pytest.approx(a, rel=rel, abs=floor), path
+    else:
+        assert a == b, path
+
+
+def _table(path: Path) -> np.ndarray:
+    return np.genfromtxt(path, delimiter=",", skip_header=1)
+
+
+@pytest.fixture(scope="module")
+def trial_file(tmp_path_factory):
+    """10 000 frames (100 s) of the built-in gait's cycle, as robowalk writes a .mot."""
+    return write_long_trial(tmp_path_factory.mktemp("long") / "walk.mot", 10_000)
+
+
+def _whole(options, path: Path, out: Path, monkeypatch) -> dict:
+    """The whole-trial report: one compare() call on the file read whole."""
+    monkeypatch.setattr(trial, "STREAM_FRAMES", 10**9)
+    summary, result = trial.run_comparison(options, path)
+    write_report(out, summary, result)
+    return summary
+
+
+@pytest.mark.parametrize("filter", ["opensim", "butterworth"])
+def test_streamed_report_equals_the_whole_trial_report(trial_file, tmp_path, monkeypatch, filter):
+    """Pieces of 2000 lines, chunks of 1500 frames: every table and the summary as the whole-trial report.
+
+    With OpenSim's filter (reflection about the trial's ends, no trend) the streamed trial equals the whole one
+    everywhere; with the Butterworth filter (the whole trial's quadratic trend removed first) away from the trial's
+    ends (3 s), and within 1e-4 of each column's scale at them.
+    """
+    options = trial.TrialOptions(filter=filter)
+    whole = _whole(options, trial_file, tmp_path / "whole", monkeypatch)
+    summary, files = run_long_comparison(options, trial_file, tmp_path / "streamed", workers=0, chunk_frames=1500,
+                                         stream=open_table_stream(trial_file, piece_lines=2000))
+    assert [f.name for f in files] == [*TABLES, "strides.csv", "summary.json"]
+    for name in TABLES:
+        a, b = _table(tmp_path / "whole" / name), _table(tmp_path / "streamed" / name)
+        assert a.shape == b.shape == (10_000, a.shape[1]) and np.array_equal(np.isnan(a), np.isnan(b)), name
+        scale = np.nanmax(np.abs(a), axis=0) + 1.0
+        error = np.nan_to_num(np.abs(a - b)) / scale
+        inner = (a[:, 0] > a[0, 0] + 3.0) & (a[:, 0] < a[-1, 0] - 3.0)
+        assert error[inner].max() < 1e-8, name
+        assert error.max() < (1e-8 if filter == "opensim" else 1e-4), name
+    sa, sb = (np.genfromtxt(d / "strides.csv", delimiter=",", names=True, dtype=None, encoding=None)
+              for d in (tmp_path / "whole", tmp_path / "streamed"))
+    assert sa.shape == sb.shape and list(sa["quantity"]) == list(sb["quantity"])
+    for c in ("without_mean", "without_sd", "with_mean", "with_sd"):
+        assert np.abs(sa[c] - sb[c]).max() < 1e-8 * np.abs(sa["without_mean"]).max()
+    stored = json.loads((tmp_path / "streamed" / "summary.json").read_text())
+    assert stored["streamed"]["figures"] is False and stored["frames"] == 10_000
+    extra = {"streamed", "notes", "strides"}
+    reference = json.loads((tmp_path / "whole" / "summary.json").read_text())
+    reference.pop("wall_time_s"), stored.pop("wall_time_s")
+    assert set(stored) - set(reference) <= extra and not set(reference) - set(stored) - {"notes"}
+    common = {k: reference[k] for k in reference if k in stored and k not in ("notes", "gait")}
+    degenerate = {"summary.motor.off", "summary.max_newton_residual_N", "summary.max_formulation_difference",
+                  "summary.max_loop_residual_m"}  # round-off quantities (|T_m| ~ 1e-16 N·m of the OFF legs, ...)
+    if filter == "opensim":
+        _close(common, {k: stored[k] for k in common}, skip=degenerate)
+    else:  # means to 1e-8, peaks (which may fall at the ends) to 1e-4
+        _close(common, {k: stored[k] for k in common}, rel=1e-4, skip=degenerate)
+    assert summary["checks_passed"] == whole["checks_passed"] and all(summary["checks_passed"].values())
+    assert stored["max_newton_residual_N"] < 1e-6 and stored["max_formulation_difference"] < 1e-6
+
+
+def test_workers_write_the_same_report(trial_file, tmp_path):
+    """Two worker processes write the report of one process (to round-off: a worker's BLAS runs one thread)."""
+    stream = open_table_stream(trial_file, piece_lines=2000)
+    options = trial.TrialOptions()
+    summaries = [run_long_comparison(options, trial_file, tmp_path / str(workers), workers=workers, chunk_frames=2500,
+                                     stream=stream)[0] for workers in (0, 2)]
+    for name in TABLES:
+        a, b = _table(tmp_path / "0" / name), _table(tmp_path / "2" / name)
+        assert np.array_equal(np.isnan(a), np.isnan(b))
+        assert np.nanmax(np.abs(a - b) / (np.nanmax(np.abs(a), axis=0) + 1.0)) < 1e-12, name
+    skip = {"summary.motor.off", "summary.max_newton_residual_N", "summary.max_formulation_difference",
+            "summary.max_loop_residual_m", "summary.streamed", "summary.wall_time_s", "summary.notes"}
+    _close(summaries[0], summaries[1], rel=1e-11, skip=skip)
+    assert len(summaries[1]["streamed"]["peak_rss_MiB"]["workers"]) == 2
+
+
+def test_summary_fold_is_the_summary_of_the_whole_result():
+    """Chunks of 700 frames folded give compare_long's summary (the same chunks, in memory) to round-off."""
+    human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
+    gait, _ = rw.prepare_gait(human, rw.normal_gait(cycles=20))
+    contact = detect_contacts(human, gait)
+    reference = compare_long(human, exo, gait, chunk_frames=700, contact=contact)
+    fold, strides = SummaryFold(), StrideFold()
+    n, pad = gait.n_frames, int(math.ceil(1.0 / gait.dt))
+    for a in range(0, n, 700):
+        b = min(n, a + 700)
+        lo, hi = max(0, a - pad), min(n, b + pad)
+        r = rw.compare(human, exo, gait.slice(lo, hi), contact=contact[lo:hi], ground=reference.without.ground_height)
+        forces = r.joint_forces()
+        fold.add(chunk_summary(r, slice(a - lo, b - lo), forces))
+        strides.add(chunk_output(r, slice(a - lo, b - lo), forces))
+    _close(reference.summary(), fold.summary(), rel=1e-11, floor=1e-12)
+    rows, counts = stride_rows(reference)
+    folded, folded_counts = strides.rows()
+    assert counts == folded_counts and [r[:5] for r in rows] == [r[:5] for r in folded]
+    assert np.allclose(np.array([r[5:] for r in rows]), np.array([r[5:] for r in folded]), rtol=0, atol=1e-9)
+
+
+def test_merged_motor_checks_are_the_check_of_all_points():
+    rng = np.random.default_rng(4)
+    torque, rpm = rng.normal(size=(5000, 2)) * 20, rng.normal(size=(5000, 2)) * 30
+    spec = MotorSpec.example()
+    whole = check_motor(spec, torque, rpm)
+    merged = merge_motor_checks([check_motor(spec, torque[a:a + 777], rpm[a:a + 777]) for a in range(0, 5000, 777)])
+    for f in ("passed", "n_points", "peak_torque_Nm", "peak_speed_rpm", "speed_margin", "points_outside",
+              "torque_margin"):
+        assert getattr(merged, f) == getattr(whole, f), f
+    assert merged.rms_torque_Nm == pytest.approx(whole.rms_torque_Nm, rel=1e-13)
+
+
+def test_clean_runs_in_one_pass_is_the_whole_trial_rule():
+    rng = np.random.default_rng(5)
+    for k in range(2000):
+        n = int(rng.integers(1, 80))
+        s = rng.random(n) < rng.uniform(0.05, 0.95)
+        if k % 3 == 0:
+            s = np.repeat(rng.random(n // 3 + 1) < 0.5, rng.integers(1, 6, n // 3 + 1))
+        m = int(rng.integers(1, 7))
+        assert np.array_equal(clean_runs(s, m), _clean_runs(s, m))
+
+
+@pytest.mark.slow
+def test_200k_frames_stream_in_bounded_memory(tmp_path):
+    """`robowalk compare` on 200 000 frames: every process stays under 450 MiB (the whole-trial path held
+    ~7 KB a frame: 1.4 GB, and the chunked one ~2 KB a frame besides the trial itself)."""
+    path = write_long_trial(tmp_path / "long.mot", 200_000)
+    out = tmp_path / "report"
+    code = ("import resource, sys\nfrom robowalk_pin.cli import main\n"
+            f"rc = main(['compare', {str(path)!r}, '--out', {str(out)!r}, '--json', '--no-figures'])\n"
+            "print('PEAK_RSS_KB', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\nsys.exit(rc)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=1800)
+    assert run.returncode == 0, run.stderr[-2000:]
+    peak_kb = int(run.stdout.rsplit("PEAK_RSS_KB", 1)[1])
+    summary = json.loads((out / "summary.json").read_text())
+    workers = summary["streamed"]["peak_rss_MiB"]["workers"]
+    print(f"\n200 000 frames: peak RSS {peak_kb / 1024:.0f} MiB here, workers {workers} MiB")
+    assert peak_kb < 450 * 1024 and all(w < 450 for w in workers)
+    assert summary["frames"] == 200_000 and all(summary["checks_passed"].values())
+    with open(out / "joint_torques.csv") as fh:
+        assert sum(1 for _ in csv.reader(fh)) == 200_001
