@@ -32,7 +32,7 @@ def test_format_table_is_percent_17g_and_reads_back_exactly():
     back to the same double."""
     values = np.concatenate([_values(), [np.nan, np.inf, -np.inf]])
     text = format_table(values.reshape(-1, 1), ",").decode().splitlines()
-    assert text == ["%.17g" % x for x in values]
+    assert text == [f"{x:.17g}" for x in values]
     finite = np.isfinite(values)
     assert np.array_equal(np.array([float(s) for s in text])[finite], values[finite])
     rows = format_table(np.array([[1.0, -2.5, 3.0], [0.1, np.nan, 1e-7]]), "\t").decode()
