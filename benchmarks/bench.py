@@ -20,7 +20,10 @@ Reports median and p99 per-frame times [µs] and ratios for:
 * whole commands as processes (key ``whole_process``): ``robowalk --help``, ``robowalk id`` on subject01 with
   its plates beside a whole Python process that imports opensim and runs its InverseDynamicsTool on the same
   setup (the two alternated, the ratio taken run by run: the machine's speed drifts), ``robowalk compare`` on
-  the built-in gait without and with its figures; medians of ``--process-runs`` runs (default 5).
+  the built-in gait without and with its figures; medians of ``--process-runs`` runs (default 5);
+* long trials (key ``long_trials``): peak RSS and frames/s of ``robowalk compare LONG.mot`` as a whole process
+  (streamed chunk by chunk) and of ``compare_long`` in one process, at 10⁵ and 10⁶ frames, and 10⁷ with
+  ``--long-1e7`` (:func:`long_trial.bench_long_trials`).
 
 It asserts nothing about speed: it measures and prints (and writes JSON with one key per figure).
 """
@@ -46,6 +49,9 @@ import robowalk_pin as rw  # noqa: E402
 from robowalk_pin.conventions import OPENSIM_FOOT_BODIES as FEET  # noqa: E402
 from robowalk_pin.verification.chain import planar_chain  # noqa: E402
 from robowalk_pin.verification.newton_euler import chain_inverse_dynamics  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from long_trial import bench_long_trials  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "opensim_gait10dof18musc_subject01"
 
@@ -433,10 +439,13 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--repeats", type=int, default=15, help="runs per whole-trial measurement (default 15)")
     parser.add_argument("--quick", action="store_true", help="fewer calls and trials (a smoke run)")
     parser.add_argument("--process-runs", type=int, default=5, help="runs per whole-process command (default 5)")
+    parser.add_argument("--long-1e7", action="store_true",
+                        help="long_trials: also 10^7 frames (~25 GB of disk, several minutes)")
     parser.add_argument("--only", action="append", default=None, metavar="KEY",
                         help="run only this benchmark (repeatable), e.g. --only whole_process")
     args = parser.parse_args(argv)
     calls = 10_000 if args.quick else 100_000
+    long_sizes = (100_000, 1_000_000, *((10_000_000,) if args.long_1e7 else ()))
     results = {"machine": {"python": sys.version.split()[0], "pinocchio": pin.__version__}}
     steps = [("measured_id_subject01", lambda: bench_measured_id(max(3, args.repeats // 3))),
              ("measured_id_rajagopal2016", lambda: bench_measured_id_rajagopal(args.repeats)),
@@ -448,7 +457,8 @@ def main(argv: list[str] | None = None) -> dict:
              ("chains_newton_euler_vs_rnea", lambda: bench_chains(repeats=50 if args.quick else 200)),
              ("batch_throughput", lambda: bench_batch(4 if args.quick else 20, 1 if args.quick else 3)),
              ("realtime_step", lambda: bench_realtime(calls)),
-             ("whole_process", lambda: bench_whole_process(args.process_runs))]
+             ("whole_process", lambda: bench_whole_process(args.process_runs)),
+             ("long_trials", lambda: bench_long_trials(long_sizes))]
     if args.only:
         unknown = sorted(set(args.only) - {k for k, _ in steps})
         if unknown:

@@ -56,3 +56,75 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+_STREAMED = """
+import resource, sys, time
+from robowalk_pin.cli import main
+t0 = time.perf_counter()
+rc = main(["compare", sys.argv[1], "--out", sys.argv[2], "--json", "--no-figures"])
+print("RESULT", time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, flush=True)
+sys.exit(rc)
+"""
+
+_IN_MEMORY = """
+import resource, sys, time
+import robowalk_pin as rw
+human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()
+gait = rw.Gait.from_file(sys.argv[1])
+rw.compare_long(human, exo, gait.slice(0, 12000))  # the kernels loaded
+t0 = time.perf_counter()
+result = rw.compare_long(human, exo, gait)
+print("RESULT", time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, flush=True)
+"""
+
+
+def _child(code: str, *args: str) -> tuple[float, float, float]:
+    """(wall time of the child process [s], its own timing [s], its peak RSS [MiB]) of ``python -c code args``."""
+    import subprocess
+    import time
+
+    t0 = time.perf_counter()
+    run = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t0
+    inner, peak_kb = run.stdout.rsplit("RESULT", 1)[1].split()
+    return wall, float(inner), int(peak_kb) / 1024
+
+
+def bench_long_trials(sizes=(100_000, 1_000_000), in_memory_up_to: int = 1_000_000, work: str | None = None) -> dict:
+    """Peak RSS and frames/s of long trials (issue 20), each in its own process.
+
+    * ``streamed``: ``robowalk compare LONG.mot --no-figures`` as a whole process, from reading the file to the
+      finished report (:mod:`robowalk_pin.pipeline.long_trial`): its wall time, frames/s, and the peak RSS of
+      the process and of each worker process (from ``summary.json``), and their sum;
+    * ``compare_long_in_memory`` (up to ``in_memory_up_to`` frames): :func:`robowalk_pin.compare_long` in one
+      process on the gait read whole (the call only, the kernels already loaded): its frames/s and the
+      process's peak RSS (it returns the whole result: ~2 KB a frame).
+    """
+    import json
+    import shutil
+    import tempfile
+
+    root = Path(work) if work else Path(tempfile.mkdtemp(prefix="bench_long_"))
+    out: dict = {"note": "wall time of the whole process for streamed; peak RSS per process [MiB]"}
+    for n in sizes:
+        path = write_long_trial(root / f"walk_{n}.mot", n)
+        report = root / f"report_{n}"
+        wall, inner, peak = _child(_STREAMED, str(path), str(report))
+        summary = json.loads((report / "summary.json").read_text())
+        workers = summary["streamed"]["peak_rss_MiB"]["workers"]
+        entry = {"frames": n, "streamed": {"wall_s": wall, "frames_per_s": n / wall, "peak_rss_MiB": peak,
+                                           "workers_peak_rss_MiB": workers, "sum_peak_rss_MiB": peak + sum(workers),
+                                           "cpu_s": summary["streamed"]["cpu_s"],
+                                           "report_GB": sum(f.stat().st_size for f in report.iterdir()) / 1e9,
+                                           "checks_passed": all(summary["checks_passed"].values())}}
+        shutil.rmtree(report, ignore_errors=True)
+        if n <= in_memory_up_to:
+            _, inner, peak = _child(_IN_MEMORY, str(path))
+            entry["compare_long_in_memory"] = {"call_s": inner, "frames_per_s": n / inner, "peak_rss_MiB": peak}
+        path.unlink()
+        out[f"{n:.0e}".replace("+0", "")] = entry
+        print(f"long_trials {n}: {json.dumps(entry)}", flush=True)
+    if not work:
+        shutil.rmtree(root, ignore_errors=True)
+    return out

@@ -121,14 +121,14 @@ def support_targets(strategy, contact: np.ndarray, weight: float, trailing: np.n
     both = contact.all(axis=1)
     if strategy.dsp_split == "equal" or trailing is None or progress is None:
         out[both] = 0.5 * pw
-    else:
-        for i in np.flatnonzero(both):
-            k = int(trailing[i])
-            if k < 0:
-                out[i] = 0.5 * pw
-                continue
-            s = float(transition_share(progress[i]))
-            out[i, k], out[i, 1 - k] = pw * s, pw * (1.0 - s)
+    else:  # per frame of double support: the trailing leg k carries p W s(τ), the other p W (1 − s)
+        idx = np.flatnonzero(both)
+        k = np.asarray(trailing, dtype=int)[idx]
+        known = k >= 0
+        out[idx[~known]] = 0.5 * pw
+        i, k = idx[known], k[known]
+        s = transition_share(np.asarray(progress, dtype=float)[i])
+        out[i, k], out[i, 1 - k] = pw * s, pw * (1.0 - s)
     return out
 
 
