@@ -163,3 +163,36 @@ def test_frame_store_rows_and_columns(tmp_path):
         store.close()
         other.close()
     assert not folder.exists()
+
+
+@pytest.mark.parametrize("suffix", [".mot", ".csv"])
+def test_the_whole_file_readers_take_large_files_through_the_pieces(tmp_path, monkeypatch, suffix):
+    """Over WHOLE_BY_PIECES_BYTES read_table reads by pieces: the same Table and the same errors as line by line."""
+    import robowalk_pin.io.stream_table as stream_table
+
+    path = tmp_path / f"t{suffix}"
+    t = np.arange(3000) * 0.01
+    data = np.column_stack([np.sin(t), t * 1e3])
+    if suffix == ".mot":
+        write_storage(path, ["a", "b"], t, data, name="trial", in_degrees=True)
+    else:
+        from robowalk_pin.io.csv_table import write_csv
+
+        write_csv(path, ["a", "b"], t, data, in_degrees=True, metadata={"name": "walk"})
+    slow = read_table(path)
+    monkeypatch.setattr(stream_table, "WHOLE_BY_PIECES_BYTES", 1000)
+    monkeypatch.setattr(stream_table, "read_whole", lambda p, f=stream_table.read_whole: calls.append(p) or f(p))
+    calls: list = []
+    fast = read_table(path)
+    assert calls and fast.columns == slow.columns and fast.header == slow.header and fast.name == slow.name
+    assert fast.in_degrees == slow.in_degrees and fast.path == slow.path
+    assert np.array_equal(fast.time, slow.time) and np.array_equal(fast.data, slow.data)
+    lines = path.read_text().splitlines()
+    lines[1500] = lines[1500].replace("0", "o", 1)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(DataFileError) as by_pieces:
+        read_table(path)
+    monkeypatch.setattr(stream_table, "WHOLE_BY_PIECES_BYTES", 1 << 40)
+    with pytest.raises(DataFileError) as by_lines:
+        read_table(path)
+    assert str(by_pieces.value) == str(by_lines.value)

@@ -16,91 +16,19 @@ from .atomic import atomic_write_lines
 from .table import (
     _KEY_VALUE,
     Table,
-    _check_labels,
     _check_time,
     _format_rows,
     _in_degrees,
     _parse_row,
     _prepare,
     _read_lines,
-    suggest,
 )
+from .table_header import CSV_SUFFIXES, _drop_trailing_empty, _split_csv, csv_header
 
 __all__ = [
     "csv_header", "read_csv_table", "write_csv", "CSV_SUFFIXES",
 ]
 
-#: File suffixes read as CSV tables.
-CSV_SUFFIXES: tuple[str, ...] = (".csv",)
-
-
-def _split_csv(line: str) -> list[str]:
-    """Split one CSV line into stripped fields (quotes handled by :mod:`csv`)."""
-    if '"' in line:
-        fields = next(csv.reader([line]))
-    else:
-        fields = line.split(",")
-    return [f.strip() for f in fields]
-
-
-def _drop_trailing_empty(fields: list[str], width: int | None = None) -> list[str]:
-    """Drop empty fields at the end (a trailing comma), keeping at least ``width``."""
-    keep = len(fields)
-    floor = 0 if width is None else width
-    while keep > floor and fields[keep - 1] == "":
-        keep -= 1
-    return fields[:keep]
-
-
-def csv_header(lines: Sequence[str], where: str, time_column: str = "time"
-               ) -> tuple[dict[str, str], dict[str, int], list[str], int, int]:
-    """The header of a CSV table's ``lines``: (metadata, its line numbers, labels, label line index, time index).
-
-    The label row is the first line that is neither blank nor a ``#`` comment; ``# key=value`` comments
-    before it are metadata. Shared by :func:`read_csv_table` and the block reader of long files
-    (:mod:`robowalk_pin.io.stream_table`).
-
-    Raises:
-        DataFileError: no label row, bad labels, or no time column.
-    """
-    header: dict[str, str] = {}
-    lines_of: dict[str, int] = {}
-    labels: list[str] | None = None
-    label_index = 0
-    for index, line in enumerate(lines):
-        stripped = line.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            match = _KEY_VALUE.match(stripped[1:])
-            if match is not None:
-                header[match.group(1)] = match.group(2)
-                lines_of[match.group(1)] = index + 1
-            continue
-        labels = _drop_trailing_empty(_split_csv(stripped))
-        label_index = index
-        _check_labels(labels, where, index + 1, first_is_time=False)
-        break
-    if labels is None:
-        raise DataFileError(
-            where, "no header row with column labels (only comments)", line=len(lines)
-        )
-    if time_column in labels:
-        t_index = labels.index(time_column)
-    else:
-        folded = [
-            i for i, lab in enumerate(labels) if lab.lower() == time_column.lower()
-        ]
-        if len(folded) != 1:
-            hint = suggest(time_column, labels)
-            raise DataFileError(
-                where,
-                f"no time column; {hint}columns are: {', '.join(labels)}",
-                line=label_index + 1,
-                column=time_column,
-            )
-        t_index = folded[0]
-    return header, lines_of, labels, label_index, t_index
 
 
 def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> Table:
@@ -123,6 +51,11 @@ def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> T
             values, a missing or non-numeric value, or no data rows.
 
     """
+    from .stream_table import read_large
+
+    fast = read_large(path) if time_column == "time" else None
+    if fast is not None:  # a large file: through its pieces, 8 bytes a value
+        return fast
     where, lines = _read_lines(path)
     header, lines_of, labels, label_index, t_index = csv_header(lines, where, time_column)
     label_lineno = label_index + 1

@@ -29,13 +29,12 @@ import numpy as np
 
 from ..errors import DataFileError, GaitDataError
 from .atomic import atomic_write_lines
-from .csv_table import CSV_SUFFIXES, read_csv_table
+from .csv_table import read_csv_table
 from .table import (
     _KEY_VALUE,
     _KNOWN_KEYS,
     _WRITTEN_KEYS,
     Table,
-    _check_labels,
     _check_time,
     _format_rows,
     _in_degrees,
@@ -43,89 +42,12 @@ from .table import (
     _prepare,
     _read_lines,
 )
+from .table_header import CSV_SUFFIXES, STORAGE_SUFFIXES, _header_int, storage_header
 
 __all__ = [
     "read_storage", "read_table", "storage_header", "write_storage", "STORAGE_SUFFIXES",
 ]
 
-#: File suffixes read as OpenSim storage files.
-STORAGE_SUFFIXES: tuple[str, ...] = (".mot", ".sto")
-
-
-def _header_int(
-    header: dict[str, str], lines_of: dict[str, int], key: str, where: str
-) -> tuple[int, int] | None:
-    """Return (value, line) of an integer header entry, None if absent."""
-    for k, value in header.items():
-        if k.lower() == key.lower():
-            try:
-                return int(value), lines_of[k]
-            except ValueError:
-                raise DataFileError(
-                    where, f"{k}={value!r} is not an integer", line=lines_of[k]
-                ) from None
-    return None
-
-
-def storage_header(lines: Sequence[str], where: str) -> tuple[str, dict[str, str], dict[str, int], int, list[str]]:
-    """The header of a storage file's ``lines``: (name, key=value entries, their lines, label line index, labels).
-
-    Shared by :func:`read_storage` and the block reader of long files (:mod:`robowalk_pin.io.stream_table`).
-
-    Raises:
-        DataFileError: no ``endheader``, no label line, or bad labels.
-    """
-    first = lines[0].strip()
-    match = _KEY_VALUE.match(first)
-    if first.lower() == "endheader" or (
-        match is not None and match.group(1).lower() in _KNOWN_KEYS
-    ):
-        name, start = "", 0
-    else:
-        name, start = first, 1
-
-    header: dict[str, str] = {}
-    lines_of: dict[str, int] = {}
-    end = None
-    for index in range(start, len(lines)):
-        stripped = lines[index].strip()
-        if stripped.lower() == "endheader":
-            end = index
-            break
-        match = _KEY_VALUE.match(stripped)
-        if match is not None:
-            header[match.group(1)] = match.group(2)
-            lines_of[match.group(1)] = index + 1
-    if end is None:
-        for index, line in enumerate(lines):
-            tokens = line.split()
-            if index >= start and tokens and tokens[0].lower() == "time":
-                raise DataFileError(
-                    where,
-                    "line looks like the column labels, but no 'endheader' line "
-                    "precedes it",
-                    line=index + 1,
-                )
-        raise DataFileError(
-            where,
-            "no 'endheader' line found before the end of the file",
-            line=len(lines),
-        )
-
-    label_index = end + 1
-    while label_index < len(lines) and not lines[label_index].strip():
-        label_index += 1
-    if label_index >= len(lines):
-        raise DataFileError(
-            where, "no column label line after 'endheader'", line=end + 1
-        )
-    label_line = lines[label_index].strip()
-    if "\t" in label_line:
-        labels = [s.strip() for s in label_line.split("\t")]
-    else:
-        labels = label_line.split()
-    _check_labels(labels, where, label_index + 1, first_is_time=True)
-    return name, header, lines_of, label_index, labels
 
 
 def read_storage(path: str | os.PathLike[str]) -> Table:
@@ -148,6 +70,11 @@ def read_storage(path: str | os.PathLike[str]) -> Table:
             ``nColumns`` disagreeing with the data (``nColumns`` counts time).
 
     """
+    from .stream_table import read_large
+
+    fast = read_large(path)
+    if fast is not None:  # a large file: through its pieces, 8 bytes a value
+        return fast
     where, lines = _read_lines(path)
     name, header, lines_of, label_index, labels = storage_header(lines, where)
 

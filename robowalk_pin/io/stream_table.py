@@ -31,12 +31,20 @@ import numpy as np
 
 from ..errors import DataFileError
 from .atomic import atomic_open
-from .csv_table import CSV_SUFFIXES, _drop_trailing_empty, _split_csv, csv_header
-from .storage import STORAGE_SUFFIXES, _header_int, storage_header
-from .table import _check_time, _in_degrees, _parse_row
+from .bounded import TABLE_LIMIT_BYTES
+from .table import Table, _check_time, _in_degrees, _parse_row
+from .table_header import (
+    CSV_SUFFIXES,
+    STORAGE_SUFFIXES,
+    _drop_trailing_empty,
+    _header_int,
+    _split_csv,
+    csv_header,
+    storage_header,
+)
 
-__all__ = ["PIECE_LINES", "Piece", "TableStream", "check_piece_time", "open_table_stream", "parse_piece",
-           "table_writer"]
+__all__ = ["PIECE_LINES", "WHOLE_BY_PIECES_BYTES", "Piece", "TableStream", "check_piece_time", "open_table_stream",
+           "parse_piece", "read_large", "read_whole", "table_writer"]
 
 #: Lines per piece of :meth:`TableStream.pieces`.
 PIECE_LINES = 20_000
@@ -318,3 +326,51 @@ class _TableWriter:
     def write_formatted(self, data: bytes) -> None:
         """Append rows already formatted (:func:`~robowalk_pin.io.text_kernels.format_table` bytes of n rows)."""
         self.fh.write(data)
+
+
+#: Regular files larger than this are read whole through the pieces (:func:`read_whole`) [bytes].
+WHOLE_BY_PIECES_BYTES = 4 << 20
+
+
+def read_whole(path: str | os.PathLike[str]) -> Table | None:
+    """The :class:`~robowalk_pin.io.table.Table` of a large storage or CSV file, read through its pieces.
+
+    The whole-file readers take this path for files over :data:`WHOLE_BY_PIECES_BYTES` (and within their size
+    limit): the same table and the same errors, in 8 bytes a value (a list of Python floats costs ~9 times
+    that) and several times faster. Returns None where this reader does not apply (the caller reads the file
+    line by line): a CSV whose time column is not ``time``, old Mac line ends, no data rows.
+    """
+    stream = open_table_stream(path)
+    if stream is None or stream.labels[stream.time_index] != "time" and stream.kind == "csv":
+        return None
+    values = np.empty((stream.n_lines, len(stream.labels)))
+    rows, previous = 0, None
+    for piece in stream.pieces():
+        part = parse_piece(stream, piece)
+        check_piece_time(stream, piece, part[:, stream.time_index], previous)
+        values[rows:rows + part.shape[0]] = part
+        rows += part.shape[0]
+        if part.shape[0]:
+            previous = float(part[-1, stream.time_index])
+    if not rows:
+        return None
+    stream.check_rows(rows)
+    keep = [i for i in range(len(stream.labels)) if i != stream.time_index]
+    values = values[:rows]
+    return Table(columns=stream.columns, time=values[:, stream.time_index].copy(), data=values[:, keep],
+                 header=stream.header, in_degrees=stream.in_degrees, path=stream.path, name=stream.name)
+
+
+def read_large(path: str | os.PathLike[str]) -> Table | None:
+    """A large table read through its pieces (:func:`read_whole`), or None for any other file.
+
+    Large: a regular file over :data:`WHOLE_BY_PIECES_BYTES` and within
+    :data:`~robowalk_pin.io.bounded.TABLE_LIMIT_BYTES`; the whole-file reader reads (or refuses) the others itself.
+    """
+    try:
+        st = Path(path).stat()
+    except OSError:
+        return None
+    if not stat.S_ISREG(st.st_mode) or not WHOLE_BY_PIECES_BYTES < st.st_size <= TABLE_LIMIT_BYTES:
+        return None
+    return read_whole(path)
