@@ -27,33 +27,20 @@ import math
 import os
 import time
 import warnings
-from collections import deque
-from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ..errors import DataWarning
+from .stream_run import Runner, default_workers, prepared_trial, store, usage, windows, worker
 
-__all__ = ["CHUNK_FRAMES", "PAD_S", "default_workers", "long_trial_stream", "run_long_comparison"]
+__all__ = ["CHUNK_FRAMES", "PAD_S", "long_trial_stream", "run_long_comparison"]
 
 #: Frames of one compared chunk (without its padding).
 CHUNK_FRAMES = 5000
 #: Padding of each compared chunk on both sides [s]: longer than any double support of walking.
 PAD_S = 1.0
-_STATE: dict[str, Any] = {}  # a worker process's own models and stores (set once by _init_stream_worker)
-
-
-def default_workers() -> int:
-    """Worker processes of a streamed trial: ``ROBOWALK_STREAM_WORKERS`` if set, else 2 where there are ≥ 2 CPUs."""
-    forced = os.environ.get("ROBOWALK_STREAM_WORKERS", "").strip()
-    if forced.isdigit():
-        return int(forced)
-    return 2 if (os.cpu_count() or 1) >= 2 else 0
-
-
 def long_trial_stream(options, gait: str | os.PathLike[str] | None):
     """The :class:`~robowalk_pin.io.stream_table.TableStream` of a gait file to stream, or None (run it whole).
 
@@ -97,41 +84,6 @@ def _models(options):
     return human, exo
 
 
-def _init_stream_worker(options, stream) -> None:
-    """A worker's state: the models of ``options`` and the file ``stream`` (once per process)."""
-    _STATE.clear()
-    _STATE.update(options=options, stream=stream, models=_models(options), stores={})
-
-
-def _store(path: str, width: int, rows: int):
-    from ..io.scratch import FrameStore
-
-    key = (path, rows)
-    stores = _STATE["stores"]
-    if key not in stores:
-        stores.clear()
-        stores[key] = FrameStore.open(path, width, rows)
-    return stores[key]
-
-
-def _parse_task(piece) -> np.ndarray:
-    from ..io.stream_table import parse_piece
-
-    return parse_piece(_STATE["stream"], piece)
-
-
-def _prepare_task(raw: str, rows: int, lo: int, hi: int, a: int, b: int, cutoff, kind: str, source: str):
-    """Rows [a, b) of the prepared gait (time, q, v, a) and their contact kinematics, from the raw window [lo, hi)."""
-    from ..motion.gait_stream import contact_kinematics, prepare_window
-
-    window = _store(raw, 11, rows).read(lo, hi)
-    t = window[:, 0]
-    q, v, acc, note = prepare_window(t, window[:, 1:], cutoff, kind, source)
-    own = slice(a - lo, b - lo)
-    human = _STATE["models"][0]
-    return np.column_stack([t[own], q[own], v[own], acc[own]]), contact_kinematics(human, q[own], v[own]), note
-
-
 def _compare_task(prepared: str, rows: int, lo: int, hi: int, a: int, b: int, contact: np.ndarray, ground: float,
                   per_kg: bool, with_motor: bool):
     """One compared chunk: its :class:`ChunkSummary`, :class:`ChunkOutput` and (optionally) motor points check."""
@@ -141,9 +93,10 @@ def _compare_task(prepared: str, rows: int, lo: int, hi: int, a: int, b: int, co
     from ..motion.gait import Gait
     from ..report.stream_report import chunk_output
 
-    options, stream = _STATE["options"], _STATE["stream"]
-    human, exo = _STATE["models"]
-    w = _store(prepared, 31, rows).read(lo, hi)
+    state = worker()
+    options, stream = state["args"][0], state["stream"]
+    human, exo = state["models"]
+    w = store(prepared, 31, rows).read(lo, hi)
     gait = Gait(w[:, 0], w[:, 1:11], w[:, 11:21], w[:, 21:31], True, None, stream.path, options.lowpass)
     with human.tree.sharing():  # the joint forces reuse the comparison's kinematics pass of the human
         try:
@@ -157,47 +110,7 @@ def _compare_task(prepared: str, rows: int, lo: int, hi: int, a: int, b: int, co
     motor = None
     if with_motor:
         motor = (r.seat.motor_torque[own].copy(), r.seat.motor_speed_rpm[own].copy())
-    return chunk_summary(r, own, forces), chunk_output(r, own, forces, per_kg), motor, _usage()
-
-
-def _usage() -> tuple[int, int, float]:
-    """(pid, peak resident memory so far [bytes], CPU time so far [s]) of this process."""
-    import resource
-    import sys
-
-    use = resource.getrusage(resource.RUSAGE_SELF)
-    peak = use.ru_maxrss if sys.platform == "darwin" else use.ru_maxrss * 1024
-    return os.getpid(), int(peak), use.ru_utime + use.ru_stime
-
-
-# ----------------------------------------------------------------------------- the run
-
-@dataclass
-class _Runner:
-    """Runs tasks in order, at most ``ahead`` in flight: in the pool's workers, or here when there is no pool."""
-
-    pool: Any
-    ahead: int
-
-    def map(self, fn: Callable, calls: Iterable[tuple]) -> Iterator:
-        if self.pool is None:
-            for args in calls:
-                yield fn(*args)
-            return
-        pending: deque = deque()
-        for args in calls:
-            pending.append(self.pool.submit(fn, *args))
-            if len(pending) >= self.ahead:
-                yield pending.popleft().result()
-        while pending:
-            yield pending.popleft().result()
-
-
-def _windows(n: int, size: int, pad: int) -> Iterator[tuple[int, int, int, int]]:
-    """(lo, hi, a, b): own frames [a, b) of ``size``, padded by ``pad`` to [lo, hi) within [0, n)."""
-    for a in range(0, n, size):
-        b = min(n, a + size)
-        yield max(0, a - pad), min(n, b + pad), a, b
+    return chunk_summary(r, own, forces), chunk_output(r, own, forces, per_kg), motor, usage()
 
 
 def run_long_comparison(options, gait: str | os.PathLike[str], out: str | os.PathLike[str], *,
@@ -231,17 +144,6 @@ def run_long_comparison(options, gait: str | os.PathLike[str], out: str | os.Pat
             but what the caller's staging removes).
     """
     from ..dynamics.summary_stream import SummaryFold
-    from ..io.scratch import FrameStore, scratch_folder
-    from ..io.stream_table import check_piece_time
-    from ..motion.gait_stream import (
-        PREP_PAD_S,
-        angle_columns,
-        check_sampling,
-        coordinate_map,
-        ground_and_belt,
-        piece_coordinates,
-        streamed_contacts,
-    )
     from ..report.stream_report import StreamedReport
 
     t0 = time.perf_counter()
@@ -251,118 +153,35 @@ def run_long_comparison(options, gait: str | os.PathLike[str], out: str | os.Pat
 
         raise ParameterError("gait", f"{gait}: not a long trial this path streams (see run_long_comparison)")
     workers = default_workers() if workers is None else int(workers)
-    pieces = stream.pieces()
-    window_frames = stream.piece_lines
-    angle_max = None
-    if stream.kind == "storage" and stream.in_degrees is None:  # the values decide degrees or radians
-        from ..io.stream_table import parse_piece
-
-        cols = angle_columns(stream)
-        angle_max = max(float(np.max(np.abs(parse_piece(stream, p)[:, cols]), initial=0.0)) for p in pieces)
-    cmap = coordinate_map(stream, angle_max=angle_max)
     human, exo = _models(options)
-    notes: list[str] = []
-    pool = None
-    if workers > 0:
-        from .worker_pool import process_pool
-
-        pool = process_pool(workers, initializer=_init_stream_worker, initargs=(options, stream))
-    else:
-        _init_stream_worker(options, stream)
-    run = _Runner(pool, 2 * max(1, workers) + 1)
-    try:
-        with scratch_folder(scratch) as folder:
-            # 1. read: time and the mapped coordinates into the raw store
-            raw = FrameStore(folder / "raw.f8", 11)
-            previous, steps, biggest = None, [math.inf, -math.inf], 0.0
-            for piece, values in zip(pieces, run.map(_parse_task, ((p,) for p in pieces)), strict=True):
-                t, q = piece_coordinates(cmap, values, stream.time_index, raw.rows)
-                check_piece_time(stream, piece, t, previous)
-                if t.size:
-                    d = np.diff(np.concatenate([[previous], t]) if previous is not None else t)
-                    if d.size:
-                        steps = [min(steps[0], float(d.min())), max(steps[1], float(d.max()))]
-                    previous = float(t[-1])
-                    biggest = max(biggest, float(np.abs(q[:, 2:] / cmap.scale[2:]).max()))  # in the file's units
-                    raw.append(np.column_stack([t, q]))
-            n = raw.rows
-            stream.check_rows(n)
-            if n < 3:
-                from ..errors import GaitDataError
-
-                raise GaitDataError(f"need at least 3 frames, got {n}", source=stream.path)
-            first, last = float(raw.read(0, 1)[0, 0]), float(raw.read(n - 1, n)[0, 0])
-            period = check_sampling(first, last, n, steps[0], steps[1], stream.path)
-            if angle_max is None and cmap.in_degrees and biggest <= 2 * math.pi:
-                coordinate_map(stream, angle_max=biggest)  # its warning: radians labelled as degrees?
-            # 2. prepare: filtered coordinates, derivatives and contact kinematics
-            prepared, stats = FrameStore(folder / "prepared.f8", 31), FrameStore(folder / "contacts.f8", 12)
-            pad = int(math.ceil(PREP_PAD_S / period))
-            calls = ((str(raw.path), n, lo, hi, a, b, options.lowpass, options.gait_filter, stream.path)
-                     for lo, hi, a, b in _windows(n, window_frames, pad))
-            for window, kinematics, note in run.map(_prepare_task, calls):
-                if note and f"{stream.path}: {note}" not in notes:
-                    warnings.warn(f"{stream.path}: {note}", DataWarning, stacklevel=2)
-                    notes.append(f"{stream.path}: {note}")
-                prepared.append(window)
-                stats.append(kinematics)
-            raw.close()
-            # the time window, as Gait.window cuts it (after filtering the whole file)
-            w0, w1 = _time_window(prepared, n, options.start, options.end, stream.path)
-            # 3. contacts and ground of the window
-            ground, _ = ground_and_belt(stats, w0, w1)
-            contact = streamed_contacts(stats, w0, w1, period)
-            stats.close()
-            # 4. compare, chunk by chunk, into the report
-            frames = w1 - w0
-            pad = int(math.ceil(PAD_S / period))
-            fold, motor = SummaryFold(), _MotorFold(motor_spec)
-            calls = ((str(prepared.path), prepared.rows, w0 + lo, w0 + hi, w0 + a, w0 + b, contact[lo:hi], ground,
-                      per_kg, motor_spec is not None) for lo, hi, a, b in _windows(frames, chunk_frames, pad))
-            peaks: dict[int, tuple[int, float]] = {}
-            with StreamedReport(Path(out), per_kg=per_kg) as report:
-                done = 0
-                for part, output, points, (pid, rss, cpu) in run.map(_compare_task, calls):
-                    peaks[pid] = (max(peaks.get(pid, (0, 0.0))[0], rss), cpu)
-                    fold.add(part)
-                    report.add(output)
-                    motor.add(points)
-                    done += part.frames
-                    if progress is not None:
-                        progress(done, frames)
-                summary = _summary(options, stream, human, exo, fold.summary(), notes, workers, frames, chunk_frames)
-                pid, rss, cpu = _usage()
-                peaks[pid] = (rss, cpu)  # (in-process: the one entry)
-                mine = peaks.pop(pid)
-                summary["streamed"]["peak_rss_MiB"] = {"this process": round(mine[0] / 2**20, 1),
-                                                       "workers": [round(v[0] / 2**20, 1) for v in peaks.values()]}
-                summary["streamed"]["cpu_s"] = {"this process": round(mine[1], 2),
-                                                "workers": [round(v[1], 2) for v in peaks.values()]}
-                if motor_spec is not None:
-                    summary["motor_check"] = {"spec": str(motor_spec_file), **motor.result()}
-                summary["wall_time_s"] = time.perf_counter() - t0
-                files = report.finish(summary)
-            prepared.close()
-    finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
+    with Runner(workers, _models, (options,), stream) as run, \
+            prepared_trial(stream, run, options.lowpass, options.gait_filter, options.start, options.end,
+                           scratch) as trial:
+        frames = trial.w1 - trial.w0
+        pad = int(math.ceil(PAD_S / trial.period))
+        fold, motor = SummaryFold(), _MotorFold(motor_spec)
+        w0 = trial.w0
+        calls = ((str(trial.prepared.path), trial.prepared.rows, w0 + lo, w0 + hi, w0 + a, w0 + b,
+                  trial.contact[lo:hi], trial.ground, per_kg, motor_spec is not None)
+                 for lo, hi, a, b in windows(frames, chunk_frames, pad))
+        with StreamedReport(Path(out), per_kg=per_kg) as report:
+            done = 0
+            for part, output, points, use in run.map(_compare_task, calls):
+                run.note(*use)
+                fold.add(part)
+                report.add(output)
+                motor.add(points)
+                done += part.frames
+                if progress is not None:
+                    progress(done, frames)
+            summary = _summary(options, stream, human, exo, fold.summary(), trial.notes, workers, frames,
+                               chunk_frames)
+            summary["streamed"].update(run.usage_summary())
+            if motor_spec is not None:
+                summary["motor_check"] = {"spec": str(motor_spec_file), **motor.result()}
+            summary["wall_time_s"] = time.perf_counter() - t0
+            files = report.finish(summary)
     return summary, files
-
-
-def _time_window(prepared, n: int, start, end, source: str) -> tuple[int, int]:
-    """Rows [w0, w1) with ``start ≤ time ≤ end`` (1 µs tolerance), as :meth:`Gait.window` cuts."""
-    if start is None and end is None:
-        return 0, n
-    from ..errors import DataFileError
-
-    t = prepared.column(0)
-    lo = t[0] if start is None else float(start)
-    hi = t[-1] if end is None else float(end)
-    inside = np.flatnonzero((t >= lo - 1e-6) & (t <= hi + 1e-6))
-    if inside.size < 2:
-        raise DataFileError(source, f"fewer than 2 frames between start={lo:g} s and end={hi:g} s (the gait "
-                            f"covers {t[0]:g}–{t[-1]:g} s)")
-    return int(inside[0]), int(inside[-1]) + 1
 
 
 class _MotorFold:

@@ -1,0 +1,288 @@
+"""The machinery of a streamed trial shared by ``compare`` and ``id``: workers, the read and the prepared gait.
+
+:func:`prepared_trial` runs the first three steps of :mod:`robowalk_pin.pipeline.long_trial` on a gait file's
+:class:`~robowalk_pin.io.stream_table.TableStream`: **read** its pieces into a scratch store (time and the
+mapped coordinates, checked as the whole-file reader checks them), **prepare** padded windows (the filtered
+coordinates, their derivatives and the contact points' kinematics: :mod:`robowalk_pin.motion.gait_stream`),
+and take the **contacts and ground** of the time window from the trial-wide statistics. The chunks of the
+solve then read their padded windows from :attr:`PreparedTrial.prepared`.
+
+:class:`Runner` runs tasks in order in a :func:`~robowalk_pin.pipeline.worker_pool.process_pool` (each worker
+builds its models once, :func:`init_worker`) or, with no workers, in this process; at most a few tasks are in
+flight, so memory holds a few pieces or chunks whatever the trial's length.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import warnings
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import DataWarning
+
+__all__ = ["PreparedTrial", "Runner", "default_workers", "init_worker", "prepared_trial", "store", "usage",
+           "windows", "worker"]
+
+_STATE: dict[str, Any] = {}  # a worker process's own models and stores (set once by init_worker)
+
+
+def default_workers() -> int:
+    """Worker processes of a streamed trial: ``ROBOWALK_STREAM_WORKERS`` if set, else 2 where there are ≥ 2 CPUs."""
+    forced = os.environ.get("ROBOWALK_STREAM_WORKERS", "").strip()
+    if forced.isdigit():
+        return int(forced)
+    return 2 if (os.cpu_count() or 1) >= 2 else 0
+
+
+def init_worker(build: Callable, args: tuple, stream) -> None:
+    """A worker's state: its models ``build(*args)`` and the file ``stream`` (once per process)."""
+    _STATE.clear()
+    _STATE.update(args=args, stream=stream, models=build(*args), stores={})
+
+
+def worker() -> dict[str, Any]:
+    """This worker's state (:func:`init_worker`): ``args``, ``stream``, ``models``."""
+    return _STATE
+
+
+def store(path: str, width: int, rows: int):
+    """The scratch :class:`~robowalk_pin.io.scratch.FrameStore` ``path``, opened once per worker."""
+    from ..io.scratch import FrameStore
+
+    key = (path, rows)
+    stores = _STATE["stores"]
+    if key not in stores:
+        for old in stores.values():
+            old.close()
+        stores.clear()
+        stores[key] = FrameStore.open(path, width, rows)
+    return stores[key]
+
+
+def usage() -> tuple[int, int, float]:
+    """(pid, peak resident memory so far [bytes], CPU time so far [s]) of this process."""
+    import resource
+    import sys
+
+    use = resource.getrusage(resource.RUSAGE_SELF)
+    peak = use.ru_maxrss if sys.platform == "darwin" else use.ru_maxrss * 1024
+    return os.getpid(), int(peak), use.ru_utime + use.ru_stime
+
+
+@dataclass
+class Runner:
+    """Runs tasks in order, at most ``ahead`` in flight: in the pool's workers, or here when there is no pool.
+
+    Attributes:
+        workers: worker processes (0: this process).
+        build, args: the models of a worker, ``build(*args)``.
+        stream: the file, for the workers.
+        usage: pid → (peak RSS [bytes], CPU [s]) of each process, from :meth:`note`.
+    """
+
+    workers: int
+    build: Callable
+    args: tuple
+    stream: Any
+    usage: dict = field(default_factory=dict)
+
+    def __enter__(self) -> Runner:
+        self.pool = None
+        if self.workers > 0:
+            from .worker_pool import process_pool
+
+            self.pool = process_pool(self.workers, initializer=init_worker, initargs=(self.build, self.args,
+                                                                                          self.stream))
+        else:
+            init_worker(self.build, self.args, self.stream)
+        self.ahead = 2 * max(1, self.workers) + 1
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+
+    def map(self, fn: Callable, calls: Iterable[tuple]) -> Iterator:
+        """``fn(*args)`` for each of ``calls``, in order."""
+        if self.pool is None:
+            for args in calls:
+                yield fn(*args)
+            return
+        pending: deque = deque()
+        for args in calls:
+            pending.append(self.pool.submit(fn, *args))
+            if len(pending) >= self.ahead:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+    def note(self, pid: int, rss: int, cpu: float) -> None:
+        """Record a process's :func:`usage`."""
+        self.usage[pid] = (max(self.usage.get(pid, (0, 0.0))[0], rss), cpu)
+
+    def usage_summary(self) -> dict:
+        """``{"peak_rss_MiB": …, "cpu_s": …}`` of this process and each worker."""
+        pid, rss, cpu = usage()
+        self.note(pid, rss, cpu)
+        others = {k: v for k, v in self.usage.items() if k != pid}
+        mine = self.usage[pid]
+        return {"peak_rss_MiB": {"this process": round(mine[0] / 2**20, 1),
+                                 "workers": [round(v[0] / 2**20, 1) for v in others.values()]},
+                "cpu_s": {"this process": round(mine[1], 2), "workers": [round(v[1], 2) for v in others.values()]}}
+
+
+def windows(n: int, size: int, pad: int) -> Iterator[tuple[int, int, int, int]]:
+    """(lo, hi, a, b): own frames [a, b) of ``size``, padded by ``pad`` to [lo, hi) within [0, n)."""
+    for a in range(0, n, size):
+        b = min(n, a + size)
+        yield max(0, a - pad), min(n, b + pad), a, b
+
+
+def _parse_task(piece) -> np.ndarray:
+    from ..io.stream_table import parse_piece
+
+    return parse_piece(_STATE["stream"], piece)
+
+
+def _prepare_task(raw: str, rows: int, lo: int, hi: int, a: int, b: int, cutoff, kind: str, source: str):
+    """Rows [a, b) of the prepared gait (time, q, v, a) and their contact kinematics, from the raw window [lo, hi)."""
+    from ..motion.gait_stream import contact_kinematics, prepare_window
+
+    window = store(raw, 11, rows).read(lo, hi)
+    t = window[:, 0]
+    q, v, acc, note = prepare_window(t, window[:, 1:], cutoff, kind, source)
+    own = slice(a - lo, b - lo)
+    human = _STATE["models"][0]
+    return np.column_stack([t[own], q[own], v[own], acc[own]]), contact_kinematics(human, q[own], v[own]), note
+
+
+@dataclass
+class PreparedTrial:
+    """A gait file read and prepared (:func:`prepared_trial`).
+
+    Attributes:
+        prepared: the scratch store of (time, q, v, a) per frame (31 columns) of the whole file.
+        w0, w1: the frames of the time window [w0, w1).
+        period: the mean sampling period [s].
+        ground: the ground height of the window [m].
+        contact: (w1 − w0, 2) the human's stance in the window.
+        notes: one line per decision (filter notes; warnings start with ``warning:``).
+    """
+
+    prepared: Any
+    w0: int
+    w1: int
+    period: float
+    ground: float
+    contact: np.ndarray
+    notes: list[str]
+
+    def gait(self, lo: int, hi: int, source: str, cutoff):
+        """The prepared frames [lo, hi) (in the file's numbering) as a :class:`~robowalk_pin.motion.gait.Gait`."""
+        from ..motion.gait import Gait
+
+        w = self.prepared.read(lo, hi)
+        return Gait(w[:, 0], w[:, 1:11], w[:, 11:21], w[:, 21:31], True, None, source, cutoff)
+
+
+@contextlib.contextmanager
+def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
+                   scratch: str | os.PathLike[str] | None = None) -> Iterator[PreparedTrial]:
+    """Read and prepare a gait file (module docstring); the scratch files are removed when the block ends.
+
+    Args:
+        stream: the file's :class:`~robowalk_pin.io.stream_table.TableStream` (with its pelvis translation).
+        run: the :class:`Runner` (entered).
+        cutoff: the coordinates' low-pass cut-off [Hz] (None: none).
+        kind: the filter (``"butterworth"`` or ``"opensim"``).
+        start: the time window's start [s] (None: the file's), cut after the whole file is filtered.
+        end: its end [s] (None: the file's).
+        scratch: where the scratch folder goes (default the system's temporary folder).
+
+    Raises:
+        RobowalkError: the file cannot be used (the whole-file reader's messages).
+    """
+    from ..io.scratch import FrameStore, scratch_folder
+    from ..io.stream_table import check_piece_time, parse_piece
+    from ..motion.gait_stream import (
+        PREP_PAD_S,
+        angle_columns,
+        check_sampling,
+        coordinate_map,
+        ground_and_belt,
+        piece_coordinates,
+        streamed_contacts,
+    )
+
+    pieces = stream.pieces()
+    angle_max = None
+    if stream.kind == "storage" and stream.in_degrees is None:  # the values decide degrees or radians
+        cols = angle_columns(stream)
+        angle_max = max(float(np.max(np.abs(parse_piece(stream, p)[:, cols]), initial=0.0)) for p in pieces)
+    cmap = coordinate_map(stream, angle_max=angle_max)
+    notes: list[str] = []
+    with scratch_folder(scratch) as folder:
+        raw = FrameStore(folder / "raw.f8", 11)
+        previous, steps, biggest = None, [math.inf, -math.inf], 0.0
+        for piece, values in zip(pieces, run.map(_parse_task, ((p,) for p in pieces)), strict=True):
+            t, q = piece_coordinates(cmap, values, stream.time_index, raw.rows)
+            check_piece_time(stream, piece, t, previous)
+            if t.size:
+                d = np.diff(np.concatenate([[previous], t]) if previous is not None else t)
+                if d.size:
+                    steps = [min(steps[0], float(d.min())), max(steps[1], float(d.max()))]
+                previous = float(t[-1])
+                biggest = max(biggest, float(np.abs(q[:, 2:] / cmap.scale[2:]).max()))  # in the file's units
+                raw.append(np.column_stack([t, q]))
+        n = raw.rows
+        stream.check_rows(n)
+        if n < 3:
+            from ..errors import GaitDataError
+
+            raise GaitDataError(f"need at least 3 frames, got {n}", source=stream.path)
+        period = check_sampling(float(raw.read(0, 1)[0, 0]), float(raw.read(n - 1, n)[0, 0]), n, steps[0], steps[1],
+                                stream.path)
+        if angle_max is None and cmap.in_degrees and biggest <= 2 * math.pi:
+            coordinate_map(stream, angle_max=biggest)  # its warning: radians labelled as degrees?
+        prepared, stats = FrameStore(folder / "prepared.f8", 31), FrameStore(folder / "contacts.f8", 12)
+        pad = int(math.ceil(PREP_PAD_S / period))
+        calls = ((str(raw.path), n, lo, hi, a, b, cutoff, kind, stream.path)
+                 for lo, hi, a, b in windows(n, stream.piece_lines, pad))
+        for window, kinematics, note in run.map(_prepare_task, calls):
+            if note and f"{stream.path}: {note}" not in notes:
+                warnings.warn(f"{stream.path}: {note}", DataWarning, stacklevel=3)
+                notes.append(f"{stream.path}: {note}")
+            prepared.append(window)
+            stats.append(kinematics)
+        raw.close()
+        w0, w1 = _time_window(prepared, n, start, end, stream.path)
+        ground, _ = ground_and_belt(stats, w0, w1)
+        contact = streamed_contacts(stats, w0, w1, period)
+        stats.close()
+        try:
+            yield PreparedTrial(prepared, w0, w1, period, ground, contact, notes)
+        finally:
+            prepared.close()
+
+
+def _time_window(prepared, n: int, start, end, source: str) -> tuple[int, int]:
+    """Rows [w0, w1) with ``start ≤ time ≤ end`` (1 µs tolerance), as :meth:`Gait.window` cuts."""
+    if start is None and end is None:
+        return 0, n
+    from ..errors import DataFileError
+
+    t = prepared.column(0)
+    lo = t[0] if start is None else float(start)
+    hi = t[-1] if end is None else float(end)
+    inside = np.flatnonzero((t >= lo - 1e-6) & (t <= hi + 1e-6))
+    if inside.size < 2:
+        raise DataFileError(source, f"fewer than 2 frames between start={lo:g} s and end={hi:g} s (the gait "
+                            f"covers {t[0]:g}–{t[-1]:g} s)")
+    return int(inside[0]), int(inside[-1]) + 1
