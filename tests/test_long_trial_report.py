@@ -190,3 +190,33 @@ def test_200k_frames_stream_in_bounded_memory(tmp_path):
     assert summary["frames"] == 200_000 and all(summary["checks_passed"].values())
     with open(out / "joint_torques.csv") as fh:
         assert sum(1 for _ in csv.reader(fh)) == 200_001
+
+
+def test_streamed_id_equals_the_whole_trial_id(trial_file, tmp_path, monkeypatch):
+    """`robowalk id` without plates, streamed: inverse_dynamics.sto and grf_estimated.mot as the whole-trial run's,
+    the peaks and RMS printed from them, and a reference's differences (the whole run's output: zero)."""
+    from robowalk_pin.io.storage import read_storage
+    from robowalk_pin.pipeline.inverse_run import reference_differences, run_inverse_dynamics
+    from robowalk_pin.pipeline.long_inverse import run_long_inverse
+
+    whole = run_inverse_dynamics("paper", trial_file)
+    reference = tmp_path / "reference.sto"
+    rw.write_storage(reference, whole.labels, whole.time, whole.values, name="Inverse Dynamics Generalized Forces")
+    streamed = run_long_inverse("paper", trial_file, tmp_path / "id", workers=0, chunk_frames=1500,
+                                stream=open_table_stream(trial_file, piece_lines=2000), reference=reference)
+    table = read_storage(tmp_path / "id" / "inverse_dynamics.sto")
+    assert table.columns == whole.labels and np.array_equal(table.time, whole.time)
+    scale = np.abs(whole.values).max(axis=0) + 1.0
+    assert (np.abs(table.data - whole.values) / scale).max() < 1e-8
+    for k, label in enumerate(whole.labels):
+        assert streamed.peak[label] == pytest.approx(np.abs(whole.values[:, k]).max(), rel=1e-8, abs=1e-9)
+        assert streamed.rms[label] == pytest.approx(np.sqrt(np.mean(whole.values[:, k] ** 2)), rel=1e-8, abs=1e-9)
+    ref, _ = reference_differences(whole, reference)
+    assert set(streamed.reference) == set(ref)
+    assert max(d for d, _ in streamed.reference.values()) < 1e-6
+    plates = read_storage(tmp_path / "id" / "grf_estimated.mot")
+    result = whole.estimated
+    fz = plates.data[:, plates.columns.index("r_ground_force_vy")]
+    expected = np.where(np.abs(result.wrenches[:, 0, 1]) >= 1.0, result.wrenches[:, 0, 1], 0.0)
+    assert np.abs(fz - expected).max() < 1e-8 * np.abs(expected).max()
+    assert (tmp_path / "id" / "grf_estimated.xml").is_file()

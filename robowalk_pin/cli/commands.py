@@ -234,6 +234,8 @@ def _id(args, out: Path) -> int:
     from ..io.storage import write_storage
     from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
+    if _id_streamed(args, out):  # a long motion without plates: streamed to the files
+        return 0
     run = run_inverse_dynamics(args.model, args.motion, grf=args.grf, loads=args.loads, sagittal=args.sagittal,
                                lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
                                match_opensim=args.match_opensim, hold=_holds(args.hold))
@@ -256,13 +258,38 @@ def _id(args, out: Path) -> int:
         foot = "calcn" if str(args.model).lower().endswith(".osim") else "foot"
         write_external_loads(files[2], files[1], bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
     write_storage(files[0], run.labels, run.time, run.values, name="Inverse Dynamics Generalized Forces")
-    print(f"robowalk id — {run.model}, {run.motion}: {run.time.size} frames, {run.mode}")
+    peaks = {label: float(np.abs(run.values[:, k]).max()) for k, label in enumerate(run.labels)}
+    rms = {label: float(np.sqrt(np.mean(run.values[:, k] ** 2))) for k, label in enumerate(run.labels)}
+    _print_id(args, out, run.model, run.motion, run.time.size, run.mode, peaks, rms, ref, files)
+    return 0
+
+
+def _id_streamed(args, out: Path) -> bool:
+    """A long motion without plates: :func:`~robowalk_pin.pipeline.long_inverse.run_long_inverse` (True), else False."""
+    from ..pipeline.long_inverse import long_inverse_stream, run_long_inverse
+
+    stream = long_inverse_stream(args.model, args.motion, grf=args.grf, sagittal=args.sagittal)
+    if stream is None:
+        return False
+    run = run_long_inverse(args.model, args.motion, out, stream=stream, lowpass=args.lowpass, filter=args.filter,
+                           dsp=args.dsp, start=args.start, end=args.end, hold=_holds(args.hold),
+                           reference=args.reference, progress=_progress)
+    for note in [*run.notes, *run.reference_notes]:
+        if not note.startswith("warning: "):
+            print(f"robowalk id: note: {note}", file=sys.stderr)
+    _print_id(args, out, run.model, run.motion, run.frames, run.mode, run.peak, run.rms, run.reference, run.files)
+    return True
+
+
+def _print_id(args, out: Path, model, motion, frames: int, mode: str, peaks: dict, rms: dict, ref: dict,
+              files: list[Path]) -> None:
+    """The table of ``robowalk id``: peak |τ| and RMS per column, and the differences from the reference."""
+    print(f"robowalk id — {model}, {motion}: {frames} frames, {mode}")
     head = f"{'coordinate':<26}{'peak |τ|':>12}{'RMS':>12}" + (f"{'RMS diff vs ref':>18}{'% of ref peak':>15}"
                                                                  if ref else "")
     print(head)
-    for k, label in enumerate(run.labels):
-        col = run.values[:, k]
-        line = f"{label:<26}{np.abs(col).max():>12.2f}{np.sqrt(np.mean(col ** 2)):>12.2f}"
+    for label in peaks:
+        line = f"{label:<26}{peaks[label]:>12.2f}{rms[label]:>12.2f}"
         if label in ref:
             d, rel = ref[label]
             line += f"{d:>18.3f}{100 * rel:>14.2f}%"
@@ -272,7 +299,6 @@ def _id(args, out: Path) -> int:
         print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
               f"reference's peak (RMS, {len(rel)} columns)")
     print("wrote: " + ", ".join(str(f) for f in _shown(files, out, args.out)))  # once swapped in, on return
-    return 0
 
 
 def _holds(items: list[str]) -> dict[str, float] | None:

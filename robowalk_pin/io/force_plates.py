@@ -15,7 +15,8 @@ from .storage import read_storage, write_storage
 from .table import Table, suggest
 
 __all__ = [
-    "ForcePlateData", "read_force_plates", "write_force_plates", "plate_columns", "MIN_VERTICAL_FORCE",
+    "ForcePlateData", "read_force_plates", "write_force_plates", "plate_columns", "plate_rows", "MIN_VERTICAL_FORCE",
+    "PLATE_HEADER",
 ]
 
 #: Below this vertical force [N] :func:`write_force_plates` writes no load (zero force and torque,
@@ -187,6 +188,11 @@ def _check_sides(mapping: Mapping[str, object], what: str, required: bool) -> No
         raise ParameterError(what, f"side(s) {', '.join(map(repr, missing))} missing; both r and l are written")
 
 
+#: The extra header lines of a force-plate file robowalk writes.
+PLATE_HEADER = ("Ground reactions written by robowalk_pin: OpenSim axes (x forward, y up, z right), SI units.",
+                "Point = centre of pressure on the ground; torque = free moment about the vertical.")
+
+
 def write_force_plates(
     path: str | os.PathLike[str],
     time: np.ndarray,
@@ -199,6 +205,34 @@ def write_force_plates(
     name: str = "robowalk_ground_reactions",
 ) -> None:
     """Write per-foot sagittal wrenches as an OpenSim force-plate ``.mot`` file, atomically.
+
+    The columns and rows are :func:`plate_rows`' (its docstring: the axes, the centre of pressure on the
+    ground plane, the rows of an unloaded foot), written by :func:`robowalk_pin.io.storage.write_storage`
+    (``inDegrees=no``) with :data:`PLATE_HEADER`; ``name`` is the file's name line (OpenSim's name of the
+    data source).
+    """
+    columns, values = plate_rows(time, wrenches_by_side, points_by_side, ground_height,
+                                 free_moments_by_side=free_moments_by_side, lateral_by_side=lateral_by_side)
+    write_storage(path, columns, np.asarray(time, dtype=float), values, name=name, in_degrees=False,
+                  extra_header=list(PLATE_HEADER))
+
+
+def plate_rows(
+    time: np.ndarray,
+    wrenches_by_side: Mapping[str, np.ndarray],
+    points_by_side: Mapping[str, np.ndarray],
+    ground_height: float = 0.0,
+    *,
+    free_moments_by_side: Mapping[str, np.ndarray | float] | None = None,
+    lateral_by_side: Mapping[str, np.ndarray | float] | None = None,
+) -> tuple[list[str], np.ndarray]:
+    """The columns and rows of :func:`write_force_plates` (its docstring), without writing them.
+
+    A long trial writes them block by block (:func:`robowalk_pin.io.stream_table.table_writer` with
+    :data:`PLATE_HEADER`).
+
+    Returns:
+        ``(columns, (N, 18) values)``.
 
     The columns are exactly ``r_ground_force_vx, r_ground_force_vy, r_ground_force_vz,
     r_ground_force_px, r_ground_force_py, r_ground_force_pz, r_ground_torque_x,
@@ -219,7 +253,6 @@ def write_force_plates(
     wrench of such rows (at most 1 N vertical, whatever Fx and My) is dropped.
 
     Args:
-        path: target file; parent directories are created.
         time: sample times [s], shape (N,), finite and strictly increasing.
         wrenches_by_side: ``{"r": w, "l": w}``, each (N, 3): (Fx [N], Fz [N], My [N·m] about
             the side's point) in our world axes (x forward, z up, y left).
@@ -231,7 +264,6 @@ def write_force_plates(
         lateral_by_side: optional lateral position of the CoP [m] per side, our y (left
             positive), scalar or (N,); written as OpenSim pz = −y. Default 0. It does not change
             the sagittal moments.
-        name: the file's name line (OpenSim's name of the data source).
 
     Raises:
         ParameterError: if a mapping lacks a side or has a side other than ``r``/``l``.
@@ -290,15 +322,4 @@ def write_force_plates(
         )
         columns.extend(plate_columns(side))
         blocks.append(block)
-    write_storage(
-        path,
-        columns,
-        t,
-        np.hstack(blocks) + 0.0,  # + 0.0 turns −0.0 into 0.0
-        name=name,
-        in_degrees=False,
-        extra_header=[
-            "Ground reactions written by robowalk_pin: OpenSim axes (x forward, y up, z right), SI units.",
-            "Point = centre of pressure on the ground; torque = free moment about the vertical.",
-        ],
-    )
+    return columns, np.hstack(blocks) + 0.0  # + 0.0 turns −0.0 into 0.0

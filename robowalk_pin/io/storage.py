@@ -45,7 +45,7 @@ from .table import (
 from .table_header import CSV_SUFFIXES, STORAGE_SUFFIXES, _header_int, storage_header
 
 __all__ = [
-    "read_storage", "read_table", "storage_header", "write_storage", "STORAGE_SUFFIXES",
+    "read_storage", "read_table", "storage_head", "storage_header", "write_storage", "STORAGE_SUFFIXES",
 ]
 
 
@@ -146,6 +146,54 @@ def read_table(path: str | os.PathLike[str]) -> Table:
     )
 
 
+def storage_head(name: str, rows: int, columns: int, in_degrees: bool = False,
+                 extra_header: Mapping[str, str] | Iterable[str] | None = None) -> list[str]:
+    """The header lines of :func:`write_storage` (name line to ``endheader``) for ``rows`` rows of ``columns``.
+
+    ``columns`` counts the data columns (``nColumns`` adds the time column). A table written block by block
+    (:func:`robowalk_pin.io.stream_table.table_writer`) takes the same lines.
+
+    Raises:
+        GaitDataError: a name that would not read back as the name line, or bad header text.
+    """
+    name = str(name).strip()
+    if "\n" in name or "\r" in name:
+        raise GaitDataError(f"the table name must be one line, got {name!r}")
+    match = _KEY_VALUE.match(name)
+    if (
+        not name
+        or name.lower() == "endheader"
+        or (match is not None and match.group(1).lower() in _KNOWN_KEYS)
+    ):
+        raise GaitDataError(
+            f"the table name {name!r} would not read back as a name line"
+        )
+    extra: list[str] = []
+    if extra_header is not None:
+        if isinstance(extra_header, str):
+            extra_header = [extra_header]
+        if isinstance(extra_header, Mapping):
+            for key, value in extra_header.items():
+                if key.lower() in _WRITTEN_KEYS:
+                    raise GaitDataError(f"extra header key {key!r} is written already")
+                extra.append(f"{key}={value}")
+        else:
+            extra.extend(str(line) for line in extra_header)
+    for line in extra:
+        if "\n" in line or "\r" in line or line.strip().lower() == "endheader":
+            raise GaitDataError(f"bad extra header line {line!r}")
+    lines = [
+        name,
+        "version=1",
+        f"nRows={rows}",
+        f"nColumns={columns + 1}",
+        f"inDegrees={'yes' if in_degrees else 'no'}",
+        *extra,
+        "endheader",
+    ]
+    return lines
+
+
 def write_storage(
     path: str | os.PathLike[str],
     columns: Sequence[str],
@@ -178,40 +226,5 @@ def write_storage(
 
     """
     labels, t, values = _prepare(columns, time, data, forbidden="\t\n\r")
-    name = str(name).strip()
-    if "\n" in name or "\r" in name:
-        raise GaitDataError(f"the table name must be one line, got {name!r}")
-    match = _KEY_VALUE.match(name)
-    if (
-        not name
-        or name.lower() == "endheader"
-        or (match is not None and match.group(1).lower() in _KNOWN_KEYS)
-    ):
-        raise GaitDataError(
-            f"the table name {name!r} would not read back as a name line"
-        )
-    extra: list[str] = []
-    if extra_header is not None:
-        if isinstance(extra_header, str):
-            extra_header = [extra_header]
-        if isinstance(extra_header, Mapping):
-            for key, value in extra_header.items():
-                if key.lower() in _WRITTEN_KEYS:
-                    raise GaitDataError(f"extra header key {key!r} is written already")
-                extra.append(f"{key}={value}")
-        else:
-            extra.extend(str(line) for line in extra_header)
-    for line in extra:
-        if "\n" in line or "\r" in line or line.strip().lower() == "endheader":
-            raise GaitDataError(f"bad extra header line {line!r}")
-    lines = [
-        name,
-        "version=1",
-        f"nRows={t.shape[0]}",
-        f"nColumns={len(labels) + 1}",
-        f"inDegrees={'yes' if in_degrees else 'no'}",
-        *extra,
-        "endheader",
-        "\t".join(("time", *labels)),
-    ]
+    lines = [*storage_head(name, t.shape[0], len(labels), in_degrees, extra_header), "\t".join(("time", *labels))]
     atomic_write_lines(path, itertools.chain(["\n".join(lines) + "\n"], _format_rows(t, values, "\t")))
