@@ -21,7 +21,22 @@ MAX_MESSAGE = 1000
 
 
 class RobowalkError(Exception):
-    """Base class of every error the toolkit raises for bad input or an impossible request."""
+    """Base class of every error the toolkit raises for bad input or an impossible request.
+
+    Every subclass pickles with its message and context (a worker process's error reaches the parent whole),
+    whatever its constructor's arguments.
+    """
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.args, dict(self.__dict__))
+
+
+def _rebuild(cls: type, args: tuple, state: dict) -> RobowalkError:
+    """Unpickle a :class:`RobowalkError` without its constructor: the message and the attributes as they were."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
 
 
 class DataWarning(UserWarning):

@@ -220,3 +220,45 @@ def test_streamed_id_equals_the_whole_trial_id(trial_file, tmp_path, monkeypatch
     expected = np.where(np.abs(result.wrenches[:, 0, 1]) >= 1.0, result.wrenches[:, 0, 1], 0.0)
     assert np.abs(fz - expected).max() < 1e-8 * np.abs(expected).max()
     assert (tmp_path / "id" / "grf_estimated.xml").is_file()
+
+
+def test_a_bad_row_far_into_a_long_file_leaves_nothing(tmp_path, capsys):
+    """A value that is no number on line 15 000 of a 25 000-frame file: one line naming it (exit 2), no report and no
+    scratch files left (the tables were being written into the staging folder)."""
+    from robowalk_pin.cli import main
+
+    path = write_long_trial(tmp_path / "walk.mot", 25_000)
+    lines = path.read_bytes().split(b"\n")
+    lines[15_000] = lines[15_000].replace(b"\t", b"\tx", 1)
+    path.write_bytes(b"\n".join(lines))
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    import os
+
+    os.environ["TMPDIR"] = str(scratch)
+    try:
+        import tempfile
+
+        tempfile.tempdir = None
+        code = main(["compare", str(path), "--out", str(tmp_path / "report"), "--no-figures"])
+    finally:
+        del os.environ["TMPDIR"]
+        tempfile.tempdir = None
+    err = capsys.readouterr().err
+    assert code == 2 and "walk.mot:15001 (column 'pelvis_x')" in err and "is not a number" in err
+    assert not (tmp_path / "report").exists() and not list(scratch.iterdir())
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".report")]
+
+
+def test_every_error_pickles_with_its_message_and_context():
+    """A worker's error reaches the parent whole (concurrent.futures pickles it)."""
+    import pickle
+
+    from robowalk_pin import errors
+
+    cases = [errors.DataFileError("f.mot", "bad", line=3, column="x"), errors.ParameterError("a", "b", source="s"),
+             errors.GaitDataError("m", frames=[1, 2], column="c", source="s"),
+             errors.ModelFileError("m.urdf", "link", "no mass", line=2)]
+    for error in cases:
+        back = pickle.loads(pickle.dumps(error))
+        assert type(back) is type(error) and str(back) == str(error) and back.__dict__ == error.__dict__

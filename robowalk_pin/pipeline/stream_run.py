@@ -105,9 +105,15 @@ class Runner:
         self.ahead = 2 * max(1, self.workers) + 1
         return self
 
-    def __exit__(self, *exc) -> None:
-        if self.pool is not None:
-            self.pool.shutdown(wait=True, cancel_futures=True)
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if self.pool is None:
+            _STATE.clear()  # this process's models, once the run is over
+            return
+        if exc_type is not None:  # an error or Ctrl-C: no worker goes on computing a chunk nobody collects
+            from .worker_pool import terminate_workers
+
+            terminate_workers(self.pool)
+        self.pool.shutdown(wait=True, cancel_futures=True)
 
     def map(self, fn: Callable, calls: Iterable[tuple]) -> Iterator:
         """``fn(*args)`` for each of ``calls``, in order."""
@@ -262,10 +268,12 @@ def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
             prepared.append(window)
             stats.append(kinematics)
         raw.close()
+        raw.path.unlink()  # the scratch disk holds the prepared gait alone from here on
         w0, w1 = _time_window(prepared, n, start, end, stream.path)
         ground, _ = ground_and_belt(stats, w0, w1)
         contact = streamed_contacts(stats, w0, w1, period)
         stats.close()
+        stats.path.unlink()
         try:
             yield PreparedTrial(prepared, w0, w1, period, ground, contact, notes)
         finally:
