@@ -81,15 +81,17 @@ def _scaled(ax, k, hi_table, lo_table):
 
 @njit(cache=True, inline="always")
 def _rounded(h, low):
-    """The integer nearest to the double-double h + low (ties to even); h ≥ 2^53 (an integer)."""
+    """The integer nearest to the double-double h + low (ties to even).
+
+    h ≥ 2^53 is an integer, so the fraction of h + low is low's.
+    """
     d = np.int64(h)
-    f = low + (h - float(d))
-    fl = math.floor(f)
-    d += np.int64(fl)
-    frac = f - fl
-    if frac > 0.5 or (frac == 0.5 and (d & 1) == 1):
-        d += 1
-    return d
+    r = np.rint(low)
+    if abs(low - r) == 0.5:  # a tie: to the even one of d + floor(low), d + floor(low) + 1
+        f = math.floor(low)
+        d += np.int64(f)
+        return d + (d & 1)
+    return d + np.int64(r)
 
 
 @njit(cache=True, inline="always")
