@@ -262,3 +262,18 @@ def test_every_error_pickles_with_its_message_and_context():
     for error in cases:
         back = pickle.loads(pickle.dumps(error))
         assert type(back) is type(error) and str(back) == str(error) and back.__dict__ == error.__dict__
+
+
+def test_strides_resampled_all_at_once_are_strides_resampled():
+    """The streamed report's stride resampling gives motion.strides' numbers bit for bit (np.interp's formula)."""
+    from robowalk_pin.motion.strides import strides_resampled
+    from robowalk_pin.report.stream_report import resample_strides
+
+    rng = np.random.default_rng(6)
+    for k in range(100):
+        n = int(rng.integers(10, 2000))
+        t = np.cumsum(rng.uniform(0.001, 0.02, n)) if k % 2 else np.arange(n) * 0.01 + rng.integers(0, 10**5) * 0.01
+        y = rng.normal(size=(n, 4)) * 100
+        cuts = np.unique(rng.integers(0, n, int(rng.integers(3, 30))))
+        strides = np.column_stack([cuts[:-1], cuts[1:]])
+        assert np.array_equal(resample_strides(t, y, strides), strides_resampled(t, y, [tuple(s) for s in strides]))

@@ -66,18 +66,28 @@ def chunk_output(result, own: slice, forces=None, per_kg: bool = False) -> Chunk
 
 
 class _Moments:
-    """Count, mean and summed squared deviations per cycle point and curve (Welford's update, stride by stride)."""
+    """Count, mean and summed squared deviations per cycle point and curve, merged batch by batch.
+
+    A batch of strides (B, 101, k) is merged by Chan et al.'s update: with the batch's own count m, mean μ_b and
+    sum of squared deviations M_b, ``δ = μ_b − μ``, ``μ ← μ + δ m/(n + m)``, ``M ← M + M_b + δ² n m/(n + m)``.
+    """
 
     def __init__(self, curves: int) -> None:
         self.n = 0
         self.mean = np.zeros((CYCLE_POINTS, curves))
         self.m2 = np.zeros((CYCLE_POINTS, curves))
 
-    def add(self, x: np.ndarray) -> None:
-        self.n += 1
-        delta = x - self.mean
-        self.mean = self.mean + delta / self.n
-        self.m2 = self.m2 + delta * (x - self.mean)
+    def add(self, batch: np.ndarray) -> None:
+        m = batch.shape[0]
+        if not m:
+            return
+        mean_b = batch.mean(axis=0)
+        m2_b = ((batch - mean_b) ** 2).sum(axis=0)
+        total = self.n + m
+        delta = mean_b - self.mean
+        self.mean = self.mean + delta * (m / total)
+        self.m2 = self.m2 + m2_b + delta**2 * (self.n * m / total)
+        self.n = total
 
     def mean_sd(self) -> tuple[np.ndarray, np.ndarray]:
         """As :func:`~robowalk_pin.motion.strides.stride_mean_sd`: sample SD (ddof 1), zeros for one stride."""
@@ -85,24 +95,31 @@ class _Moments:
         return self.mean.copy(), sd
 
 
-def resample_stride(t: np.ndarray, y: np.ndarray, pct: np.ndarray | None = None) -> np.ndarray:
-    """(101, k) the curves ``y`` (n, k) of one stride t[0]…t[−1] at 0, 1, …, 100 % of it.
+def resample_strides(t: np.ndarray, y: np.ndarray, strides: np.ndarray, pct: np.ndarray | None = None) -> np.ndarray:
+    """(S, 101, k) the curves ``y`` (n, k) on each stride [a, b] of ``strides`` (S, 2), at 0, 1, …, 100 % of it.
 
-    :func:`~robowalk_pin.motion.strides.strides_resampled` for one stride and every curve at once: the same
-    times ``t₀ + c/100 (t₁ − t₀)`` and ``np.interp``'s formula ``s (x − t_j) + y_j``,
-    ``s = (y_{j+1} − y_j)/(t_{j+1} − t_j)`` (``y_j`` where x is a sample time), so the same numbers.
+    :func:`~robowalk_pin.motion.strides.strides_resampled` for many strides and every curve at once: the same
+    times ``t_a + c/100 (t_b − t_a)`` and ``np.interp``'s formula ``s (x − t_j) + y_j``,
+    ``s = (y_{j+1} − y_j)/(t_{j+1} − t_j)`` (``y_j`` where x is a sample time, ``y_b`` at the stride's end), so
+    the same numbers.
     """
     pct = np.linspace(0.0, 1.0, CYCLE_POINTS) if pct is None else pct
-    x = t[0] + pct * (t[-1] - t[0])
-    j = np.clip(np.searchsorted(t, x, side="right") - 1, 0, t.size - 2)
-    dt = (t[j + 1] - t[j])[:, None]
+    a, b = strides[:, 0:1], strides[:, 1:2]
+    x = t[a] + pct[None, :] * (t[b] - t[a])  # (S, 101)
+    j = np.clip(np.searchsorted(t, x, side="right") - 1, a, b - 1)
+    dt = (t[j + 1] - t[j])[..., None]
     slope = (y[j + 1] - y[j]) / dt
-    out = slope * (x - t[j])[:, None] + y[j]
-    exact = (x == t[j])
+    out = slope * (x - t[j])[..., None] + y[j]
+    exact = x == t[j]
     out[exact] = y[j[exact]]
-    last = x >= t[-1]
-    out[last] = y[-1]
+    last = x >= t[b]
+    out[last] = y[np.broadcast_to(b, x.shape)[last]]
     return out
+
+
+def resample_stride(t: np.ndarray, y: np.ndarray, pct: np.ndarray | None = None) -> np.ndarray:
+    """(101, k) the curves ``y`` (n, k) of one stride t[0]…t[−1] (:func:`resample_strides`)."""
+    return resample_strides(t, y, np.array([[0, t.size - 1]]), pct)[0]
 
 
 class StrideFold:
@@ -124,28 +141,28 @@ class StrideFold:
             return
         for k, (side, (names, units, y)) in enumerate(part.curves.items()):
             self.units[side] = (names, units)
+            if side not in self.moments:
+                self.moments[side] = _Moments(y.shape[1])
             c = part.contact[:, k]
             before = np.concatenate([[True if self.last_contact is None else self.last_contact[k]], c[:-1]])
-            pos = 0
-            for onset in np.flatnonzero(c & ~before):  # frame 0 of the trial is no initial contact
+            onsets = np.flatnonzero(c & ~before)  # frame 0 of the trial is no initial contact
+            if not onsets.size:
                 if side in self.open:
-                    self.open[side].append((part.time[pos:onset + 1], y[pos:onset + 1]))
-                    self._close(side)
-                self.open[side] = []
-                pos = onset
-            if side in self.open:
-                self.open[side].append((part.time[pos:], y[pos:]))
+                    self.open[side].append((part.time, y))
+                continue
+            if side in self.open:  # the stride open since an earlier chunk ends at the first onset
+                self.open[side].append((part.time[:onsets[0] + 1], y[:onsets[0] + 1]))
+                pieces = self.open[side]
+                t = np.concatenate([p[0] for p in pieces])
+                self.moments[side].add(resample_strides(t, np.concatenate([p[1] for p in pieces]),
+                                                        np.array([[0, t.size - 1]]), self._PCT))
+                self.strides[side] += 1
+            if onsets.size > 1:  # the strides inside this chunk, all at once
+                strides = np.column_stack([onsets[:-1], onsets[1:]])
+                self.moments[side].add(resample_strides(part.time, y, strides, self._PCT))
+                self.strides[side] += strides.shape[0]
+            self.open[side] = [(part.time[onsets[-1]:], y[onsets[-1]:])]
         self.last_contact = part.contact[-1].copy()
-
-    def _close(self, side: str) -> None:
-        """The open stride of ``side`` ends at its last frame (the next initial contact): resample, fold in."""
-        pieces = self.open[side]
-        t = pieces[0][0] if len(pieces) == 1 else np.concatenate([p[0] for p in pieces])
-        y = pieces[0][1] if len(pieces) == 1 else np.concatenate([p[1] for p in pieces])
-        self.strides[side] += 1
-        if side not in self.moments:
-            self.moments[side] = _Moments(y.shape[1])
-        self.moments[side].add(resample_stride(t, y, self._PCT))
 
     def rows(self) -> tuple[list[tuple], dict[str, int]]:
         """``(rows, strides per side)`` as :func:`~robowalk_pin.report.files.stride_rows` returns them."""
