@@ -14,11 +14,19 @@ frames). The trial passes through scratch files (:mod:`robowalk_pin.io.scratch`)
    (:class:`~robowalk_pin.report.stream_report.StreamedReport`), its strides folded into ``strides.csv`` and
    its summary into ``summary.json``'s (:mod:`robowalk_pin.dynamics.summary_stream`).
 
-Steps 1, 2 and 4 run in ``workers`` processes (default :func:`default_workers`) or, with ``workers=0``, in
-this one; the numbers do not depend on it. What it holds in memory: a few pieces or chunks in flight, the
-contact state (2 bytes a frame), and while the trial-wide statistics are taken one column of 8 bytes a frame.
-Not streamed (the whole-trial path runs instead): a gait without the pelvis translation (its estimate is
-sequential over the trial), force plates, and a file this reader does not take (old Mac line ends).
+Steps 2 and 4 run in ``workers`` processes (default :func:`~robowalk_pin.pipeline.stream_run.default_workers`:
+2) or, with ``workers=0``, in this one; step 1 runs here while the workers start. The numbers do not depend on
+it (to round-off: a worker's BLAS runs one thread). What each process holds in memory: a few pieces or chunks
+in flight (~250 MiB a worker with its models, whatever the trial's length), here the contact state (2 bytes a
+frame) and, while the trial-wide statistics are taken, one column of 8 bytes a frame. On disk: the report (~2.1
+KB a frame) and, while it runs, scratch files of ~340 bytes a frame (in ``TMPDIR``).
+
+The numbers are the whole-trial path's (``tests/test_long_trial_report.py``): to ~1e-9 of each column's scale
+everywhere with OpenSim's filter, and away from the trial's first and last ~2 s with the Butterworth filter
+(which removes the whole trial's quadratic trend before reflecting the ends: within 1e-4 there). Figures are
+not drawn (``summary.json`` says so). Not streamed (the whole-trial path runs instead): a gait without the
+pelvis translation (its estimate is sequential over the trial), force plates, and a file this reader does not
+take (old Mac line ends).
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """The machinery of a streamed trial shared by ``compare`` and ``id``: workers, the read and the prepared gait.
 
 :func:`prepared_trial` runs the first three steps of :mod:`robowalk_pin.pipeline.long_trial` on a gait file's
-:class:`~robowalk_pin.io.stream_table.TableStream`: **read** its pieces into a scratch store (time and the
-mapped coordinates, checked as the whole-file reader checks them), **prepare** padded windows (the filtered
+:class:`~robowalk_pin.io.stream_table.TableStream`: **read** its pieces into a scratch store (here, while the
+workers start; time and the mapped coordinates, checked as the whole-file reader checks them), **prepare**
+padded windows in the workers (the filtered
 coordinates, their derivatives and the contact points' kinematics: :mod:`robowalk_pin.motion.gait_stream`),
 and take the **contacts and ground** of the time window from the trial-wide statistics. The chunks of the
 solve then read their padded windows from :attr:`PreparedTrial.prepared`.
@@ -42,9 +43,24 @@ def default_workers() -> int:
 
 
 def init_worker(build: Callable, args: tuple, stream) -> None:
-    """A worker's state: its models ``build(*args)`` and the file ``stream`` (once per process)."""
+    """A worker's state: its models ``build(*args)`` and the file ``stream`` (once per process).
+
+    It also imports what the windows' preparation needs (``scipy.signal``, ``scipy.interpolate``: ~1 s) and loads
+    the compiled text kernels, while this process reads the file.
+    """
     _STATE.clear()
     _STATE.update(args=args, stream=stream, models=build(*args), stores={})
+    import scipy.interpolate  # noqa: F401
+    import scipy.signal  # noqa: F401
+
+    from ..io.text_kernels import format_table
+
+    format_table(np.zeros((1, 2)), ",")
+
+
+def _ready() -> int:
+    """A worker's first task: nothing (submitting it starts the worker)."""
+    return os.getpid()
 
 
 def worker() -> dict[str, Any]:
@@ -100,6 +116,8 @@ class Runner:
 
             self.pool = process_pool(self.workers, initializer=init_worker, initargs=(self.build, self.args,
                                                                                           self.stream))
+            for _ in range(self.workers):  # start the workers now: they set up while this process reads the file
+                self.pool.submit(_ready)
         else:
             init_worker(self.build, self.args, self.stream)
         self.ahead = 2 * max(1, self.workers) + 1
@@ -149,12 +167,6 @@ def windows(n: int, size: int, pad: int) -> Iterator[tuple[int, int, int, int]]:
     for a in range(0, n, size):
         b = min(n, a + size)
         yield max(0, a - pad), min(n, b + pad), a, b
-
-
-def _parse_task(piece) -> np.ndarray:
-    from ..io.stream_table import parse_piece
-
-    return parse_piece(_STATE["stream"], piece)
 
 
 def _prepare_task(raw: str, rows: int, lo: int, hi: int, a: int, b: int, cutoff, kind: str, source: str):
@@ -237,7 +249,8 @@ def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
     with scratch_folder(scratch) as folder:
         raw = FrameStore(folder / "raw.f8", 11)
         previous, steps, biggest = None, [math.inf, -math.inf], 0.0
-        for piece, values in zip(pieces, run.map(_parse_task, ((p,) for p in pieces)), strict=True):
+        for piece in pieces:  # here, while the workers start (the compiled reader takes ~0.5 µs a frame)
+            values = parse_piece(stream, piece)
             t, q = piece_coordinates(cmap, values, stream.time_index, raw.rows)
             check_piece_time(stream, piece, t, previous)
             if t.size:
