@@ -295,18 +295,20 @@ def clean_runs(state: np.ndarray, min_frames: int) -> np.ndarray:
     return out
 
 
-def streamed_contacts(stats: FrameStore, lo: int, hi: int, period: float, min_duration: float = 0.05,
-                      block: int = 1 << 16) -> np.ndarray:
-    """(hi − lo, 2) contact state of frames [lo, hi), from the :func:`contact_kinematics` store.
+def streamed_contacts(stats: FrameStore, lo: int, hi: int, period: float, min_duration: float = 0.05, *,
+                      belt: float | None = None, feet: tuple[int, ...] = (0, 1), block: int = 1 << 16) -> np.ndarray:
+    """(hi − lo, len(feet)) contact state of frames [lo, hi) of ``feet``, from the :func:`contact_kinematics` store.
 
     :func:`~robowalk_pin.motion.preparation.detect_contacts` of a gait without events (module docstring;
-    ``period``: the trial's sampling period [s]).
+    ``period``: the trial's sampling period [s]; ``belt``: :func:`ground_and_belt`'s, when already taken). Each
+    foot's state depends on its own points only: the feet can be taken apart (in two processes).
     """
-    _, belt = ground_and_belt(stats, lo, hi)
+    if belt is None:
+        _, belt = ground_and_belt(stats, lo, hi)
     n_min = max(1, int(round(min_duration / period)))
     n = hi - lo
-    out = np.empty((n, 2), dtype=bool)
-    for foot in range(2):
+    out = np.empty((n, len(feet)), dtype=bool)
+    for column, foot in enumerate(feet):
         floor, dh, dv = _thresholds(stats, lo, hi, foot, belt)
         last_enter, last_break = -2, -1  # off before the first frame
         for a in range(lo, hi, block):
@@ -320,9 +322,9 @@ def streamed_contacts(stats: FrameStore, lo: int, hi: int, period: float, min_du
             idx = np.arange(a - lo, b - lo)
             entered = np.maximum.accumulate(np.where(enter, idx, last_enter))
             broken = np.maximum.accumulate(np.where(~stay, idx, last_break))
-            out[a - lo:b - lo, foot] = entered > broken
+            out[a - lo:b - lo, column] = entered > broken
             last_enter, last_break = int(entered[-1]), int(broken[-1])
-        out[:, foot] = clean_runs(out[:, foot], n_min)
+        out[:, column] = clean_runs(out[:, column], n_min)
     return out
 
 

@@ -15,6 +15,7 @@ flight, so memory holds a few pieces or chunks whatever the trial's length.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import contextlib
 import math
 import os
@@ -133,6 +134,14 @@ class Runner:
             terminate_workers(self.pool)
         self.pool.shutdown(wait=True, cancel_futures=True)
 
+    def submit(self, fn: Callable, *args) -> cf.Future:
+        """``fn(*args)`` in a worker (a :class:`~concurrent.futures.Future`), or here at once without workers."""
+        if self.pool is not None:
+            return self.pool.submit(fn, *args)
+        done: cf.Future = cf.Future()
+        done.set_result(fn(*args))
+        return done
+
     def map(self, fn: Callable, calls: Iterable[tuple]) -> Iterator:
         """``fn(*args)`` for each of ``calls``, in order."""
         if self.pool is None:
@@ -179,6 +188,13 @@ def _prepare_task(raw: str, rows: int, lo: int, hi: int, a: int, b: int, cutoff,
     own = slice(a - lo, b - lo)
     human = _STATE["models"][0]
     return np.column_stack([t[own], q[own], v[own], acc[own]]), contact_kinematics(human, q[own], v[own]), note
+
+
+def _contact_task(stats: str, rows: int, lo: int, hi: int, period: float, belt: float, foot: int) -> np.ndarray:
+    """One foot's contact state of frames [lo, hi) (:func:`~robowalk_pin.motion.gait_stream.streamed_contacts`)."""
+    from ..motion.gait_stream import streamed_contacts
+
+    return streamed_contacts(store(stats, 12, rows), lo, hi, period, belt=belt, feet=(foot,))[:, 0]
 
 
 @dataclass
@@ -236,7 +252,6 @@ def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
         coordinate_map,
         ground_and_belt,
         piece_coordinates,
-        streamed_contacts,
     )
 
     pieces = stream.pieces()
@@ -248,8 +263,31 @@ def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
     notes: list[str] = []
     with scratch_folder(scratch) as folder:
         raw = FrameStore(folder / "raw.f8", 11)
+        prepared, stats = FrameStore(folder / "prepared.f8", 31), FrameStore(folder / "contacts.f8", 12)
+        size, pending, pad, k = stream.piece_lines, deque(), None, 0
+
+        def submit(n_rows: int, last: bool) -> None:
+            """The windows whose padded frames are read (all of them when ``last``), to the workers."""
+            nonlocal k
+            while pad is not None and (last and k * size < n_rows or (k + 1) * size + pad <= n_rows):
+                a, b = k * size, min(n_rows, (k + 1) * size)
+                hi = min(n_rows, b + pad)
+                pending.append(run.submit(_prepare_task, str(raw.path), hi, max(0, a - pad), hi, a, b, cutoff, kind,
+                                          stream.path))
+                k += 1
+                while len(pending) > (run.ahead if not last else 0):
+                    collect()
+
+        def collect() -> None:
+            window, kinematics, note = pending.popleft().result()
+            if note and f"{stream.path}: {note}" not in notes:
+                warnings.warn(f"{stream.path}: {note}", DataWarning, stacklevel=4)
+                notes.append(f"{stream.path}: {note}")
+            prepared.append(window)
+            stats.append(kinematics)
+
         previous, steps, biggest = None, [math.inf, -math.inf], 0.0
-        for piece in pieces:  # here, while the workers start (the compiled reader takes ~0.5 µs a frame)
+        for piece in pieces:  # read here (~0.5 µs a frame), each window prepared by a worker as soon as it is read
             values = parse_piece(stream, piece)
             t, q = piece_coordinates(cmap, values, stream.time_index, raw.rows)
             check_piece_time(stream, piece, t, previous)
@@ -260,6 +298,10 @@ def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
                 previous = float(t[-1])
                 biggest = max(biggest, float(np.abs(q[:, 2:] / cmap.scale[2:]).max()))  # in the file's units
                 raw.append(np.column_stack([t, q]))
+            if pad is None and raw.rows > 1:  # the padding in frames, from the first piece's period
+                first = raw.read(0, raw.rows)[:, 0]
+                pad = int(math.ceil(PREP_PAD_S / ((first[-1] - first[0]) / (first.size - 1))))
+            submit(raw.rows, False)
         n = raw.rows
         stream.check_rows(n)
         if n < 3:
@@ -270,21 +312,13 @@ def prepared_trial(stream, run: Runner, cutoff, kind: str, start, end,
                                 stream.path)
         if angle_max is None and cmap.in_degrees and biggest <= 2 * math.pi:
             coordinate_map(stream, angle_max=biggest)  # its warning: radians labelled as degrees?
-        prepared, stats = FrameStore(folder / "prepared.f8", 31), FrameStore(folder / "contacts.f8", 12)
-        pad = int(math.ceil(PREP_PAD_S / period))
-        calls = ((str(raw.path), n, lo, hi, a, b, cutoff, kind, stream.path)
-                 for lo, hi, a, b in windows(n, stream.piece_lines, pad))
-        for window, kinematics, note in run.map(_prepare_task, calls):
-            if note and f"{stream.path}: {note}" not in notes:
-                warnings.warn(f"{stream.path}: {note}", DataWarning, stacklevel=3)
-                notes.append(f"{stream.path}: {note}")
-            prepared.append(window)
-            stats.append(kinematics)
+        submit(n, True)
         raw.close()
         raw.path.unlink()  # the scratch disk holds the prepared gait alone from here on
         w0, w1 = _time_window(prepared, n, start, end, stream.path)
-        ground, _ = ground_and_belt(stats, w0, w1)
-        contact = streamed_contacts(stats, w0, w1, period)
+        ground, belt = ground_and_belt(stats, w0, w1)
+        feet = [run.submit(_contact_task, str(stats.path), stats.rows, w0, w1, period, belt, foot) for foot in (0, 1)]
+        contact = np.column_stack([f.result() for f in feet])  # each foot in a worker
         stats.close()
         stats.path.unlink()
         try:
