@@ -3,7 +3,10 @@
 A path that is not a regular file (``/dev/zero``, a FIFO, a terminal) would be read forever or exhaust
 memory; a file larger than its kind can be is a mistake (a video named ``walk.mot``). Both are refused
 with one line before anything is read. The limits: :data:`TABLE_LIMIT_BYTES` for motion and plate tables
-(a 10⁷-frame trial in text is ~2 GB), :data:`MODEL_LIMIT_BYTES` for models, parameter and loads files.
+read whole (a 10⁷-frame trial in text is ~2 GB), :data:`MODEL_LIMIT_BYTES` for models, parameter and loads files.
+A long gait file that ``robowalk compare``/``id`` stream is read in pieces (:mod:`robowalk_pin.io.stream_table`),
+in memory that does not grow with it, and is not bounded by the table limit (its path must still be a regular
+file).
 """
 
 from __future__ import annotations
