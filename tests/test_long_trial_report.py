@@ -277,3 +277,49 @@ def test_strides_resampled_all_at_once_are_strides_resampled():
         cuts = np.unique(rng.integers(0, n, int(rng.integers(3, 30))))
         strides = np.column_stack([cuts[:-1], cuts[1:]])
         assert np.array_equal(resample_strides(t, y, strides), strides_resampled(t, y, [tuple(s) for s in strides]))
+
+
+def test_streamed_options_window_strategy_and_per_kg(trial_file, tmp_path, monkeypatch):
+    """A time window (cut after the whole file is filtered), the motor-limited strategy, an equal DSP split and
+    strides per kg: the streamed report is the whole-trial report's."""
+    options = trial.TrialOptions(filter="opensim", start=12.0, end=88.0, strategy="motor_limited", max_torque=20.0,
+                                 dsp_split="equal")
+    monkeypatch.setattr(trial, "STREAM_FRAMES", 10**9)
+    whole_summary, result = trial.run_comparison(options, trial_file)
+    write_report(tmp_path / "whole", whole_summary, result, per_kg=True)
+    summary, _ = run_long_comparison(options, trial_file, tmp_path / "streamed", workers=0, chunk_frames=1500,
+                                     per_kg=True, stream=open_table_stream(trial_file, piece_lines=2000))
+    for name in TABLES:
+        a, b = _table(tmp_path / "whole" / name), _table(tmp_path / "streamed" / name)
+        assert a.shape == b.shape and a[0, 0] == pytest.approx(12.0) and a[-1, 0] == pytest.approx(88.0)
+        assert np.nanmax(np.abs(a - b) / (np.nanmax(np.abs(a), axis=0) + 1.0)) < 1e-8, name
+    sa, sb = ((tmp_path / d / "strides.csv").read_text().splitlines() for d in ("whole", "streamed"))
+    assert [r.split(",")[:5] for r in sa] == [r.split(",")[:5] for r in sb] and "N·m/kg" in sa[1]
+    assert summary["motor"]["saturated_frames"] == whole_summary["motor"]["saturated_frames"] > 0
+    assert summary["strides"] == whole_summary["strides"] == {**summary["strides"], "per_kg": True}
+    degenerate = {"summary.motor.off", "summary.max_newton_residual_N", "summary.max_formulation_difference",
+                  "summary.max_loop_residual_m",
+                  # the saturated motor's peak is a plateau at max_torque: which frame holds its last ulp is round-off
+                  "summary.motor.on.speed_at_peak_torque_rpm"}
+    common = {k: whole_summary[k] for k in whole_summary if k in summary and k not in ("notes", "wall_time_s")}
+    _close(common, {k: summary[k] for k in common}, skip=degenerate)
+
+
+def test_streamed_percentiles_are_numpys(monkeypatch):
+    """The contact thresholds' and the ground's percentiles over a stream, in bounded memory: np.percentile's and
+    np.median's values bit for bit (the range narrowed many times with a limit of 50 values held)."""
+    import robowalk_pin.motion.gait_stream as gait_stream
+
+    monkeypatch.setattr(gait_stream, "SELECT_LIMIT", 50)
+    rng = np.random.default_rng(7)
+    for k in range(200):
+        n = int(rng.integers(1, 3000))
+        x = [rng.normal(size=n), rng.integers(0, 5, n).astype(float), np.tile(rng.normal(size=7), n // 7 + 1)[:n],
+             np.concatenate([rng.normal(size=n // 2) * 1e-12, rng.normal(size=n - n // 2) * 1e6])][k % 4]
+
+        def blocks(x=x):
+            return (x[a:a + 37] for a in range(0, x.size, 37))
+
+        for q in (0, 1, 5, 20, 25, 50, 90, 95, 100):
+            assert gait_stream.stream_percentile(blocks, n, q) == float(np.percentile(x, q))
+        assert gait_stream.stream_median(blocks, n) == float(np.median(x))

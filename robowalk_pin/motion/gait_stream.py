@@ -198,9 +198,83 @@ def contact_kinematics(human: HumanModel, q: np.ndarray, v: np.ndarray) -> np.nd
     return out
 
 
-def _percentile(x: np.ndarray, p: float) -> float:
-    """``np.percentile(x, p)`` of a column the caller no longer needs (sorted in place)."""
-    return float(np.percentile(x, p, overwrite_input=True))
+#: Order statistics are taken from at most this many values held at once (more: the range is narrowed first).
+SELECT_LIMIT = 1 << 20
+_BLOCK = 1 << 16
+_BINS = 4096
+
+
+def _column_store(folder, name: str, columns: int, stats: FrameStore, lo: int, hi: int, fn) -> FrameStore:
+    """A scratch store of ``fn(block of stats rows)`` (n, columns) for frames [lo, hi), written in one pass."""
+    out = FrameStore(folder / name, columns)
+    for a in range(lo, hi, _BLOCK):
+        out.append(fn(stats.read(a, min(hi, a + _BLOCK))))
+    return out
+
+
+def _values(store: FrameStore, column: int, where=None):
+    """A re-iterable stream of a store's column (rows where ``where(block)`` holds), block by block."""
+    def blocks():
+        for a in range(0, store.rows, _BLOCK):
+            block = store.read(a, min(store.rows, a + _BLOCK))
+            yield block[:, column] if where is None else block[where(block), column]
+    return blocks
+
+
+def order_statistic(blocks, rank: int) -> float:
+    """The value of sorted rank ``rank`` (0-based) of the stream ``blocks()``: ``np.sort(x)[rank]``.
+
+    In bounded memory: the stream is read again for each narrowing of the value range — a histogram of
+    :data:`_BINS` bins over the values still in range, the bin holding the rank kept (a bin cannot hold both the
+    smallest and the largest value, so each narrowing leaves fewer values) — until at most :data:`SELECT_LIMIT`
+    values are in range, or they are all equal; those are then sorted.
+    """
+    lo, hi, closed, below = -math.inf, math.inf, True, 0  # the range: lo ≤ v < hi (v ≤ hi when closed)
+
+    def inside(x: np.ndarray) -> np.ndarray:
+        return x[(x >= lo) & ((x <= hi) if closed else (x < hi))]
+
+    while True:
+        count, vmin, vmax = 0, math.inf, -math.inf
+        for x in blocks():
+            x = inside(x)
+            if x.size:
+                count += x.size
+                vmin, vmax = min(vmin, float(x.min())), max(vmax, float(x.max()))
+        if vmin == vmax:
+            return vmin
+        if count <= SELECT_LIMIT:
+            break
+        edges = np.linspace(vmin, vmax, _BINS + 1)
+        counts = np.zeros(_BINS, dtype=np.int64)
+        for x in blocks():
+            x = inside(x)
+            counts += np.bincount(np.clip(np.searchsorted(edges, x, side="right") - 1, 0, _BINS - 1),
+                                  minlength=_BINS)
+        cumulative = below + np.cumsum(counts)
+        j = int(np.searchsorted(cumulative, rank, side="right"))  # the bin: cumulative[j − 1] ≤ rank < cumulative[j]
+        below = int(cumulative[j - 1]) if j else below
+        lo, hi, closed = float(edges[j]), float(edges[j + 1]), j == _BINS - 1
+    kept = np.concatenate([inside(x) for x in blocks()])
+    kept.sort()
+    return float(kept[rank - below])
+
+
+def stream_percentile(blocks, n: int, q: float) -> float:
+    """``np.percentile(x, q)`` (linear) of the ``n`` values of the stream ``blocks()``, bit for bit."""
+    virtual = (n - 1) * (q / 100.0)
+    lower = int(math.floor(virtual))
+    a = order_statistic(blocks, lower)
+    b = a if lower + 1 > n - 1 or virtual == lower else order_statistic(blocks, lower + 1)
+    t = virtual - lower
+    diff = b - a
+    return b - diff * (1 - t) if t >= 0.5 else a + diff * t  # numpy's _lerp
+
+
+def stream_median(blocks, n: int) -> float:
+    """``np.median(x)`` of the ``n`` values of the stream ``blocks()``."""
+    a = order_statistic(blocks, (n - 1) // 2)
+    return a if n % 2 else (a + order_statistic(blocks, n // 2)) / 2.0
 
 
 def ground_and_belt(stats: FrameStore, lo: int, hi: int, tolerance: float = 0.2) -> tuple[float, float]:
@@ -208,52 +282,53 @@ def ground_and_belt(stats: FrameStore, lo: int, hi: int, tolerance: float = 0.2)
 
     The ground is :func:`~robowalk_pin.motion.preparation.ground_height` (1st percentile of the lowest point),
     the belt :func:`~robowalk_pin.motion.preparation.belt_speed` (the median forward speed of the lowest point,
-    0 within ``tolerance``).
+    0 within ``tolerance``); both exact, in bounded memory (:func:`order_statistic` over a scratch column).
     """
-    n = hi - lo
-    lowest = np.empty(n)
-    vx = np.empty(n)
-    for a in range(lo, hi, 1 << 16):
-        b = min(hi, a + (1 << 16))
-        block = stats.read(a, b)
+    def lowest(block: np.ndarray) -> np.ndarray:
         k = np.argmin(block[:, :4], axis=1)
-        lowest[a - lo:b - lo] = block[np.arange(b - a), k]
-        vx[a - lo:b - lo] = block[np.arange(b - a), 4 + k]
-    ground = _percentile(lowest, 1.0)
-    del lowest
-    belt = float(np.median(vx, overwrite_input=True))
+        rows = np.arange(block.shape[0])
+        return np.column_stack([block[rows, k], block[rows, 4 + k]])
+
+    store = _column_store(stats.path.parent, f"lowest-{lo}-{hi}.f8", 2, stats, lo, hi, lowest)
+    try:
+        ground = stream_percentile(_values(store, 0), hi - lo, 1.0)
+        belt = stream_median(_values(store, 1), hi - lo)
+    finally:
+        store.close()
+        store.path.unlink()
     return ground, (belt if abs(belt) > tolerance else 0.0)
 
 
-def _foot_columns(stats: FrameStore, lo: int, hi: int, foot: int, belt: float, what: str) -> np.ndarray:
-    """One per-frame column of a foot: ``low`` (lowest height), ``slow``/``fast`` (slowest/fastest point speed)."""
-    n = hi - lo
-    out = np.empty(n)
-    for a in range(lo, hi, 1 << 16):
-        b = min(hi, a + (1 << 16))
-        block = stats.read(a, b)
-        pts = slice(2 * foot, 2 * foot + 2)
-        if what == "low":
-            out[a - lo:b - lo] = block[:, pts].min(axis=1)
-            continue
-        speeds = np.hypot(block[:, 4:8][:, pts] - belt, block[:, 8:12][:, pts])
-        out[a - lo:b - lo] = speeds.min(axis=1) if what == "slow" else speeds.max(axis=1)
-    return out
-
-
 def _thresholds(stats: FrameStore, lo: int, hi: int, foot: int, belt: float) -> tuple[float, float, float]:
-    """(floor, height band, speed threshold) of one foot: :func:`~robowalk_pin.motion.phases.contact_thresholds`."""
-    swing = _percentile(_foot_columns(stats, lo, hi, foot, belt, "fast"), 90)
-    speed = float(np.clip(SPEED_FRACTION * swing, *SPEED_BOUNDS))
-    slow = _foot_columns(stats, lo, hi, foot, belt, "slow")
-    still = slow < STILL_FRACTION * swing
-    if still.sum() < 3:
-        still = slow <= np.percentile(slow, 20)
-    del slow
-    low = _foot_columns(stats, lo, hi, foot, belt, "low")[still]
-    del still
-    floor = float(np.percentile(low, 25))
-    spread = float(np.percentile(low, 95) - np.percentile(low, 5))
+    """(floor, height band, speed threshold) of one foot: :func:`~robowalk_pin.motion.phases.contact_thresholds`.
+
+    Its percentiles over the foot's per-frame columns (fastest and slowest point speed, lowest height), exact and
+    in bounded memory (:func:`stream_percentile` over a scratch store of them).
+    """
+    pts = slice(2 * foot, 2 * foot + 2)
+
+    def columns(block: np.ndarray) -> np.ndarray:
+        speeds = np.hypot(block[:, 4:8][:, pts] - belt, block[:, 8:12][:, pts])
+        return np.column_stack([speeds.max(axis=1), speeds.min(axis=1), block[:, pts].min(axis=1)])
+
+    store = _column_store(stats.path.parent, f"foot{foot}-{lo}-{hi}.f8", 3, stats, lo, hi, columns)
+    try:
+        n = hi - lo
+        swing = stream_percentile(_values(store, 0), n, 90)
+        speed = float(np.clip(SPEED_FRACTION * swing, *SPEED_BOUNDS))
+        still_below = STILL_FRACTION * swing
+        count = sum(int(np.count_nonzero(x < still_below)) for x in _values(store, 1)())
+        if count < 3:  # no still frames: the slowest fifth of the trial
+            still_below = stream_percentile(_values(store, 1), n, 20)
+            still = _values(store, 2, lambda b: b[:, 1] <= still_below)
+        else:
+            still = _values(store, 2, lambda b: b[:, 1] < still_below)
+        m = sum(x.size for x in still())
+        floor = stream_percentile(still, m, 25)
+        spread = stream_percentile(still, m, 95) - stream_percentile(still, m, 5)
+    finally:
+        store.close()
+        store.path.unlink()
     return floor, float(np.clip(spread + HEIGHT_MARGIN, *HEIGHT_BOUNDS)), speed
 
 
