@@ -323,3 +323,23 @@ def test_streamed_percentiles_are_numpys(monkeypatch):
         for q in (0, 1, 5, 20, 25, 50, 90, 95, 100):
             assert gait_stream.stream_percentile(blocks, n, q) == float(np.percentile(x, q))
         assert gait_stream.stream_median(blocks, n) == float(np.median(x))
+
+
+def test_the_cli_streams_a_long_file_into_a_complete_report(tmp_path, capsys):
+    """`robowalk compare` on 25 000 frames streams (the summary says so) into a report whose manifest holds each
+    file's SHA-256 (the tables' taken while they were written), with no record of them left behind."""
+    import hashlib
+
+    from robowalk_pin.cli import main
+    from robowalk_pin.io.report_dir import DIGESTS, MANIFEST
+
+    path = write_long_trial(tmp_path / "walk.mot", 25_000)
+    assert main(["compare", str(path), "--out", str(tmp_path / "report"), "--no-figures", "--per-kg"]) == 0
+    assert "25000/25000 frames" in capsys.readouterr().err
+    report = tmp_path / "report"
+    summary = json.loads((report / "summary.json").read_text())
+    assert summary["streamed"]["workers"] == 2 and summary["strides"]["per_kg"]
+    manifest = json.loads((report / MANIFEST).read_text())["files"]
+    assert set(manifest) >= {*TABLES, "strides.csv", "summary.json"} and not (report / DIGESTS).exists()
+    for name, digest in manifest.items():
+        assert hashlib.sha256((report / name).read_bytes()).hexdigest() == digest, name

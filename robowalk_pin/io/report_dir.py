@@ -29,8 +29,9 @@ from ..errors import OutputDirectoryError, OutputFileError, ReportLockedError
 from .atomic import atomic_write_text
 
 __all__ = [
-    "MARKER", "MANIFEST", "ReportLock", "check_output_file", "check_report_dir", "is_report_dir", "lock_path",
-    "mark_report_dir", "pid_alive", "prepare_report_dir", "recover_report_dir", "replace_report",
+    "DIGESTS", "MARKER", "MANIFEST", "ReportLock", "check_output_file", "check_report_dir", "is_report_dir",
+    "lock_path", "mark_report_dir", "pid_alive", "prepare_report_dir", "record_digests", "recover_report_dir",
+    "replace_report",
 ]
 
 #: The marker file of a report directory.
@@ -104,6 +105,22 @@ STAGING_INFIX = ".robowalk-new-"
 OLD_INFIX = ".robowalk-old-"
 #: The manifest in a finished report: the run id and the SHA-256 of every file (written last, before the swap).
 MANIFEST = ".robowalk-manifest.json"
+#: Digests a writer took while it wrote (a streamed trial's tables, gigabytes): :func:`record_digests`.
+DIGESTS = ".robowalk-digests.json"
+
+
+def record_digests(staging: Path, digests: dict[str, str]) -> None:
+    """Hand :func:`write_manifest` the SHA-256 of files of ``staging`` taken while they were written.
+
+    ``digests``: file name (relative to ``staging``) → hex digest. Each is recorded with the file's size and
+    modification time now; :func:`write_manifest` uses it only if both are unchanged, else hashes the file, and
+    removes the record (it is never part of the report).
+    """
+    entries = {}
+    for name, digest in digests.items():
+        st = (Path(staging) / name).stat()
+        entries[name] = [st.st_size, st.st_mtime_ns, digest]
+    atomic_write_text(Path(staging) / DIGESTS, json.dumps(entries) + "\n")
 
 
 def lock_path(path: str | os.PathLike[str]) -> Path:
@@ -252,11 +269,20 @@ def write_manifest(staging: Path, run_id: str) -> None:
     """Record ``run_id`` and the SHA-256 of every file of the finished report in :data:`MANIFEST`.
 
     Files are read in blocks (a streamed trial's tables are gigabytes), several at a time (the hash releases
-    the interpreter lock).
+    the interpreter lock); a digest the writer recorded (:func:`record_digests`) is taken as it is when the
+    file's size and modification time are unchanged.
     """
     from concurrent.futures import ThreadPoolExecutor
 
+    known = {}
+    if (staging / DIGESTS).is_file():
+        known = json.loads((staging / DIGESTS).read_text(encoding="utf-8"))
+        (staging / DIGESTS).unlink()
+
     def digest(f: Path) -> str:
+        st, entry = f.stat(), known.get(f.relative_to(staging).as_posix())
+        if entry is not None and entry[0] == st.st_size and entry[1] == st.st_mtime_ns:
+            return entry[2]
         with open(f, "rb") as fh:
             return hashlib.file_digest(fh, "sha256").hexdigest()
 

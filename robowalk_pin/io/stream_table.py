@@ -304,15 +304,16 @@ def table_writer(path: str | os.PathLike[str], columns: Sequence[str], *, sep: s
             label_line = buffer.getvalue()
         else:
             label_line = sep.join(("time", *columns)) + "\n"
-        fh.write(("".join(f"{line}\n" for line in head) + label_line).encode("utf-8"))
-        yield _TableWriter(fh, sep, len(columns))
+        text = ("".join(f"{line}\n" for line in head) + label_line).encode("utf-8")
+        fh.write(text)
+        yield _TableWriter(fh, sep, len(columns), text)
 
 
 class _TableWriter:
     """The rows half of :func:`table_writer`."""
 
-    def __init__(self, fh: BinaryIO, sep: str, width: int):
-        self.fh, self.sep, self.width, self.rows = fh, sep, width, 0
+    def __init__(self, fh: BinaryIO, sep: str, width: int, head: bytes = b""):
+        self.fh, self.sep, self.width, self.rows, self.head = fh, sep, width, 0, head
 
     def write(self, time: np.ndarray, values: np.ndarray) -> None:
         """Append rows: ``time`` (n,) [s] and ``values`` (n, width)."""

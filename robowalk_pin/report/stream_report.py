@@ -15,6 +15,7 @@ streamed trial (the summary says so).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import threading
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.atomic import atomic_write_text
+from ..io.report_dir import record_digests
 from ..io.stream_table import table_writer
 from ..motion.strides import CYCLE_POINTS
 from .files import TABLES, report_tables, stride_curves, stride_text
@@ -196,6 +198,7 @@ class StreamedReport:
         self.strides = StrideFold()
         self._stack = contextlib.ExitStack()
         self._writers: dict = {}
+        self._hashes: dict = {}  # the tables' SHA-256, taken as they are written (for the report's manifest)
         self.files: list[Path] = []
         self._stop = threading.Event()
         self._flusher: threading.Thread | None = None
@@ -228,18 +231,21 @@ class StreamedReport:
                 if name in part.columns:
                     self.files.append(self.out / name)
                     self._writers[name] = self._stack.enter_context(table_writer(self.files[-1], part.columns[name]))
+                    self._hashes[name] = hashlib.sha256(self._writers[name].head)
             if hasattr(os, "fdatasync"):
                 fds = [w.fh.fileno() for w in self._writers.values()]
                 self._flusher = threading.Thread(target=self._flush, args=(fds,), name="robowalk-flush", daemon=True)
                 self._flusher.start()
         for name, writer in self._writers.items():
             writer.write_formatted(part.text[name])
+            self._hashes[name].update(part.text[name])
         self.strides.add(part)
 
     def finish(self, summary: dict) -> list[Path]:
         """Close the tables, write strides.csv and summary.json (last); returns every file written."""
         self._stop_flushing()
         self._stack.close()
+        record_digests(self.out, {name: h.hexdigest() for name, h in self._hashes.items()})
         rows, counts = self.strides.rows()
         summary["strides"] = {**counts, "per_kg": self.per_kg}
         files = [*self.files, self.out / "strides.csv", self.out / "summary.json"]
