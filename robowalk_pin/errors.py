@@ -7,13 +7,16 @@ the column or frame, the element at fault, the valid names.
 
 from __future__ import annotations
 
+import contextlib
 import traceback
+import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 __all__ = [
     "RobowalkError", "ParameterError", "ModelFileError", "DataFileError", "DataWarning", "GaitDataError",
     "ContactError", "UnreachablePoseError", "MissingDependencyError", "one_line", "OutputDirectoryError",
-    "ReportLockedError", "OutputFileError",
+    "ReportLockedError", "OutputFileError", "noted_warnings",
 ]
 
 #: Longest message :func:`one_line` returns [characters].
@@ -21,11 +24,46 @@ MAX_MESSAGE = 1000
 
 
 class RobowalkError(Exception):
-    """Base class of every error the toolkit raises for bad input or an impossible request."""
+    """Base class of every error the toolkit raises for bad input or an impossible request.
+
+    Every subclass pickles with its message and context (a worker process's error reaches the parent whole),
+    whatever its constructor's arguments.
+    """
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.args, dict(self.__dict__))
+
+
+def _rebuild(cls: type, args: tuple, state: dict) -> RobowalkError:
+    """Unpickle a :class:`RobowalkError` without its constructor: the message and the attributes as they were."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
 
 
 class DataWarning(UserWarning):
     """Input that parses but looks implausible (e.g. radians labelled as degrees); the message names the file."""
+
+
+@contextlib.contextmanager
+def noted_warnings(notes: list[str]) -> Iterator[list[str]]:
+    """Every :class:`DataWarning` raised in the block is also kept in ``notes`` as ``"warning: <text>"``.
+
+    The warnings raised in the block (of any category) are caught and raised again, in order, when it ends
+    (also on an error), so they are shown and counted as before (``--strict``); a run's ``input_warnings``
+    are its notes that start with ``warning:``.
+    """
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield notes
+    finally:
+        for w in caught:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+            if issubclass(w.category, DataWarning):
+                notes.append(f"warning: {w.message}")
 
 
 class ParameterError(RobowalkError, ValueError):

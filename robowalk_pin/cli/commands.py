@@ -126,13 +126,17 @@ def _cmd_compare(args) -> int:
 
     spec = None if args.motor_spec is None else MotorSpec.from_toml(args.motor_spec)  # a bad spec fails first
     with replace_report(args.out, "compare") as staging:  # refuses a foreign or busy --out before computing
-        summary, result = _compare(args)
-        if spec is not None:
-            check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
-            summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name, "passed": bool(check.passed),
-                                      "lines": check.lines()}
-        files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf,
-                             per_kg=getattr(args, "per_kg", False), spec=spec)
+        files = _compare_streamed(args, staging, spec)  # a long gait file: streamed to the report
+        if files is None:
+            summary, result = _compare(args)
+            if spec is not None:
+                check = check_motor(spec, result.seat.motor_torque, result.seat.motor_speed_rpm)
+                summary["motor_check"] = {"spec": str(args.motor_spec), "name": spec.name,
+                                          "passed": bool(check.passed), "lines": check.lines()}
+            files = write_report(staging, summary, result, result.human, figures=not args.no_figures, pdf=args.pdf,
+                                 per_kg=getattr(args, "per_kg", False), spec=spec)
+        else:
+            files, summary = files
     files = _shown(files, staging, args.out)
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -145,6 +149,24 @@ def _cmd_compare(args) -> int:
     if not all(summary["checks_passed"].values()):
         return 1
     return 1 if args.strict and spec is not None and not summary["motor_check"]["passed"] else 0
+
+
+def _compare_streamed(args, staging: Path, spec):
+    """``(files, summary)`` of a long gait file compared chunk by chunk into ``staging``; None for any other trial.
+
+    :func:`~robowalk_pin.pipeline.long_trial.run_long_comparison`: the same report in memory that does not grow
+    with the trial (no figures; ``summary.json`` says so).
+    """
+    from ..pipeline.long_trial import long_trial_stream, run_long_comparison
+
+    options = TrialOptions.from_mapping(args)
+    stream = long_trial_stream(options, args.gait)
+    if stream is None:
+        return None
+    summary, files = run_long_comparison(options, args.gait, staging, stream=stream, progress=_progress,
+                                         per_kg=getattr(args, "per_kg", False), motor_spec=spec,
+                                         motor_spec_file=args.motor_spec)
+    return files, summary
 
 
 def _cmd_motor(args) -> int:
@@ -221,10 +243,11 @@ def _cmd_id(args) -> int:
 def _id(args, out: Path) -> int:
     import numpy as np
 
-    from ..io.atomic import atomic_write_text
     from ..io.storage import write_storage
     from ..pipeline.inverse_run import reference_differences, run_inverse_dynamics
 
+    if _id_streamed(args, out):  # a long motion without plates: streamed to the files
+        return 0
     run = run_inverse_dynamics(args.model, args.motion, grf=args.grf, loads=args.loads, sagittal=args.sagittal,
                                lowpass=args.lowpass, filter=args.filter, dsp=args.dsp, start=args.start, end=args.end,
                                match_opensim=args.match_opensim, hold=_holds(args.hold))
@@ -233,7 +256,8 @@ def _id(args, out: Path) -> int:
             print(f"robowalk id: note: {note}", file=sys.stderr)
     ref, ref_notes = reference_differences(run, args.reference) if args.reference else ({}, [])
     for note in ref_notes:
-        print(f"robowalk id: note: {note}", file=sys.stderr)
+        if not note.startswith("warning: "):
+            print(f"robowalk id: note: {note}", file=sys.stderr)
     files = [out / "inverse_dynamics.sto"]
     if run.estimated is not None:
         from ..io.external_loads import write_external_loads
@@ -247,13 +271,63 @@ def _id(args, out: Path) -> int:
         foot = "calcn" if str(args.model).lower().endswith(".osim") else "foot"
         write_external_loads(files[2], files[1], bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
     write_storage(files[0], run.labels, run.time, run.values, name="Inverse Dynamics Generalized Forces")
-    print(f"robowalk id — {run.model}, {run.motion}: {run.time.size} frames, {run.mode}")
+    peaks = {label: float(np.abs(run.values[:, k]).max()) for k, label in enumerate(run.labels)}
+    rms = {label: float(np.sqrt(np.mean(run.values[:, k] ** 2))) for k, label in enumerate(run.labels)}
+    summary = _id_summary(args, run.model, run.motion, run.mode, int(run.time.size),
+                          (float(run.time[0]), float(run.time[-1])), [*run.notes, *ref_notes], ref)
+    _print_id(args, out, summary, peaks, rms, ref, files)
+    return 0
+
+
+def _id_streamed(args, out: Path) -> bool:
+    """A long motion without plates: :func:`~robowalk_pin.pipeline.long_inverse.run_long_inverse` (True), else False."""
+    from ..pipeline.long_inverse import long_inverse_stream, run_long_inverse
+
+    stream = long_inverse_stream(args.model, args.motion, grf=args.grf, sagittal=args.sagittal)
+    if stream is None:
+        return False
+    run = run_long_inverse(args.model, args.motion, out, stream=stream, lowpass=args.lowpass, filter=args.filter,
+                           dsp=args.dsp, start=args.start, end=args.end, hold=_holds(args.hold),
+                           reference=args.reference, progress=_progress)
+    for note in [*run.notes, *run.reference_notes]:
+        if not note.startswith("warning: "):
+            print(f"robowalk id: note: {note}", file=sys.stderr)
+    summary = _id_summary(args, run.model, run.motion, run.mode, run.frames, run.time_s,
+                          [*run.notes, *run.reference_notes], run.reference)
+    _print_id(args, out, summary, run.peak, run.rms, run.reference, run.files)
+    return True
+
+
+def _id_summary(args, model, motion, mode: str, frames: int, time_s: tuple[float, float], notes: list[str],
+                ref: dict) -> dict:
+    """``summary.json`` of ``robowalk id``, the same keys whole or streamed.
+
+    The run, its input warnings (the notes that start with ``warning:``) and other notes, and the reference's
+    RMS differences (absolute and over the reference's peak |τ|).
+    """
+    warned = [n[len("warning: "):] for n in notes if n.startswith("warning: ")]
+    return {"command": "id", "model": str(model), "motion": str(motion), "mode": mode, "frames": int(frames),
+            "time_s": [float(time_s[0]), float(time_s[1])], "input_warnings": warned,
+            "input_warning_count": len(warned), "notes": [n for n in notes if not n.startswith("warning: ")],
+            "reference": None if not args.reference else {
+                "file": str(args.reference),
+                "rms_difference": {k: d for k, (d, _) in ref.items()},
+                "rms_difference_of_peak": {k: (r if r == r else None) for k, (_, r) in ref.items()}}}
+
+
+def _print_id(args, out: Path, summary: dict, peaks: dict, rms: dict, ref: dict, files: list[Path]) -> None:
+    """The table of ``robowalk id`` (peak |τ| and RMS per column, the differences from the reference).
+
+    Then ``summary.json``, written last (its presence marks a complete run).
+    """
+    from ..io.atomic import atomic_write_text
+
+    print(f"robowalk id — {summary['model']}, {summary['motion']}: {summary['frames']} frames, {summary['mode']}")
     head = f"{'coordinate':<26}{'peak |τ|':>12}{'RMS':>12}" + (f"{'RMS diff vs ref':>18}{'% of ref peak':>15}"
                                                                  if ref else "")
     print(head)
-    for k, label in enumerate(run.labels):
-        col = run.values[:, k]
-        line = f"{label:<26}{np.abs(col).max():>12.2f}{np.sqrt(np.mean(col ** 2)):>12.2f}"
+    for label in peaks:
+        line = f"{label:<26}{peaks[label]:>12.2f}{rms[label]:>12.2f}"
         if label in ref:
             d, rel = ref[label]
             line += f"{d:>18.3f}{100 * rel:>14.2f}%"
@@ -262,19 +336,9 @@ def _id(args, out: Path) -> int:
         rel = sorted(r for _, r in ref.values() if r == r)  # not the nan of an all-zero reference column
         print(f"vs the reference: median {100 * rel[len(rel) // 2]:.3f} %, worst {100 * rel[-1]:.3f} % of the "
               f"reference's peak (RMS, {len(rel)} columns)")
-    warned = [n[len("warning: "):] for n in run.notes + tuple(ref_notes) if n.startswith("warning: ")]
-    summary = {"command": "id", "model": str(run.model), "motion": str(run.motion), "mode": run.mode,
-               "frames": int(run.time.size), "time_s": [float(run.time[0]), float(run.time[-1])],
-               "input_warnings": warned, "input_warning_count": len(warned),
-               "notes": [n for n in run.notes + tuple(ref_notes) if not n.startswith("warning: ")],
-               "reference": None if not args.reference else {
-                   "file": str(args.reference),
-                   "rms_difference": {k: d for k, (d, _) in ref.items()},
-                   "rms_difference_of_peak": {k: (r if r == r else None) for k, (_, r) in ref.items()}}}
-    files.append(out / "summary.json")
+    files = [*files, out / "summary.json"]
     atomic_write_text(files[-1], json.dumps(summary, indent=2) + "\n")  # last: its presence marks a complete run
     print("wrote: " + ", ".join(str(f) for f in _shown(files, out, args.out)))  # once swapped in, on return
-    return 0
 
 
 def _holds(items: list[str]) -> dict[str, float] | None:

@@ -29,13 +29,12 @@ import numpy as np
 
 from ..errors import DataFileError, GaitDataError
 from .atomic import atomic_write_lines
-from .csv_table import CSV_SUFFIXES, read_csv_table
+from .csv_table import read_csv_table
 from .table import (
     _KEY_VALUE,
     _KNOWN_KEYS,
     _WRITTEN_KEYS,
     Table,
-    _check_labels,
     _check_time,
     _format_rows,
     _in_degrees,
@@ -43,28 +42,12 @@ from .table import (
     _prepare,
     _read_lines,
 )
+from .table_header import CSV_SUFFIXES, STORAGE_SUFFIXES, _header_int, storage_header
 
 __all__ = [
-    "read_storage", "read_table", "write_storage", "STORAGE_SUFFIXES",
+    "read_storage", "read_table", "storage_head", "storage_header", "write_storage", "STORAGE_SUFFIXES",
 ]
 
-#: File suffixes read as OpenSim storage files.
-STORAGE_SUFFIXES: tuple[str, ...] = (".mot", ".sto")
-
-
-def _header_int(
-    header: dict[str, str], lines_of: dict[str, int], key: str, where: str
-) -> tuple[int, int] | None:
-    """Return (value, line) of an integer header entry, None if absent."""
-    for k, value in header.items():
-        if k.lower() == key.lower():
-            try:
-                return int(value), lines_of[k]
-            except ValueError:
-                raise DataFileError(
-                    where, f"{k}={value!r} is not an integer", line=lines_of[k]
-                ) from None
-    return None
 
 
 def read_storage(path: str | os.PathLike[str]) -> Table:
@@ -87,57 +70,13 @@ def read_storage(path: str | os.PathLike[str]) -> Table:
             ``nColumns`` disagreeing with the data (``nColumns`` counts time).
 
     """
+    from .stream_table import read_large
+
+    fast = read_large(path)
+    if fast is not None:  # a large file: through its pieces, 8 bytes a value
+        return fast
     where, lines = _read_lines(path)
-    first = lines[0].strip()
-    match = _KEY_VALUE.match(first)
-    if first.lower() == "endheader" or (
-        match is not None and match.group(1).lower() in _KNOWN_KEYS
-    ):
-        name, start = "", 0
-    else:
-        name, start = first, 1
-
-    header: dict[str, str] = {}
-    lines_of: dict[str, int] = {}
-    end = None
-    for index in range(start, len(lines)):
-        stripped = lines[index].strip()
-        if stripped.lower() == "endheader":
-            end = index
-            break
-        match = _KEY_VALUE.match(stripped)
-        if match is not None:
-            header[match.group(1)] = match.group(2)
-            lines_of[match.group(1)] = index + 1
-    if end is None:
-        for index, line in enumerate(lines):
-            tokens = line.split()
-            if index >= start and tokens and tokens[0].lower() == "time":
-                raise DataFileError(
-                    where,
-                    "line looks like the column labels, but no 'endheader' line "
-                    "precedes it",
-                    line=index + 1,
-                )
-        raise DataFileError(
-            where,
-            "no 'endheader' line found before the end of the file",
-            line=len(lines),
-        )
-
-    label_index = end + 1
-    while label_index < len(lines) and not lines[label_index].strip():
-        label_index += 1
-    if label_index >= len(lines):
-        raise DataFileError(
-            where, "no column label line after 'endheader'", line=end + 1
-        )
-    label_line = lines[label_index].strip()
-    if "\t" in label_line:
-        labels = [s.strip() for s in label_line.split("\t")]
-    else:
-        labels = label_line.split()
-    _check_labels(labels, where, label_index + 1, first_is_time=True)
+    name, header, lines_of, label_index, labels = storage_header(lines, where)
 
     rows: list[list[float]] = []
     row_lines: list[int] = []
@@ -207,6 +146,54 @@ def read_table(path: str | os.PathLike[str]) -> Table:
     )
 
 
+def storage_head(name: str, rows: int, columns: int, in_degrees: bool = False,
+                 extra_header: Mapping[str, str] | Iterable[str] | None = None) -> list[str]:
+    """The header lines of :func:`write_storage` (name line to ``endheader``) for ``rows`` rows of ``columns``.
+
+    ``columns`` counts the data columns (``nColumns`` adds the time column). A table written block by block
+    (:func:`robowalk_pin.io.stream_table.table_writer`) takes the same lines.
+
+    Raises:
+        GaitDataError: a name that would not read back as the name line, or bad header text.
+    """
+    name = str(name).strip()
+    if "\n" in name or "\r" in name:
+        raise GaitDataError(f"the table name must be one line, got {name!r}")
+    match = _KEY_VALUE.match(name)
+    if (
+        not name
+        or name.lower() == "endheader"
+        or (match is not None and match.group(1).lower() in _KNOWN_KEYS)
+    ):
+        raise GaitDataError(
+            f"the table name {name!r} would not read back as a name line"
+        )
+    extra: list[str] = []
+    if extra_header is not None:
+        if isinstance(extra_header, str):
+            extra_header = [extra_header]
+        if isinstance(extra_header, Mapping):
+            for key, value in extra_header.items():
+                if key.lower() in _WRITTEN_KEYS:
+                    raise GaitDataError(f"extra header key {key!r} is written already")
+                extra.append(f"{key}={value}")
+        else:
+            extra.extend(str(line) for line in extra_header)
+    for line in extra:
+        if "\n" in line or "\r" in line or line.strip().lower() == "endheader":
+            raise GaitDataError(f"bad extra header line {line!r}")
+    lines = [
+        name,
+        "version=1",
+        f"nRows={rows}",
+        f"nColumns={columns + 1}",
+        f"inDegrees={'yes' if in_degrees else 'no'}",
+        *extra,
+        "endheader",
+    ]
+    return lines
+
+
 def write_storage(
     path: str | os.PathLike[str],
     columns: Sequence[str],
@@ -239,40 +226,5 @@ def write_storage(
 
     """
     labels, t, values = _prepare(columns, time, data, forbidden="\t\n\r")
-    name = str(name).strip()
-    if "\n" in name or "\r" in name:
-        raise GaitDataError(f"the table name must be one line, got {name!r}")
-    match = _KEY_VALUE.match(name)
-    if (
-        not name
-        or name.lower() == "endheader"
-        or (match is not None and match.group(1).lower() in _KNOWN_KEYS)
-    ):
-        raise GaitDataError(
-            f"the table name {name!r} would not read back as a name line"
-        )
-    extra: list[str] = []
-    if extra_header is not None:
-        if isinstance(extra_header, str):
-            extra_header = [extra_header]
-        if isinstance(extra_header, Mapping):
-            for key, value in extra_header.items():
-                if key.lower() in _WRITTEN_KEYS:
-                    raise GaitDataError(f"extra header key {key!r} is written already")
-                extra.append(f"{key}={value}")
-        else:
-            extra.extend(str(line) for line in extra_header)
-    for line in extra:
-        if "\n" in line or "\r" in line or line.strip().lower() == "endheader":
-            raise GaitDataError(f"bad extra header line {line!r}")
-    lines = [
-        name,
-        "version=1",
-        f"nRows={t.shape[0]}",
-        f"nColumns={len(labels) + 1}",
-        f"inDegrees={'yes' if in_degrees else 'no'}",
-        *extra,
-        "endheader",
-        "\t".join(("time", *labels)),
-    ]
+    lines = [*storage_head(name, t.shape[0], len(labels), in_degrees, extra_header), "\t".join(("time", *labels))]
     atomic_write_lines(path, itertools.chain(["\n".join(lines) + "\n"], _format_rows(t, values, "\t")))
