@@ -21,6 +21,7 @@ import robowalk_pin as rw
 from robowalk_pin.device.motor import MotorSpec, check_motor, merge_motor_checks
 from robowalk_pin.dynamics.streaming import compare_long
 from robowalk_pin.dynamics.summary_stream import SummaryFold, chunk_summary
+from robowalk_pin.errors import DataWarning
 from robowalk_pin.io.stream_table import open_table_stream
 from robowalk_pin.motion.gait_stream import clean_runs
 from robowalk_pin.motion.phases import _clean_runs
@@ -59,11 +60,11 @@ def trial_file(tmp_path_factory):
     return write_long_trial(tmp_path_factory.mktemp("long") / "walk.mot", 10_000)
 
 
-def _whole(options, path: Path, out: Path, monkeypatch) -> dict:
+def _whole(options, path: Path, out: Path, monkeypatch, per_kg: bool = False) -> dict:
     """The whole-trial report: one compare() call on the file read whole."""
     monkeypatch.setattr(trial, "STREAM_FRAMES", 10**9)
     summary, result = trial.run_comparison(options, path)
-    write_report(out, summary, result)
+    write_report(out, summary, result, per_kg=per_kg)
     return summary
 
 
@@ -343,3 +344,116 @@ def test_the_cli_streams_a_long_file_into_a_complete_report(tmp_path, capsys):
     assert set(manifest) >= {*TABLES, "strides.csv", "summary.json"} and not (report / DIGESTS).exists()
     for name, digest in manifest.items():
         assert hashlib.sha256((report / name).read_bytes()).hexdigest() == digest, name
+
+
+# ------------------------------------------------------------------ main's strides and input gates, streamed
+@pytest.fixture(scope="module")
+def short_trial(tmp_path_factory):
+    """4000 frames (40 s) of the built-in gait's cycle: ~35 strides a side."""
+    return write_long_trial(tmp_path_factory.mktemp("short") / "walk.mot", 4000)
+
+
+def _events_file(path: Path, trial: Path) -> Path:
+    """Heel strikes and toe offs 4 ms after the contact state's onsets and ends (detect_contacts on the file read
+    whole, not the compare's), one left toe off left out (a stride with no known foot off) and one event before the
+    trial (ignored, with a warning)."""
+    human = rw.HumanModel.load(None)
+    gait = rw.Gait.from_file(trial)
+    contact = detect_contacts(human, gait)
+    rows = [(-5.0, "r", "heel_strike")]
+    for k, side in enumerate("rl"):
+        step = np.diff(contact[:, k].astype(int))
+        on, off = gait.time[np.flatnonzero(step == 1) + 1], gait.time[np.flatnonzero(step == -1) + 1]
+        rows += [(t + 0.004, side, "heel_strike") for t in on]
+        rows += [(t + 0.004, side, "toe_off") for j, t in enumerate(off) if not (side == "l" and j == 3)]
+    path.write_text("time,side,event\n" + "".join(f"{float(t)!r},{s},{e}\n" for t, s, e in rows))
+    return path
+
+
+@pytest.mark.parametrize("per_kg", [False, True])
+def test_streamed_strides_of_an_events_file_are_the_whole_trials(short_trial, tmp_path, monkeypatch, per_kg):
+    """--events streamed (chunks of 700 frames, strides across their borders): strides.csv row for row (the
+    in_stance rows and their counts exactly), summary.strides (source, stance share) and summary.events as
+    the whole-trial report's, and the ignored event's warning among the input warnings of both."""
+    options = trial.TrialOptions(filter="opensim", events=str(_events_file(tmp_path / "ev.csv", short_trial)))
+    with pytest.warns(DataWarning, match="outside the trial"):
+        whole = _whole(options, short_trial, tmp_path / "whole", monkeypatch, per_kg)
+    with pytest.warns(DataWarning, match="outside the trial"):
+        streamed, _ = run_long_comparison(options, short_trial, tmp_path / "streamed", workers=0, chunk_frames=700,
+                                          per_kg=per_kg, stream=open_table_stream(short_trial, piece_lines=900))
+    a, b = ((d / "strides.csv").read_text().splitlines() for d in (tmp_path / "whole", tmp_path / "streamed"))
+    assert len(a) == len(b) > 1 and [r.split(",")[:5] for r in a] == [r.split(",")[:5] for r in b]
+    stance = [r for r in a if ",in_stance," in r]
+    assert stance and stance == [r for r in b if ",in_stance," in r]  # from the event times alone: exactly
+    counts = {side: int(next(r for r in stance if r.startswith(f"{side},")).split(",")[4]) for side in "rl"}
+    assert counts == {"r": whole["strides"]["r"], "l": whole["strides"]["l"] - 1}  # a left toe off left out
+    assert whole["strides"]["stance_percent"]["l"]["strides"] == counts["l"]
+    va, vb = (np.array([[float(x) for x in r.split(",")[5:]] for r in rows_[1:]]) for rows_ in (a, b))
+    assert np.abs(va - vb).max() < 1e-8 * np.abs(va).max()
+    assert streamed["strides"] == whole["strides"] and streamed["strides"]["per_kg"] is per_kg
+    assert streamed["strides"]["source"] == f"events ({options.events})"
+    assert streamed["events"] == whole["events"] and streamed["events"]["outside_trial"] == 1
+    assert streamed["input_warnings"] == whole["input_warnings"] and "outside the trial" in whole["input_warnings"][0]
+    sa, sb = ((tmp_path / d / "summary.json").read_text() for d in ("whole", "streamed"))
+    assert json.loads(sa)["strides"] == json.loads(sb)["strides"]
+
+
+def _variant(src: Path, dst: Path, fn) -> Path:
+    """``src`` with its rows ``fn(columns, rows)`` (the header as it was)."""
+    lines = src.read_text().splitlines()
+    h = lines.index("endheader")
+    cols = lines[h + 1].split("\t")
+    rows = fn(cols, np.loadtxt(lines[h + 2:], delimiter="\t"))
+    dst.write_text("\n".join([*lines[:h + 2], *("\t".join(repr(float(v)) for v in r) for r in rows)]) + "\n")
+    return dst
+
+
+def _radians(cols, rows):
+    angles = [k for k, c in enumerate(cols) if c not in ("time", "pelvis_tx", "pelvis_ty", "pelvis_tz")]
+    rows[:, angles] = np.radians(rows[:, angles])
+    return rows
+
+
+def _time_scaled(factor: float):
+    def fn(cols, rows):
+        rows[:, 0] *= factor
+        return rows
+    return fn
+
+
+GATES = {"clean": (lambda cols, rows: rows, None), "radians_labelled_degrees": (_radians, "radians labelled"),
+         "20_Hz": (_time_scaled(5.0), "sampled at 20 Hz"), "time_in_ms": (_time_scaled(1000.0), "milliseconds")}
+
+
+@pytest.mark.parametrize("command", ["compare", "id"])
+@pytest.mark.parametrize("case", sorted(GATES))
+def test_the_input_gates_run_on_the_streamed_path(short_trial, tmp_path, monkeypatch, capsys, case, command):
+    """A long motion without plates (streamed: more than STREAM_FRAMES lines) with radians labelled degrees, 20 Hz
+    sampling or time in ms: the one-line warning naming the file, ``--strict`` exits 1, and summary.json has the
+    whole-trial run's input warnings (and, for id, the same keys and values but for the streamed note)."""
+    from robowalk_pin.cli import main
+
+    fn, text = GATES[case]
+    path = _variant(short_trial, tmp_path / "walk.mot", fn)
+    monkeypatch.setenv("ROBOWALK_STREAM_WORKERS", "0")
+    argv = ["compare", str(path), "--no-figures"] if command == "compare" else ["id", "paper", str(path)]
+    summaries = {}
+    for mode, frames in (("whole", 10**9), ("streamed", 2000)):
+        monkeypatch.setattr(trial, "STREAM_FRAMES", frames)
+        assert main([*argv, "--out", str(tmp_path / mode)]) == 0
+        err = capsys.readouterr().err
+        summaries[mode] = json.loads((tmp_path / mode / "summary.json").read_text())
+        warned = [line for line in err.splitlines() if f"robowalk {command}: warning: {path}" in line]
+        assert bool(warned) == (text is not None) and (text is None or text in warned[0]), err
+        streamed_note = any("streamed chunk by chunk" in n for n in summaries[mode].get("notes", []))
+        assert streamed_note == (mode == "streamed")
+        if text is not None:
+            assert main([*argv, "--strict", "--out", str(tmp_path / f"{mode}_strict")]) == 1
+            capsys.readouterr()
+    whole, streamed = summaries["whole"], summaries["streamed"]
+    assert streamed["input_warnings"] == whole["input_warnings"]
+    assert bool(whole["input_warnings"]) == (text is not None) and all(str(path) in w for w in whole["input_warnings"])
+    if command == "id":
+        assert set(streamed) == set(whole) and streamed["input_warning_count"] == len(whole["input_warnings"])
+        for key in ("command", "model", "motion", "mode", "frames", "time_s", "reference"):
+            assert streamed[key] == whole[key], key
