@@ -22,8 +22,8 @@ Reports median and p99 per-frame times [µs] and ratios for:
   setup (the two alternated, the ratio taken run by run: the machine's speed drifts), ``robowalk compare`` on
   the built-in gait without and with its figures; medians of ``--process-runs`` runs (default 5);
 * long trials (key ``long_trials``): peak RSS and frames/s of ``robowalk compare LONG.mot`` as a whole process
-  (streamed chunk by chunk) and of ``compare_long`` in one process, at 10⁵ and 10⁶ frames, and 10⁷ with
-  ``--long-1e7`` (:func:`long_trial.bench_long_trials`).
+  (streamed chunk by chunk), of the streamed ``robowalk id`` and of ``compare_long`` in one process, at 10⁵ and
+  10⁶ frames, and 10⁷ with ``--long-1e7`` (:func:`long_trial.bench_long_trials`).
 
 It asserts nothing about speed: it measures and prints (and writes JSON with one key per figure).
 """

@@ -67,6 +67,15 @@ print("RESULT", time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SEL
 sys.exit(rc)
 """
 
+_STREAMED_ID = """
+import json, resource, sys, time
+from robowalk_pin.pipeline.long_inverse import run_long_inverse
+t0 = time.perf_counter()
+run = run_long_inverse("paper", sys.argv[1], sys.argv[2])
+print("USAGE", json.dumps(run.streamed))
+print("RESULT", time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, flush=True)
+"""
+
 _IN_MEMORY = """
 import resource, sys, time
 import robowalk_pin as rw
@@ -79,8 +88,12 @@ print("RESULT", time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SEL
 """
 
 
-def _child(code: str, *args: str) -> tuple[float, float, float]:
-    """(wall time of the child process [s], its own timing [s], its peak RSS [MiB]) of ``python -c code args``."""
+def _child(code: str, *args: str, usage: bool = False):
+    """(wall time of the child process [s], its own timing [s], its peak RSS [MiB]) of ``python -c code args``.
+
+    With ``usage``, also the dict the child printed after ``USAGE``.
+    """
+    import json
     import subprocess
     import time
 
@@ -88,6 +101,9 @@ def _child(code: str, *args: str) -> tuple[float, float, float]:
     run = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, check=True)
     wall = time.perf_counter() - t0
     inner, peak_kb = run.stdout.rsplit("RESULT", 1)[1].split()
+    if usage:
+        used = json.loads(run.stdout.rsplit("USAGE", 1)[1].split("\n", 1)[0])
+        return wall, float(inner), int(peak_kb) / 1024, used
     return wall, float(inner), int(peak_kb) / 1024
 
 
@@ -97,6 +113,10 @@ def bench_long_trials(sizes=(100_000, 1_000_000), in_memory_up_to: int = 1_000_0
     * ``streamed``: ``robowalk compare LONG.mot --no-figures`` as a whole process, from reading the file to the
       finished report (:mod:`robowalk_pin.pipeline.long_trial`): its wall time, frames/s, and the peak RSS of
       the process and of each worker process (from ``summary.json``), and their sum;
+    * ``streamed_id``: the work of ``robowalk id paper LONG.mot``
+      (:func:`~robowalk_pin.pipeline.long_inverse.run_long_inverse`: ``inverse_dynamics.sto`` and
+      ``grf_estimated.mot`` written chunk by chunk) in a fresh process: its wall time, frames/s and the peak RSS
+      of the process and of its workers;
     * ``compare_long_in_memory`` (up to ``in_memory_up_to`` frames): :func:`robowalk_pin.compare_long` in one
       process on the gait read whole (the call only, the kernels already loaded): its frames/s and the
       process's peak RSS (it returns the whole result: ~2 KB a frame).
@@ -118,6 +138,12 @@ def bench_long_trials(sizes=(100_000, 1_000_000), in_memory_up_to: int = 1_000_0
                                            "cpu_s": summary["streamed"]["cpu_s"],
                                            "report_GB": sum(f.stat().st_size for f in report.iterdir()) / 1e9,
                                            "checks_passed": all(summary["checks_passed"].values())}}
+        shutil.rmtree(report, ignore_errors=True)
+        wall, _, peak, used = _child(_STREAMED_ID, str(path), str(report), usage=True)
+        workers = used["peak_rss_MiB"]["workers"]
+        entry["streamed_id"] = {"wall_s": wall, "frames_per_s": n / wall, "peak_rss_MiB": peak,
+                                "workers_peak_rss_MiB": workers, "sum_peak_rss_MiB": peak + sum(workers),
+                                "report_GB": sum(f.stat().st_size for f in report.iterdir()) / 1e9}
         shutil.rmtree(report, ignore_errors=True)
         if n <= in_memory_up_to:
             _, inner, peak = _child(_IN_MEMORY, str(path))

@@ -11,8 +11,13 @@ frames). The trial passes through scratch files (:mod:`robowalk_pin.io.scratch`)
 3. **contacts and ground**: from the trial-wide statistics of those (:mod:`robowalk_pin.motion.gait_stream`);
 4. **compare**: chunks of :data:`CHUNK_FRAMES` frames padded by :data:`PAD_S` → each chunk's own rows of the
    report's tables appended to the tables in the report's staging folder
-   (:class:`~robowalk_pin.report.stream_report.StreamedReport`), its strides folded into ``strides.csv`` and
-   its summary into ``summary.json``'s (:mod:`robowalk_pin.dynamics.summary_stream`).
+   (:class:`~robowalk_pin.report.stream_report.StreamedReport`), its strides folded into ``strides.csv`` (the
+   contact state's, or those of an ``--events`` file, checked on the trial as ``run_comparison`` checks them:
+   ``summary.events``) and its summary into ``summary.json``'s (:mod:`robowalk_pin.dynamics.summary_stream`).
+
+The input gates of a gait file without plates run here too (:func:`~robowalk_pin.pipeline.stream_run.prepared_trial`:
+degrees or radians, the sampling rate, the filter's notes): each a one-line
+:class:`~robowalk_pin.errors.DataWarning` and an entry of ``summary.input_warnings``, as the whole-trial path's.
 
 Steps 2 and 4 run in ``workers`` processes (default :func:`~robowalk_pin.pipeline.stream_run.default_workers`:
 2) or, with ``workers=0``, in this one; step 1 runs here while the workers start. The numbers do not depend on
