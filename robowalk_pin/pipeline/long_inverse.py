@@ -189,8 +189,10 @@ def run_long_inverse(model, motion, out: str | os.PathLike[str], *, stream=None,
                     labels, values, text, plate_labels, plates, t, use = next(results)
                 except StopIteration:
                     break
-        foot = "calcn" if str(model).lower().endswith(".osim") else "foot"
-        write_external_loads(files[2], files[1], bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
+            # written while the plates' file is still in its temporary file: write_external_loads checks an
+            # existing data file by reading it whole (10⁷ frames: 1.5 GB); its columns are plate_rows' own
+            foot = "calcn" if str(model).lower().endswith(".osim") else "foot"
+            write_external_loads(files[2], files[1], bodies={"r": f"{foot}_r", "l": f"{foot}_l"})
         rms = np.sqrt(squares / done)
         notes = [*trial.notes, f"streamed chunk by chunk ({frames} frames, {chunk_frames} per chunk, "
                  f"{workers or 'no'} worker processes)"]
