@@ -457,3 +457,28 @@ def test_the_input_gates_run_on_the_streamed_path(short_trial, tmp_path, monkeyp
         assert set(streamed) == set(whole) and streamed["input_warning_count"] == len(whole["input_warnings"])
         for key in ("command", "model", "motion", "mode", "frames", "time_s", "reference"):
             assert streamed[key] == whole[key], key
+
+
+def test_bounded_memory_helpers_give_the_whole_trial_numbers(tmp_path):
+    """The stance rows a block of strides at a time are stride_mean_sd(stance_curves(...)) bit for bit, and the
+    streamed typical double support (read from the scratch store one double support at a time) is dsp_plan's."""
+    from robowalk_pin.io.scratch import FrameStore
+    from robowalk_pin.motion.phases import Phase, phase_from_contacts, support_intervals, typical_dsp_duration
+    from robowalk_pin.motion.strides import Stride, stance_curves, stance_mean_sd, stride_mean_sd
+    from robowalk_pin.pipeline.stream_run import _typical_dsp
+
+    rng = np.random.default_rng(8)
+    for k in range(200):
+        strides = [Stride(0.0, float(rng.uniform(0.2, 0.9)), 1.0) for _ in range(int(rng.integers(1, 60)))]
+        whole = stride_mean_sd(stance_curves(strides))
+        blocked = stance_mean_sd(np.array([s.stance_percent for s in strides]), block=int(rng.integers(1, 9)))
+        assert all(np.array_equal(a, b) for a, b in zip(whole, blocked, strict=True))
+        n = int(rng.integers(2, 400))
+        contact = rng.random((n, 2)) < rng.uniform(0.2, 0.9)
+        t = np.cumsum(rng.uniform(0.009, 0.011, n))
+        with FrameStore(tmp_path / f"s{k}.f8", 31) as store:
+            store.append(np.column_stack([t, np.zeros((n, 30))]))
+            complete = [(a, b) for a, b in support_intervals(phase_from_contacts(contact), Phase.DSP)
+                        if a > 0 and b < n]
+            expected = typical_dsp_duration(t[[a for a, _ in complete]], t[[b - 1 for _, b in complete]], 0.01)
+            assert _typical_dsp(store, 0, contact, 0.01) == expected

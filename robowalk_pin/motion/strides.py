@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import ParameterError
 
 __all__ = ["CYCLE_POINTS", "Stride", "contact_strides", "event_strides", "resample_between", "side_strides",
-           "stance_curves", "stride_mean_sd", "strides_resampled"]
+           "stance_curves", "stance_mean_sd", "stride_mean_sd", "strides_resampled"]
 
 #: Points of a resampled cycle: 0, 1, …, 100 %.
 CYCLE_POINTS = 101
@@ -129,6 +129,44 @@ def stance_curves(strides: list[Stride], points: int = CYCLE_POINTS) -> np.ndarr
     pct = np.linspace(0.0, 100.0, points)
     known = [s for s in strides if np.isfinite(s.foot_off)]
     return np.array([(pct < s.stance_percent).astype(float) for s in known]).reshape(len(known), points)
+
+
+def stance_mean_sd(stance_percent: np.ndarray, points: int = CYCLE_POINTS, block: int = 4096
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`stride_mean_sd` of :func:`stance_curves`, in memory of ``block`` strides, bit for bit.
+
+    The curve of a stride with stance share s [%] is ``1[c < s]`` at the cycle percentages c; its mean over
+    the S strides is ``Σ/S`` and its SD ``sqrt(Σ (x − mean)² / (S − 1))`` (0 for one stride), each sum taken
+    stride after stride as NumPy sums an (S, points) array along its first axis, so a block at a time gives its
+    numbers exactly (a month-long trial has ~10⁵ strides a side: 80 MB as one array).
+
+    Args:
+        stance_percent: (S,) the strides' stance shares [%] (:attr:`Stride.stance_percent`, all known).
+        points: cycle points.
+        block: strides per block.
+    """
+    s = np.asarray(stance_percent, dtype=float).ravel()
+    pct = np.linspace(0.0, 100.0, points)
+    if not s.size:
+        nan = np.full(points, np.nan)
+        return nan, nan.copy()
+
+    def summed(fn) -> np.ndarray:
+        total = None
+        for a in range(0, s.size, block):
+            rows = fn((pct[None, :] < s[a:a + block, None]).astype(float))
+            total = np.add.reduce(rows if total is None else np.vstack([total[None, :], rows]), axis=0)
+        return total
+
+    mean = summed(lambda x: x) / s.size
+    if s.size == 1:
+        return mean, np.zeros(points)
+
+    def squares(x: np.ndarray) -> np.ndarray:
+        d = x - mean
+        return d * d
+
+    return mean, np.sqrt(summed(squares) / (s.size - 1))
 
 
 def stride_mean_sd(resampled: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

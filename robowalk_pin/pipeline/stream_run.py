@@ -348,12 +348,15 @@ def _typical_dsp(prepared, w0: int, contact: np.ndarray, period: float) -> float
     Its times are read from ``prepared`` one double support at a time; Δt is the trial's mean period (the median
     step to round-off).
     """
-    from ..motion.phases import Phase, phase_from_contacts, support_intervals, typical_dsp_duration
+    from ..motion.phases import typical_dsp_duration
 
-    n = contact.shape[0]
-    complete = [(a, b) for a, b in support_intervals(phase_from_contacts(contact), Phase.DSP) if a > 0 and b < n]
-    starts, lasts = np.empty(len(complete)), np.empty(len(complete))
-    for k, (a, b) in enumerate(complete):
+    both = contact.all(axis=1).view(np.int8)  # Phase.DSP (1 byte a frame, no phase array)
+    step = np.diff(both)
+    first, end = np.flatnonzero(step == 1) + 1, np.flatnonzero(step == -1) + 1  # [a, b): inside the frames
+    first = first[first < end[-1]] if end.size else first[:0]
+    end = end[end > first[0]] if first.size else end[:0]
+    starts, lasts = np.empty(first.size), np.empty(first.size)
+    for k, (a, b) in enumerate(zip(first.tolist(), end.tolist(), strict=True)):
         t = prepared.read(w0 + a, w0 + b)[:, 0]
         starts[k], lasts[k] = t[0], t[-1]
     return typical_dsp_duration(starts, lasts, period)

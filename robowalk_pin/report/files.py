@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-__all__ = ["STRIDE_COLUMNS", "TABLES", "event_stride_sources", "report_tables", "stance_rows", "stance_summary",
-           "stride_quantities", "stride_rows", "stride_sources", "stride_text", "write_report"]
+if TYPE_CHECKING:
+    import numpy as np
+
+__all__ = ["STRIDE_COLUMNS", "TABLES", "event_stride_sources", "report_tables", "stance_percents", "stance_rows",
+           "stance_summary", "stride_quantities", "stride_rows", "stride_sources", "stride_text", "write_report"]
 
 STRIDE_COLUMNS = ("side", "quantity", "unit", "percent", "strides", "without_mean", "without_sd", "with_mean",
                   "with_sd")
@@ -79,19 +83,33 @@ def stride_rows(result, per_kg: bool = False, events=None, forces=None) -> tuple
     return rows, counts
 
 
-def stance_rows(side: str, strides: list) -> list[tuple]:
-    """The ``in_stance`` rows of ``strides.csv`` of one side's strides (:func:`~robowalk_pin.motion.strides.Stride`).
+def stance_percents(strides) -> np.ndarray:
+    """(S',) the stance share ``100 (t_off − t_start) / (t_end − t_start)`` [%] of the strides with a known foot off.
+
+    ``strides``: :class:`~robowalk_pin.motion.strides.Stride` items, or an (S, 3) array of their (start, foot off,
+    end) [s].
+    """
+    import numpy as np
+
+    a = np.asarray(strides, dtype=float).reshape(-1, 3)
+    a = a[np.isfinite(a[:, 1])]
+    return 100.0 * (a[:, 1] - a[:, 0]) / (a[:, 2] - a[:, 0])
+
+
+def stance_rows(side: str, strides) -> list[tuple]:
+    """The ``in_stance`` rows of ``strides.csv`` of one side's strides (:func:`stance_percents`' ``strides``).
 
     Per cycle percentage c the mean and SD over the strides with a known foot off of ``1[c < stance %]``
-    (:func:`~robowalk_pin.motion.strides.stance_curves`; the same without and with the device); none without one.
+    (:func:`~robowalk_pin.motion.strides.stance_curves`, in bounded memory:
+    :func:`~robowalk_pin.motion.strides.stance_mean_sd`; the same without and with the device); none without one.
     """
-    from ..motion.strides import stance_curves, stride_mean_sd
+    from ..motion.strides import stance_mean_sd
 
-    stance = stance_curves(strides)
-    if not len(stance):
+    stance = stance_percents(strides)
+    if not stance.size:
         return []
-    m, sd = stride_mean_sd(stance)
-    return [(side, "in_stance", "fraction", p, len(stance), m[p], sd[p], m[p], sd[p]) for p in range(len(m))]
+    m, sd = stance_mean_sd(stance)
+    return [(side, "in_stance", "fraction", p, stance.size, m[p], sd[p], m[p], sd[p]) for p in range(len(m))]
 
 
 def stride_quantities(result, forces=None, per_kg: bool = False) -> dict[str, dict[str, tuple]]:
@@ -181,17 +199,15 @@ def report_tables(result, forces=None) -> list[tuple]:
     return out
 
 
-def stance_summary(strides: dict[str, list]) -> dict[str, dict | None]:
+def stance_summary(strides: dict) -> dict[str, dict | None]:
     """Per side the stance share of the strides with a known foot off: ``{"mean", "sd" [%], "strides"}``.
 
-    ``100 (t_off − t_start) / (t_end − t_start)`` per stride, its mean and sample SD (0 for one stride; None
-    for none).
+    ``100 (t_off − t_start) / (t_end − t_start)`` per stride (:func:`stance_percents`; each side's strides as
+    it takes them), its mean and sample SD (0 for one stride; None for none).
     """
-    import numpy as np
-
     out = {}
     for side, items in strides.items():
-        pct = np.array([s.stance_percent for s in items if np.isfinite(s.foot_off)])
+        pct = stance_percents(items)
         out[side] = {"mean": float(pct.mean()) if pct.size else None,
                      "sd": (float(pct.std(ddof=1)) if pct.size > 1 else 0.0) if pct.size else None,
                      "strides": int(pct.size)}

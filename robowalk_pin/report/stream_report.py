@@ -147,14 +147,19 @@ class StrideFold:
         self.open: dict = {}  # side → [(time, curves), …]: its frames since its last initial contact
         self.last_contact: np.ndarray | None = None
         self.given = strides
-        self.found: dict[str, list] = {"r": [], "l": []}  # the strides folded (Stride: start, foot off, end)
+        self._found: dict[str, list] = {"r": [], "l": []}  # (k, 3) arrays: each stride's start, foot off, end [s]
         self._off: dict = {}  # side → the open stride's (start [s], foot off [s] or NaN)
         self._next = {"r": 0, "l": 0}  # given strides: the first not yet folded
 
     @property
     def strides(self) -> dict[str, int]:
         """Strides folded per side."""
-        return {side: len(found) for side, found in self.found.items()}
+        return {side: sum(len(a) for a in found) for side, found in self._found.items()}
+
+    @property
+    def found(self) -> dict[str, np.ndarray]:
+        """Per side the strides folded, (S, 3): start, foot off (NaN if unknown), end [s] (24 bytes a stride)."""
+        return {side: np.concatenate(found) if found else np.empty((0, 3)) for side, found in self._found.items()}
 
     def add(self, part: ChunkOutput) -> None:
         """Fold in the next chunk's curves (chunks in frame order)."""
@@ -173,8 +178,6 @@ class StrideFold:
 
     def _add_contact(self, side: str, time: np.ndarray, c: np.ndarray, y: np.ndarray, k: int) -> None:
         """The strides of the contact state (class docstring) that end in this chunk."""
-        from ..motion.strides import Stride
-
         before = np.concatenate([[True if self.last_contact is None else self.last_contact[k]], c[:-1]])
         onsets = np.flatnonzero(c & ~before)  # frame 0 of the trial is no initial contact
         up = np.flatnonzero(~c)
@@ -201,11 +204,11 @@ class StrideFold:
             b = t.size - (2 if onsets[0] + 1 < time.size else 1)
             self.moments[side].add(resample_strides(t, np.concatenate([p[1] for p in pieces]),
                                                     np.array([[0, b]]), self._PCT))
-            self.found[side].append(Stride(self._off[side][0], self._off[side][1], float(time[onsets[0]])))
+            self._found[side].append(np.array([[*self._off[side], float(time[onsets[0]])]]))
         if onsets.size > 1:  # the strides inside this chunk, all at once
             strides = np.column_stack([onsets[:-1], onsets[1:]])
             self.moments[side].add(resample_strides(time, y, strides, self._PCT))
-            self.found[side] += [Stride(float(time[a]), foot_off(a, b), float(time[b])) for a, b in strides]
+            self._found[side].append(np.array([[time[a], foot_off(a, b), time[b]] for a, b in strides], dtype=float))
         last = onsets[-1]
         self.open[side] = [(time[last:], y[last:])]
         self._off[side] = (float(time[last]), foot_off(last, time.size))
@@ -235,7 +238,7 @@ class StrideFold:
         values = np.concatenate([p[1] for p in held])
         done = [s for s in strides[k:] if s.end < t[-1] or time is None]
         self.moments[side].add(resample_between(t, values, [(s.start, s.end) for s in done]))
-        self.found[side] += done
+        self._found[side].append(np.asarray(done, dtype=float).reshape(-1, 3))
         k += len(done)
         self._next[side] = k
         if k >= len(strides):
@@ -250,7 +253,9 @@ class StrideFold:
         for side in "rl":
             if self.given is not None and side in self.moments:
                 self._add_given(side, None, None)  # the strides that end at the trial's last frame
-            count = len(self.found[side])
+        found, counts = self.found, self.strides
+        for side in "rl":
+            count = counts[side]
             if not count:
                 continue
             names, units = self.units[side]
@@ -258,8 +263,8 @@ class StrideFold:
             for c, (q, unit) in enumerate(zip(names, units, strict=True)):
                 ma, sa, mb, sb = mean[:, 2 * c], sd[:, 2 * c], mean[:, 2 * c + 1], sd[:, 2 * c + 1]
                 rows += [(side, q, unit, p, count, ma[p], sa[p], mb[p], sb[p]) for p in range(CYCLE_POINTS)]
-            rows += stance_rows(side, self.found[side])
-        return rows, self.strides
+            rows += stance_rows(side, found[side])
+        return rows, counts
 
 
 class StreamedReport:
