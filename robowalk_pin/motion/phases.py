@@ -38,6 +38,8 @@ Three sources, one result — a ``(N, 2)`` boolean array ``contact[:, side]`` (s
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import IntEnum
 
@@ -49,7 +51,7 @@ from ..errors import GaitDataError, ParameterError
 __all__ = [
     "transition_share", "dsp_plan", "Phase", "GaitEvents", "phase_from_contacts", "contacts_from_events",
     "contacts_from_forces", "contacts_from_kinematics", "support_bounds", "support_intervals", "ContactThresholds",
-    "contact_thresholds",
+    "contact_thresholds", "trial_dsp_duration", "typical_dsp_duration",
 ]
 
 
@@ -69,29 +71,68 @@ def transition_share(tau: np.ndarray | float, kind: str = "cosine") -> np.ndarra
 def dsp_plan(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """Per DSP frame: trailing side (0 right, 1 left; −1 unknown) and progress τ ∈ [0, 1].
 
-    Also the frames of double supports cut by the trial's ends. The last plan is kept: the same time
-    and phase (compared by value) return a copy of it (a comparison asks four times).
+    A double support [a, b) runs from ``t_a − Δt/2`` to ``t_{b−1} + Δt/2`` (Δt the median step); one cut by
+    the trial's first (last) frame is taken to last the typical duration, the median ``t_{b−1} − t_a + Δt``
+    of the complete ones (:func:`typical_dsp_duration`; inside :func:`trial_dsp_duration`, the whole
+    trial's, for a chunk of it). Also the frames of double supports cut by the trial's ends. The last plan
+    is kept: the same time, phase (compared by value) and typical duration return a copy of it (a comparison
+    asks four times).
     """
     global _LAST_PLAN
     if _LAST_PLAN is not None and _LAST_PLAN[0].shape == time.shape and np.array_equal(_LAST_PLAN[0], time) \
-            and np.array_equal(_LAST_PLAN[1], phase):
+            and np.array_equal(_LAST_PLAN[1], phase) and _LAST_PLAN[3] == _TRIAL_TYPICAL:
         trailing, progress, truncated = _LAST_PLAN[2]
         return trailing.copy(), progress.copy(), list(truncated)
-    plan = _dsp_plan(time, phase)
-    _LAST_PLAN = (np.array(time), np.array(phase), plan)
+    plan = _dsp_plan(time, phase, _TRIAL_TYPICAL)
+    _LAST_PLAN = (np.array(time), np.array(phase), plan, _TRIAL_TYPICAL)
     return plan[0].copy(), plan[1].copy(), list(plan[2])
 
 
 _LAST_PLAN: tuple | None = None
+_TRIAL_TYPICAL: float | None = None  # set by trial_dsp_duration
 
 
-def _dsp_plan(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
+def typical_dsp_duration(starts: np.ndarray, lasts: np.ndarray, dt: float) -> float | None:
+    """The typical double support [s]: the median of ``t_{b−1} − t_a + Δt`` over the complete ones.
+
+    Args:
+        starts: (D,) the first frame's time ``t_a`` of each double support not cut by the trial's ends [s].
+        lasts: (D,) their last frame's time ``t_{b−1}`` [s].
+        dt: the sampling step Δt [s].
+
+    Returns:
+        The median, None without a complete double support.
+    """
+    if not len(starts):
+        return None
+    return median(np.asarray(lasts, dtype=float) - np.asarray(starts, dtype=float) + dt)
+
+
+@contextlib.contextmanager
+def trial_dsp_duration(seconds: float | None) -> Iterator[None]:
+    """Inside the block, :func:`dsp_plan` gives a double support cut by the frames' ends ``seconds``.
+
+    The typical duration of the whole trial (:func:`typical_dsp_duration`) instead of the median over the
+    frames it is given: a chunk of a long trial then plans its first and last double supports as the whole
+    trial does. None: the frames' own median.
+    """
+    global _TRIAL_TYPICAL
+    previous, _TRIAL_TYPICAL = _TRIAL_TYPICAL, None if seconds is None else float(seconds)
+    try:
+        yield
+    finally:
+        _TRIAL_TYPICAL = previous
+
+
+def _dsp_plan(time: np.ndarray, phase: np.ndarray, typical: float | None = None
+              ) -> tuple[np.ndarray, np.ndarray, list[int]]:
     trailing = np.full(time.size, -1, dtype=int)
     progress = np.full(time.size, np.nan)
     dt = float(median(np.diff(time))) if time.size > 1 else 0.0
     intervals = support_intervals(phase, Phase.DSP)
-    complete = [(a, b) for a, b in intervals if a > 0 and b < time.size]
-    typical = float(median([time[b - 1] - time[a] + dt for a, b in complete])) if complete else None
+    if typical is None:
+        complete = [(a, b) for a, b in intervals if a > 0 and b < time.size]
+        typical = typical_dsp_duration(time[[a for a, _ in complete]], time[[b - 1 for _, b in complete]], dt)
     truncated: list[int] = []
     for a, b in intervals:
         before = int(phase[a - 1]) if a > 0 else None

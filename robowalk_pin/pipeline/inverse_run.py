@@ -25,7 +25,7 @@ import numpy as np
 
 from .._repr import short_repr
 from ..conventions import OPENSIM_FOOT_BODIES
-from ..errors import DataFileError, ParameterError
+from ..errors import DataFileError, ParameterError, noted_warnings
 
 __all__ = ["COVERAGE_MIN", "ESTIMATED_BASE_WARNING", "InverseDynamicsRun", "plates_window", "reference_differences",
            "run_inverse_dynamics"]
@@ -198,7 +198,8 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
     from ..motion.gait import Gait
 
     human = HumanModel.from_osim(model, hold=hold) if is_osim and hold else HumanModel.load(model)
-    gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)  # the whole file, then the window
+    with noted_warnings(notes):  # the file's own warnings (units, sampling rate, filter) as input warnings
+        gait = Gait.from_table(table, cutoff_hz=lowpass, filter=filter)  # the whole file, then the window
     if lo is not None or hi is not None:
         gait = gait.window(lo, hi)
     estimated = None

@@ -404,7 +404,10 @@ def run_comparison(options: TrialOptions | None = None, gait: str | os.PathLike[
     if options.grf is not None:
         motion, measured, notes, feet = _load_measured(options, gait, human, native=events is not None)
     else:
-        motion = load_gait(options, gait, human)
+        from ..errors import noted_warnings
+
+        with noted_warnings(notes):  # the gait file's own warnings (units, sampling rate) count as input warnings
+            motion = load_gait(options, gait, human)
     strategy = options.support_strategy()
     if measured is not None:  # plates: one pass (the measured split needs no chunk overlap)
         result = compare(human, exo, motion, strategy=strategy, dsp=options.dsp, measured=measured)
