@@ -29,7 +29,7 @@ import numpy as np
 
 from ..conventions import JOINT_COORDINATES
 from ..motion.phases import Phase
-from .comparison import ComparisonResult
+from .comparison import NEGLIGIBLE_TORQUE_NM, ComparisonResult
 
 __all__ = ["ChunkSummary", "SummaryFold", "chunk_summary"]
 
@@ -238,6 +238,9 @@ class SummaryFold:
         for name in ("on", "off"):
             states[name] = t.states.get(name) or {"peak_torque_Nm": None, "peak_speed_rpm": None, "peak_power_W": None,
                                                   "speed_at_peak_torque_rpm": None, "torque_at_peak_speed_Nm": None}
+            peak = states[name]["peak_torque_Nm"]
+            if peak is not None and not peak > NEGLIGIBLE_TORQUE_NM:  # round-off: its frame means nothing
+                states[name] = {**states[name], "speed_at_peak_torque_rpm": None}
         flags = {k[len("flag."):]: v for k, v in t.counts.items() if k.startswith("flag.")}
         return {
             "frames": int(t.frames),
