@@ -31,6 +31,9 @@ same shoe, and the seat's relief is shared in the human's own split without the 
 on the ground; S: the seat force on the human; all moved rigidly to the sole point of foot k). The felt
 load is then ``G_k − s_k S`` (never negative while S_z ≤ G_r,z + G_l,z), and since Σ_k (λ_s,k − s_k S)
 cancels the device's loads on the human wrench for wrench, the base rows and whole-system Newton hold.
+
+The module is a little over 500 lines because :class:`ComparisonResult` keeps its derived figures (motor by
+state, static strut torque, summary) beside the pipeline that fills it: one result type, one home.
 """
 
 from __future__ import annotations
