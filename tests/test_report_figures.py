@@ -517,3 +517,47 @@ def test_gait_cycles_and_percent():
         rf.gait_cycles(t[:-1], contact)
     pct = rf.cycle_percent(t, rf.gait_cycles(t, contact))
     assert pct[10] == 0.0 and pct[20] == pytest.approx(50.0) and np.isnan(pct[:10]).all()
+
+
+def test_the_figures_follow_an_events_file_as_strides_csv_does(result, tmp_path):
+    """With --events the stride figures normalise to the events' initial contacts, like strides.csv: events
+    4.3 ms after the contact state's frames give mean lines equal to the resampling between the event times
+    (not between frames), and the stance shading ends at the events' mean toe off."""
+    from robowalk_pin.motion.events import events_from_dict
+    from robowalk_pin.motion.phases import GaitEvents
+    from robowalk_pin.motion.strides import contact_strides, resample_between
+    from robowalk_pin.report.files import stride_sources
+
+    t, shift = result.time, 0.0043
+    hs, to = {}, {}
+    for k, s in enumerate("rl"):
+        strides = contact_strides(t, result.without.contact[:, k])
+        hs[s] = tuple(sorted({x.start + shift for x in strides} | {strides[-1].end + shift}))
+        to[s] = tuple(x.foot_off + shift for x in strides)
+    events = GaitEvents(heel_strike=hs, toe_off=to)
+    sources = stride_sources(result, events)
+    _, axes = sf.joint_moment_axes(result, sources=sources)
+    _, contact_axes = sf.joint_moment_axes(result)
+    for s in "rl":
+        bounds = [(x.start, x.end) for x in sources[s]]
+        assert bounds and all(a > t[0] and b < t[-1] for a, b in bounds)
+        j = result.without.joint_names.index(f"ankle_{s}")
+        mean, _ = stride_mean_sd(resample_between(t, result.without.tau[:, j], bounds))
+        drawn = _by_gid(axes[f"ankle_{s}"].get_lines(), "mean_without").get_ydata()
+        np.testing.assert_allclose(drawn, mean, rtol=1e-12, atol=1e-9)
+        frame_based = _by_gid(contact_axes[f"ankle_{s}"].get_lines(), "mean_without").get_ydata()
+        assert np.abs(drawn - frame_based).max() > 1.0  # 4.3 ms later: a different curve [N·m]
+        stance = _by_gid(axes[f"ankle_{s}"].patches, "stance")
+        expected = np.mean([x.stance_percent for x in sources[s]])
+        assert stance.get_x() + stance.get_width() == pytest.approx(expected, abs=1e-9)
+    # write_report with the events in the summary (as compare --events) draws the same figures
+    summary = {"events": {**events.to_dict(), "file": "events.csv"}}
+    write_report(tmp_path, summary, result, rw.HumanModel.paper(), figures=True)  # joint_torques.png among them
+    assert summary["strides"]["source"] == "events (events.csv)"
+    assert events_from_dict(summary["events"]).heel_strike == events.heel_strike
+    human = rw.HumanModel.paper()
+    rf.write_report_figures(result, human, tmp_path / "events", sources=sources)
+    rf.write_report_figures(result, human, tmp_path / "contact")
+    png = "joint_torques.png"
+    assert (tmp_path / png).read_bytes() == (tmp_path / "events" / png).read_bytes()  # matplotlib's PNG: no date
+    assert (tmp_path / png).read_bytes() != (tmp_path / "contact" / png).read_bytes()

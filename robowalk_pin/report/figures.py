@@ -56,7 +56,8 @@ def plot_motor(result: ComparisonResult, path: str | Path, spec: MotorSpec | Non
 
 
 def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: str | Path, pdf: bool = False,
-                         spec: MotorSpec | None = None, per_kg: bool = False) -> list[Path]:
+                         spec: MotorSpec | None = None, per_kg: bool = False,
+                         sources: dict[str, list] | None = None) -> list[Path]:
     """Write the report figures (:data:`REPORT_FIGURES`) into ``out_dir`` (created if missing), each atomically.
 
     ``joint_forces`` is left out when the comparison has no human model (no joint forces).
@@ -68,6 +69,8 @@ def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: s
         pdf: also write PDFs.
         spec: motor + gearbox whose envelope the torque–speed figure draws (None: the points only).
         per_kg: moments in N·m/kg and forces in % of body weight.
+        sources: each side's strides for the stride figures (those of ``strides.csv``: an ``--events`` file's;
+            default the contact state's).
 
     Returns:
         The written paths (per figure its PNG, then its PDF).
@@ -76,10 +79,10 @@ def write_report_figures(result: ComparisonResult, human: HumanModel, out_dir: s
     out.mkdir(parents=True, exist_ok=True)
     suffixes = (".png", ".pdf") if pdf else (".png",)
     builders = {
-        "joint_angles": lambda: joint_angle_axes(result, per_kg)[0],
-        "joint_torques": lambda: joint_moment_axes(result, per_kg)[0],
-        "joint_forces": lambda: joint_force_axes(result, per_kg)[0],
-        "felt_load": lambda: felt_load_axes(result, per_kg)[0],
+        "joint_angles": lambda: joint_angle_axes(result, per_kg, sources)[0],
+        "joint_torques": lambda: joint_moment_axes(result, per_kg, sources)[0],
+        "joint_forces": lambda: joint_force_axes(result, per_kg, sources)[0],
+        "felt_load": lambda: felt_load_axes(result, per_kg, sources)[0],
         "motor_torque_speed": lambda: motor_torque_speed_axes(result, spec)[0],
         "kinematics": lambda: kinematics_figure(result, human)[0],
     }

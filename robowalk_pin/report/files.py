@@ -225,7 +225,7 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     :mod:`robowalk_pin.dynamics.joint_forces`), strides.csv (each side's curves over its own strides, 0–100 %,
     mean ± SD without/with: :func:`stride_rows`; per kg and % BW with ``per_kg``; the strides of the events in
     ``summary["events"]`` when it is there, an ``--events`` file's), the figures of
-    :mod:`robowalk_pin.report.figures` if ``figures`` (on the contact state's strides, per kg with ``per_kg``,
+    :mod:`robowalk_pin.report.figures` if ``figures`` (on the strides of strides.csv, per kg with ``per_kg``,
     the motor figure over the envelope of ``spec``, a :class:`~robowalk_pin.device.motor.MotorSpec`, if given),
     summary.json (with ``strides``: strides per side, their source and each side's stance share).
     """
@@ -252,6 +252,7 @@ def write_report(out: Path, summary: dict, result, human=None, figures: bool = F
     if figures:
         from .figures import write_report_figures
 
-        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf, spec=spec, per_kg=per_kg)
+        sources = None if events is None else stride_sources(result, events)  # the strides of strides.csv
+        files[-1:-1] = write_report_figures(result, human, out, pdf=pdf, spec=spec, per_kg=per_kg, sources=sources)
     atomic_write_text(files[-1], json.dumps(summary, indent=2, allow_nan=False) + "\n")  # written last: complete
     return files

@@ -50,7 +50,8 @@ def side_panel(ax, result: ComparisonResult, strides: SideStrides, series: list[
         ``"strides"`` (bands over the cycle) or ``"time"`` (the fallback over the whole trial).
     """
     if strides.count:
-        ax.axvspan(0.0, strides.stance_percent, gid="stance", **SHADE)
+        if np.isfinite(strides.stance_percent):  # an events file may give no toe off
+            ax.axvspan(0.0, strides.stance_percent, gid="stance", **SHADE)
         for s in series:
             pct, mean, sd = stride_band(result.time, np.asarray(s.values, dtype=float) * scale, strides)
             ax.fill_between(pct, mean - sd, mean + sd, color=s.color, alpha=BAND_ALPHA, linewidth=0,
@@ -81,6 +82,7 @@ def side_header(strides: SideStrides) -> str:
         return f"{strides.name}: no complete stride, so the whole trial over time"
     if strides.count == 1:
         return f"{strides.name}: 1 stride (no SD); stance 0–{strides.stance_percent:.0f} %"
-    spread = np.std(strides.toe_off, ddof=1)
+    known = strides.toe_off[np.isfinite(strides.toe_off)]
+    spread = np.std(known, ddof=1) if known.size > 1 else float("nan")
     return (f"{strides.name}: {strides.count} strides (mean ± SD); "
             f"stance 0–{strides.stance_percent:.0f} ± {spread:.0f} %")

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..dynamics.comparison import ComparisonResult
 from ..errors import ParameterError
-from ..motion.strides import CYCLE_POINTS, side_strides, stride_mean_sd, strides_resampled
+from ..motion.strides import CYCLE_POINTS, resample_between, side_strides, stride_mean_sd
 
 __all__ = ["KINDS", "SideStrides", "quantity_scale", "side_stride_sets", "stride_band", "toe_off_percent"]
 
@@ -53,24 +53,27 @@ class SideStrides:
     Attributes:
         side: ``"r"`` or ``"l"``.
         index: the foot's column in the (N, 2) contact and wrench arrays (0 right, 1 left).
-        frames: ``(initial contact, next initial contact)`` frame pairs, one per stride.
-        toe_off: (S,) each stride's toe off [% of the cycle] (:func:`toe_off_percent`).
+        bounds: ``(initial contact, next initial contact)`` times [s], one pair per stride (the contact state's
+            frames, or the events of an ``--events`` file, which may fall between frames).
+        toe_off: (S,) each stride's toe off [% of the cycle] (:func:`toe_off_percent`; NaN where an events file
+            gives none).
     """
 
     side: str
     index: int
-    frames: tuple[tuple[int, int], ...]
+    bounds: tuple[tuple[float, float], ...]
     toe_off: np.ndarray
 
     @property
     def count(self) -> int:
         """The number of complete strides."""
-        return len(self.frames)
+        return len(self.bounds)
 
     @property
     def stance_percent(self) -> float:
-        """The mean stance fraction [% of the cycle] (the mean toe off); NaN without a stride."""
-        return float(np.mean(self.toe_off)) if self.count else float("nan")
+        """The mean stance fraction [% of the cycle] (the mean of the known toe offs); NaN without one."""
+        known = self.toe_off[np.isfinite(self.toe_off)]
+        return float(np.mean(known)) if known.size else float("nan")
 
     @property
     def name(self) -> str:
@@ -78,16 +81,26 @@ class SideStrides:
         return "right" if self.side == "r" else "left"
 
 
-def side_stride_sets(result: ComparisonResult) -> dict[str, SideStrides]:
-    """Per side (``"r"``, ``"l"``), its strides from its own foot's contact without the device.
+def side_stride_sets(result: ComparisonResult, sources: dict[str, list] | None = None) -> dict[str, SideStrides]:
+    """Per side (``"r"``, ``"l"``), its strides: from its own foot's contact without the device, or ``sources``.
 
     Both cases (without and with the device) share the motion, hence the contacts and the strides.
+    ``sources``: each side's :class:`~robowalk_pin.motion.strides.Stride` list, e.g. an ``--events`` file's
+    (:func:`robowalk_pin.report.files.stride_sources`, the strides of ``strides.csv``), so the figures and the
+    table normalise to the same initial contacts.
     """
     contact = np.asarray(result.without.contact, dtype=bool)
+    t = np.asarray(result.time, dtype=float)
     out = {}
     for k, side in enumerate("rl"):
-        frames = side_strides(contact[:, k])
-        out[side] = SideStrides(side, k, tuple(frames), toe_off_percent(result.time, contact[:, k], frames))
+        if sources is None:
+            frames = side_strides(contact[:, k])
+            out[side] = SideStrides(side, k, tuple((float(t[a]), float(t[b])) for a, b in frames),
+                                    toe_off_percent(t, contact[:, k], frames))
+        else:
+            strides = sources.get(side, [])
+            out[side] = SideStrides(side, k, tuple((s.start, s.end) for s in strides),
+                                    np.array([s.stance_percent for s in strides], dtype=float))
     return out
 
 
@@ -110,7 +123,8 @@ def stride_band(time: np.ndarray, y: np.ndarray, strides: SideStrides) -> tuple[
     """``(percent, mean, sd)`` of the (N,) curve ``y`` over one side's strides, 101 points each.
 
     ``mean`` and ``sd`` (ddof 1; zeros for one stride) come from
-    :func:`robowalk_pin.motion.strides.strides_resampled` and :func:`~robowalk_pin.motion.strides.stride_mean_sd`.
+    :func:`robowalk_pin.motion.strides.resample_between` on the strides' times and
+    :func:`~robowalk_pin.motion.strides.stride_mean_sd`.
     """
-    mean, sd = stride_mean_sd(strides_resampled(time, y, list(strides.frames)))
+    mean, sd = stride_mean_sd(resample_between(time, y, list(strides.bounds)))
     return np.linspace(0.0, 100.0, CYCLE_POINTS), mean, sd

@@ -79,14 +79,17 @@ def _legend_handles(series: list[Series]) -> tuple[list, list[str]]:
 
 
 def stride_grid(result: ComparisonResult, rows: list[Row], title: str, *, per_kg: bool = False,
-                note: str = "", row_height: float = 2.7) -> tuple[Any, dict[str, Any]]:
+                note: str = "", row_height: float = 2.7, sources: dict[str, list] | None = None
+                ) -> tuple[Any, dict[str, Any]]:
     """Build a stride figure (module docstring): ``len(rows)`` × 2 panels; return it and ``<key>_<side>`` → Axes.
 
-    A side without a complete stride is drawn over time (:func:`.stride_axes.side_panel`).
+    A side without a complete stride is drawn over time (:func:`.stride_axes.side_panel`). ``sources``: the
+    strides to normalise to (:func:`~robowalk_pin.report.stride_curves.side_stride_sets`; default the contact
+    state's).
     """
     from matplotlib.legend_handler import HandlerTuple
 
-    sets = side_stride_sets(result)
+    sets = side_stride_sets(result, sources)
     fig = new_figure(figsize=(11, 1.3 + row_height * len(rows)), layout="constrained")
     grid = fig.subplots(len(rows), 2, sharex="col", squeeze=False)
     axes: dict[str, Any] = {}
@@ -130,7 +133,8 @@ def _units_note(per_kg: bool, kind: str) -> str:
 
 
 # ---------------------------------------------------------------------------- joint angles
-def joint_angle_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[Any, dict[str, Any]]:
+def joint_angle_axes(result: ComparisonResult, per_kg: bool = False, sources: dict[str, list] | None = None
+                     ) -> tuple[Any, dict[str, Any]]:
     """The joint-angle figure: hip flexion, knee flexion, ankle dorsiflexion [deg] per side (module docstring).
 
     Series ``gid``: ``motion`` when the motion is the same without and with the device, else ``without``/``with``.
@@ -149,7 +153,7 @@ def joint_angle_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[An
     rows = [Row("hip", "hip flexion (+)", "hip angle", "angle", series("hip")),
             Row("knee", "knee flexion (+)", "knee angle", "angle", series("knee")),
             Row("ankle", "ankle dorsiflexion (+)", "ankle angle", "angle", series("ankle"))]
-    return stride_grid(result, rows, "Joint angles over each side's own gait cycle", per_kg=per_kg)
+    return stride_grid(result, rows, "Joint angles over each side's own gait cycle", sources=sources, per_kg=per_kg)
 
 
 def plot_joint_angles(result: ComparisonResult, path: str | Path, per_kg: bool = False) -> Path:
@@ -158,7 +162,8 @@ def plot_joint_angles(result: ComparisonResult, path: str | Path, per_kg: bool =
 
 
 # ---------------------------------------------------------------------------- joint moments
-def joint_moment_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[Any, dict[str, Any]]:
+def joint_moment_axes(result: ComparisonResult, per_kg: bool = False, sources: dict[str, list] | None = None
+                     ) -> tuple[Any, dict[str, Any]]:
     """The joint-moment figure: hip, knee, ankle and lumbar moments τ per side, without and with the device.
 
     Series ``gid`` ``without``/``with``; τ > 0 in the flexion / dorsiflexion direction.
@@ -180,7 +185,7 @@ def joint_moment_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[A
     if per_kg:
         note += f"; {_units_note(per_kg, 'moment')}"
     return stride_grid(result, rows, "Human joint moments without and with RoboWalk", per_kg=per_kg, note=note,
-                       row_height=2.4)
+                       row_height=2.4, sources=sources)
 
 
 def plot_joint_torques(result: ComparisonResult, path: str | Path, per_kg: bool = False) -> Path:
@@ -189,7 +194,8 @@ def plot_joint_torques(result: ComparisonResult, path: str | Path, per_kg: bool 
 
 
 # ---------------------------------------------------------------------------- joint reaction forces
-def joint_force_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[Any, dict[str, Any]]:
+def joint_force_axes(result: ComparisonResult, per_kg: bool = False, sources: dict[str, list] | None = None
+                     ) -> tuple[Any, dict[str, Any]]:
     """The joint reaction force figure: |F| at the hip, knee and ankle per side, without and with the device.
 
     Raises:
@@ -207,7 +213,7 @@ def joint_force_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[An
 
     rows = [Row(j, f"{j} joint reaction force |F|", f"|F| {j}", "force", series(j)) for j in ("hip", "knee", "ankle")]
     return stride_grid(result, rows, "Human joint reaction forces without and with RoboWalk", per_kg=per_kg,
-                       note=_units_note(per_kg, "force"))
+                       note=_units_note(per_kg, "force"), sources=sources)
 
 
 def plot_joint_forces(result: ComparisonResult, path: str | Path, per_kg: bool = False) -> Path:
@@ -216,7 +222,8 @@ def plot_joint_forces(result: ComparisonResult, path: str | Path, per_kg: bool =
 
 
 # ---------------------------------------------------------------------------- felt load and floor reaction
-def felt_load_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[Any, dict[str, Any]]:
+def felt_load_axes(result: ComparisonResult, per_kg: bool = False, sources: dict[str, list] | None = None
+                     ) -> tuple[Any, dict[str, Any]]:
     """The felt-load figure (paper Fig. 12) per foot: ground reaction without, floor reaction and felt load with.
 
     Series ``gid``: ``grf_without`` (the vertical ground reaction without the device, = the felt load),
@@ -247,7 +254,7 @@ def felt_load_axes(result: ComparisonResult, per_kg: bool = False) -> tuple[Any,
         note += ("; " if note else "") + _units_note(per_kg, "force")
     rows = [Row("vertical", "vertical force", "vertical force", "force", make, decorate)]
     return stride_grid(result, rows, "Vertical ground reaction, floor reaction and felt load per foot",
-                       per_kg=per_kg, note=note, row_height=4.6)
+                       per_kg=per_kg, note=note, row_height=4.6, sources=sources)
 
 
 def plot_felt_load(result: ComparisonResult, path: str | Path, per_kg: bool = False) -> Path:
