@@ -29,6 +29,7 @@ from .filtering import filter_coordinates, sampling_rate_warning, spline_derivat
 from .phases import GaitEvents
 
 __all__ = [
+    "angle_units",
     "Gait",
 ]
 
@@ -55,6 +56,27 @@ def _validate(time: np.ndarray, arrays: dict[str, np.ndarray], source: str, skip
             if bad.size:
                 raise GaitDataError(f"{what} has NaN/inf values (gaps in the data?)", frames=bad,
                                     column=name, source=source)
+
+
+def angle_units(src, in_degrees: bool, angle_max: float, asked: bool | None, header: bool | None) -> bool:
+    """Whether a gait file's angles are in degrees, after the check that they are not radians (a DataWarning).
+
+    Every joint angle within ±2π (``angle_max``, the largest |angle| in the file's units) read as degrees is
+    under 6.3°: no walk. With neither the caller (``asked``) nor the file's header (``header``, its inDegrees
+    line) saying which, the values decide (radians, with a warning); when one of them says degrees, they stay
+    degrees and the warning asks whether they are radians labelled as degrees. The whole-file reader
+    (:meth:`Gait.from_table`) and the streamed one (:func:`~robowalk_pin.motion.gait_stream.coordinate_map`)
+    share it.
+    """
+    if not (in_degrees and angle_max <= 2 * math.pi):
+        return in_degrees
+    if asked is None and header is None:
+        warnings.warn(f"{src}: no inDegrees line and every joint angle within ±2π: read as radians",
+                      DataWarning, stacklevel=3)
+        return False
+    warnings.warn(f"{src}: every joint angle stays within ±2π, i.e. under 6.3° as degrees: radians labelled as "
+                  "degrees? (fix the header: inDegrees=no)", DataWarning, stacklevel=3)
+    return in_degrees
 
 
 @dataclass(frozen=True)
@@ -189,14 +211,9 @@ class Gait:
         n = table.n_frames
         q = np.full((n, len(COORDINATES)), np.nan)
         angle_cols = [table.column(m[0]) for m in mapping if m[3] and table.has(m[0])]
-        if in_degrees and angle_cols and n > 1 and max(float(np.max(np.abs(c))) for c in angle_cols) <= 2 * math.pi:
-            if degrees is None and table.in_degrees is None:  # ambiguous: the values decide
-                in_degrees = False
-                warnings.warn(f"{src}: no inDegrees line and every joint angle within ±2π: read as radians",
-                              DataWarning, stacklevel=2)
-            else:
-                warnings.warn(f"{src}: every joint angle stays within ±2π, i.e. under 6.3° as degrees: radians "
-                              "labelled as degrees? (fix the header: inDegrees=no)", DataWarning, stacklevel=2)
+        if angle_cols and n > 1:
+            in_degrees = angle_units(src, in_degrees, max(float(np.max(np.abs(c))) for c in angle_cols), degrees,
+                                     table.in_degrees)
         rate = sampling_rate_warning(table.time, str(src))
         if rate:
             warnings.warn(rate, DataWarning, stacklevel=2)

@@ -32,17 +32,17 @@ The one rule that differs: the shortest contact run (:func:`~robowalk_pin.motion
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..conventions import COORDINATES, OPENSIM_COORDINATES
-from ..errors import DataFileError, DataWarning, GaitDataError
+from ..errors import DataFileError, GaitDataError
 from ..human.model import HumanModel
 from ..io.scratch import FrameStore
 from ..io.stream_table import TableStream
 from .filtering import filter_coordinates, spline_derivatives
+from .gait import angle_units
 from .phases import HEIGHT_BOUNDS, HEIGHT_MARGIN, RELEASE_FACTOR, SPEED_BOUNDS, SPEED_FRACTION, STILL_FRACTION
 
 __all__ = [
@@ -111,14 +111,8 @@ def coordinate_map(stream: TableStream, *, angle_max: float | None = None, degre
                             f"{', '.join(columns)}", column=missing[0])
     has_base = all(m[0] in columns for m in mapping if m[1] in ("pelvis_x", "pelvis_z"))
     used = {m[0] for m in mapping}
-    if in_degrees and angle_max is not None and angle_max <= 2 * math.pi:
-        if degrees is None and stream.in_degrees is None:
-            in_degrees = False
-            warnings.warn(f"{src}: no inDegrees line and every joint angle within ±2π: read as radians",
-                          DataWarning, stacklevel=2)
-        else:
-            warnings.warn(f"{src}: every joint angle stays within ±2π, i.e. under 6.3° as degrees: radians "
-                          "labelled as degrees? (fix the header: inDegrees=no)", DataWarning, stacklevel=2)
+    if angle_max is not None:
+        in_degrees = angle_units(src, in_degrees, angle_max, degrees, stream.in_degrees)
     index = np.full(len(COORDINATES), -1)
     scale = np.ones(len(COORDINATES))
     angle = np.zeros(len(COORDINATES), dtype=bool)
