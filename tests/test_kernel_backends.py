@@ -167,7 +167,7 @@ def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
     """``robowalk id`` with plates filters and differentiates in NumPy (motion/iir.py, motion/bspline.py).
 
     Nor what only its start-up would pay for: ``numpy.ma`` (np.median's first call; ``robowalk_pin._stats``),
-    ``tomllib`` (no TOML is read), ``uuid`` and ``difflib``.
+    ``tomllib`` (no TOML is read), ``uuid``, ``difflib``, Pinocchio and ``concurrent.futures``.
     """
     d = data_dir
     code = (f"from robowalk_pin.cli import main\nassert main(['id', {str(d / 'subject01.osim')!r}, "
@@ -175,6 +175,9 @@ def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
             f"{str(d / 'subject01_walk_grf.xml')!r}, '--out', {str(tmp_path / 'id')!r}]) == 0")
     mods = set(_imported_after(code))
     assert not {"scipy", "numba", "matplotlib", "opensim", "numpy.ma", "tomllib", "uuid", "difflib"} & mods
+    # the 3-D solve of a short trial is NumPy's Newton–Euler (multibody/newton_euler.py), the report hashed in
+    # this thread (io/report_dir.py): neither Pinocchio's import (~75 ms) nor a thread pool's
+    assert not {"pinocchio", "concurrent.futures"} & mods
 
 
 def test_the_built_in_gait_needs_no_scipy():

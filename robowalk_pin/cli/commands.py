@@ -283,6 +283,8 @@ def _id(args, out: Path) -> int:
 
 def _id_streamed(args, out: Path) -> bool:
     """A long motion without plates: :func:`~robowalk_pin.pipeline.long_inverse.run_long_inverse` (True), else False."""
+    if args.grf is not None:  # plates: never streamed (and the streaming machinery is not imported)
+        return False
     from ..pipeline.long_inverse import long_inverse_stream, run_long_inverse
 
     stream = long_inverse_stream(args.model, args.motion, grf=args.grf, sagittal=args.sagittal)

@@ -10,8 +10,11 @@ origin, ground axes — :func:`~robowalk_pin.io.plate_wrenches.ground_wrenches`)
 (a Ball or Free joint's rotation: τ_u = W⁻ᵀ τ_x, its speeds being ω in F as OpenSim's, see
 :mod:`~robowalk_pin.human.osim_tree`).
 
-RNEA runs in one ``pin.rneaInParallel`` call and the Jacobians come from the trajectory kinematics of
-:class:`~robowalk_pin.multibody.tree.TreeKinematics`.
+RNEA with the wrenches comes from :meth:`~robowalk_pin.multibody.tree.TreeKinematics.rnea_with_wrenches`:
+on a lab trial (the NumPy kernels' tier) the Newton–Euler equations over all frames at once in NumPy
+(:mod:`robowalk_pin.multibody.newton_euler`; Pinocchio is not imported), on a longer one a single
+``pin.rneaInParallel`` call and the compiled Jacobian-transpose kernel. The two agree to 1e-10 relative
+(``tests/test_newton_euler.py``).
 
 τ_c is the generalised force OpenSim's InverseDynamicsSolver reports for coordinate c (``<c>_moment``
 [N·m] or ``<c>_force`` [N]); the six of a free pelvis are the residual forces and moments.

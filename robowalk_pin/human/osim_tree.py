@@ -47,7 +47,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import ModelFileError, ParameterError
 from ..io.osim.functions import LinearFunction, evaluate_function, evaluate_orders
@@ -148,7 +147,7 @@ class OsimTree:
 
     Attributes:
         osim: the parsed model.
-        model: the expanded ``pin.Model`` (ground frame and gravity of the file).
+        model: the expanded ``pin.Model`` (ground frame and gravity of the file), built at first use.
         data: its data.
         kinematics: its :class:`~robowalk_pin.multibody.tree.TreeKinematics` (trajectories at once).
         axes: the expanded joints, in Pinocchio's joint order (joint ``i + 1`` is ``axes[i]``).
@@ -163,9 +162,6 @@ class OsimTree:
     def __init__(self, osim: OsimModel):
         """Build the expanded model (module docstring)."""
         self.osim = osim
-        model = pin.Model()
-        model.name = osim.name or "osim"
-        model.gravity = pin.Motion(np.asarray(osim.gravity, dtype=float), np.zeros(3))
         self.axes: list[OsimAxis] = []
         self.body_joint: dict[str, int] = {"ground": 0}
         #: OpenSim body → its frame in the frame of :attr:`body_joint` (4×4)
@@ -173,6 +169,9 @@ class OsimTree:
         body_in_joint = self.body_placement  # pose of each body's frame in the frame of the joint it moves with
         by_child = {j.child_body: j for j in osim.joints.values()}
         order: list[str] = []
+        #: per expanded joint (Pinocchio's joint i + 1): (parent joint, placement 4×4 in its frame, unit axis)
+        joints: list[tuple[int, np.ndarray, np.ndarray]] = []
+        bodies: list[tuple[int, float, np.ndarray, np.ndarray]] = []  # (joint, mass, CoM, inertia at the CoM)
 
         def visit(body: str, seen: tuple[str, ...] = ()) -> None:
             if body in body_in_joint or body in order:
@@ -197,25 +196,29 @@ class OsimTree:
                                          f"unknown coordinate {coord!r}")
                 a = np.asarray(axis, dtype=float)
                 a = a / np.linalg.norm(a)
-                jm = pin.JointModelRevoluteUnaligned(a) if rotation else pin.JointModelPrismaticUnaligned(a)
-                jname = f"{joint.name}/{name}"
-                parent_joint = model.addJoint(parent_joint, jm, pin.SE3(placement[:3, :3], placement[:3, 3]), jname)
-                self.axes.append(OsimAxis(joint.name, jname, rotation, tuple(a), coord, function))
+                joints.append((parent_joint, placement, a))
+                parent_joint = len(joints)
+                self.axes.append(OsimAxis(joint.name, f"{joint.name}/{name}", rotation, tuple(a), coord, function))
                 placement = np.eye(4)
             x_joint_body = placement @ inverse_transform(joint.child.transform())  # body frame in the last joint
             b = osim.bodies[body]
             com = x_joint_body[:3, :3] @ np.asarray(b.mass_center) + x_joint_body[:3, 3]
             inertia = x_joint_body[:3, :3] @ b.inertia_matrix() @ x_joint_body[:3, :3].T
             # a welded body (no axes) joins the inertia of its parent's joint
-            model.appendBodyToJoint(parent_joint, pin.Inertia(float(b.mass), com, inertia), pin.SE3.Identity())
+            bodies.append((parent_joint, float(b.mass), com, inertia))
             self.body_joint[body] = parent_joint
             body_in_joint[body] = x_joint_body
 
         for body in osim.bodies:
             visit(body)
-        self.model = model
-        self.data = model.createData()
-        self.kinematics = TreeKinematics(model)
+        self._joints, self._body_inertias = joints, bodies
+        self._data = None
+        inertias = [(j, *_joint_inertia([(m, c, i) for jb, m, c, i in bodies if jb == j])) for j in
+                    range(1, len(joints) + 1)]
+        self.kinematics = TreeKinematics.from_layout(
+            [p - 1 for p, _, _ in joints], [x[:3, :3] for _, x, _ in joints], [x[:3, 3] for _, x, _ in joints],
+            [ax.rotation for ax in self.axes], [a for _, _, a in joints], [0, *(p for p, _, _ in joints)],
+            inertias, np.asarray(osim.gravity, dtype=float), self._pinocchio_model)
         self.coordinates: tuple[str, ...] = tuple(osim.coordinates)
         index = {c: i for i, c in enumerate(self.coordinates)}
         self._coord_of_axis = np.array([-1 if ax.coordinate is None else index[ax.coordinate] for ax in self.axes])
@@ -226,6 +229,37 @@ class OsimTree:
             if joint.type in _ANGULAR_VELOCITY_JOINTS:
                 cols = np.array([k for k, ax in enumerate(self.axes) if ax.joint == joint.name and ax.rotation])
                 self.angular_velocity_blocks.append((cols, self._coord_of_axis[cols]))
+
+    def _pinocchio_model(self):
+        """The expanded ``pin.Model``: one unaligned revolute or prismatic joint per axis, the bodies' inertias."""
+        import pinocchio as pin
+
+        model = pin.Model()
+        model.name = self.osim.name or "osim"
+        model.gravity = pin.Motion(np.asarray(self.osim.gravity, dtype=float), np.zeros(3))
+        for (parent, placement, a), ax in zip(self._joints, self.axes, strict=True):
+            jm = pin.JointModelRevoluteUnaligned(a) if ax.rotation else pin.JointModelPrismaticUnaligned(a)
+            model.addJoint(parent, jm, pin.SE3(placement[:3, :3], placement[:3, 3]), ax.name)
+        for joint, mass, com, inertia in self._body_inertias:
+            model.appendBodyToJoint(joint, pin.Inertia(mass, com, inertia), pin.SE3.Identity())
+        return model
+
+    @property
+    def model(self):
+        """The expanded ``pin.Model`` (ground frame and gravity of the file), built at first use."""
+        return self.kinematics.model
+
+    @property
+    def data(self):
+        """The model's ``pin.Data`` (made at first use)."""
+        if self._data is None:
+            self._data = self.model.createData()
+        return self._data
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """(3,) the model's gravity [m/s²], ground axes."""
+        return self.kinematics.gravity
 
     @classmethod
     def from_file(cls, path) -> OsimTree:
@@ -309,6 +343,23 @@ class OsimTree:
             w = _euler_xyz_w(np.atleast_2d(x)[:, axes])
             out[:, coords] += np.linalg.solve(np.swapaxes(w, 1, 2), tau_x[:, axes, None])[..., 0]
         return out
+
+
+def _joint_inertia(bodies: list[tuple[float, np.ndarray, np.ndarray]]) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mass, CoM, rotational inertia about it) of bodies welded to one joint, summed as Pinocchio's ``Inertia +``.
+
+    ``m = m_a + m_b``, ``c = (m_a c_a + m_b c_b)/m``, ``I = I_a + I_b + (m_a m_b / m)(|d|² 1 − d dᵀ)`` with
+    ``d = c_a − c_b`` (the parallel-axis theorem), folded in the order the bodies were appended.
+    """
+    mass, lever, inertia = 0.0, np.zeros(3), np.zeros((3, 3))
+    for m, c, i in bodies:
+        total = mass + m
+        d = lever - c
+        shift = (mass * m / max(total, np.finfo(float).eps)) * (float(d @ d) * np.eye(3) - np.outer(d, d))
+        lever = (mass * lever + m * np.asarray(c, dtype=float)) / max(total, np.finfo(float).eps)
+        inertia = inertia + np.asarray(i, dtype=float) + shift
+        mass = total
+    return mass, lever, inertia
 
 
 def _euler_xyz_w(angles: np.ndarray) -> np.ndarray:

@@ -264,15 +264,18 @@ def recover_report_dir(path: str | os.PathLike[str]) -> None:
             shutil.rmtree(p, ignore_errors=True)
 
 
+#: Reports of at least this many bytes are hashed by a thread pool (:func:`write_manifest`).
+_THREADED_DIGEST_BYTES = 64 * 2**20
+
+
 def write_manifest(staging: Path, run_id: str) -> None:
     """Record ``run_id`` and the SHA-256 of every file of the finished report in :data:`MANIFEST`.
 
     Files are read in blocks (a streamed trial's tables are gigabytes), several at a time (the hash releases
     the interpreter lock); a digest the writer recorded (:func:`record_digests`) is taken as it is when the
-    file's size and modification time are unchanged.
+    file's size and modification time are unchanged. Reports under :data:`_THREADED_DIGEST_BYTES` are hashed
+    in this thread (starting a pool costs more than it saves there).
     """
-    from concurrent.futures import ThreadPoolExecutor
-
     known = {}
     if (staging / DIGESTS).is_file():
         known = json.loads((staging / DIGESTS).read_text(encoding="utf-8"))
@@ -286,8 +289,14 @@ def write_manifest(staging: Path, run_id: str) -> None:
             return hashlib.file_digest(fh, "sha256").hexdigest()
 
     names = [f for f in sorted(staging.rglob("*")) if f.is_file() and f.name != MANIFEST]
-    with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1, len(names)))) as pool:
-        files = {f.relative_to(staging).as_posix(): h for f, h in zip(names, pool.map(digest, names), strict=True)}
+    if sum(f.stat().st_size for f in names) < _THREADED_DIGEST_BYTES:  # a lab trial's report: no thread pool
+        hashes = [digest(f) for f in names]
+    else:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1, len(names)))) as pool:
+            hashes = list(pool.map(digest, names))
+    files = {f.relative_to(staging).as_posix(): h for f, h in zip(names, hashes, strict=True)}
     atomic_write_text(staging / MANIFEST, json.dumps({"run": run_id, "files": files}, indent=1) + "\n")
 
 

@@ -24,8 +24,11 @@ A planar tree (the human, RoboWalk and the worn tree all are) gets the scalar fo
 compiled, from :mod:`robowalk_pin.multibody.planar_state`; the 3-D form here serves any other tree. The joint
 placements, axes, frames and inertias are read from the Pinocchio model, and every
 quantity is tested against Pinocchio's own per-configuration algorithms
-(``tests/test_tree_kinematics.py``). The inverse dynamics itself stays Pinocchio's RNEA, evaluated
-for all frames in one call (``pin.rneaInParallel``).
+(``tests/test_tree_kinematics.py``). The inverse dynamics itself is Pinocchio's RNEA, evaluated
+for all frames in one call (``pin.rneaInParallel``); a 3-D tree's measured-load inverse dynamics on a short
+trial is the same Newton–Euler equations in NumPy (:mod:`robowalk_pin.multibody.newton_euler`, checked
+against Pinocchio's RNEA), so that a command on a lab trial never imports Pinocchio. Such a tree
+(:meth:`TreeKinematics.from_layout`, an OpenSim model's) builds its Pinocchio model only when asked for.
 """
 
 from __future__ import annotations
@@ -33,14 +36,17 @@ from __future__ import annotations
 import contextlib
 import copy
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import ModelFileError
-from .kernels import wrench_forces
+from .kernels import uses_numpy, wrench_forces
 from .planar_state import PlanarTreeState
 from .spatial_state import TreeState
+
+if TYPE_CHECKING:
+    import pinocchio as pin
 
 __all__ = [
     "TreeKinematics",
@@ -112,8 +118,6 @@ class TreeKinematics:
 
     def __init__(self, model: pin.Model):
         """Read joints, frames and inertias from ``model``."""
-        self.model = model
-        self.nv = model.nv
         parent_dof, R0, p0, revolute, axis = [], [], [], [], []
         last = {0: -1}  # joint id -> its last coordinate (the frame its body and frames hang on)
         for j in range(1, model.njoints):
@@ -138,6 +142,40 @@ class TreeKinematics:
                 axis.append(u)
                 par = len(parent_dof) - 1
             last[j] = par
+        frames = [(last[f.parentJoint], np.array(f.placement.rotation), np.array(f.placement.translation))
+                  for f in model.frames]
+        inertias = [(j, float(model.inertias[j].mass), np.array(model.inertias[j].lever),
+                     np.array(model.inertias[j].inertia)) for j in range(1, model.njoints)]
+        self._setup(parent_dof, R0, p0, revolute, axis, last, list(model.parents), frames, inertias,
+                    np.array(model.gravity.linear, dtype=float))
+        self._model, self._model_factory = model, None
+
+    @classmethod
+    def from_layout(cls, parent_dof: list[int], R0: list[np.ndarray], p0: list[np.ndarray], revolute: list[bool],
+                    axis: list[np.ndarray], joint_parents: list[int], inertias, gravity, model_factory
+                    ) -> TreeKinematics:
+        """The tree of a chain of one-DoF joints, without a Pinocchio model until :attr:`model` is asked for.
+
+        Joint ``j`` (1-based, as Pinocchio's) is coordinate ``j − 1``; ``parent_dof[d]`` is the coordinate of
+        its parent joint (−1: the world), ``(R0, p0)[d]`` its placement in the parent's frame, ``axis[d]`` its
+        unit axis (local), ``joint_parents`` Pinocchio's ``model.parents``. ``inertias``: per joint ``j ≥ 1``,
+        ``(j, mass, lever (3,), rotational inertia about the CoM (3, 3))`` in the joint's frame. The world's
+        only frame is its own (``universe``). ``model_factory()`` builds the equal ``pin.Model`` on first
+        use of :attr:`model` (a command that never needs it never imports Pinocchio).
+        """
+        tree = cls.__new__(cls)
+        last = {0: -1, **{d + 1: d for d in range(len(parent_dof))}}
+        tree._setup(list(parent_dof), [np.asarray(r, dtype=float) for r in R0],
+                    [np.asarray(t, dtype=float) for t in p0], list(revolute),
+                    [np.asarray(u, dtype=float) for u in axis], last, list(joint_parents),
+                    [(-1, np.eye(3), np.zeros(3))], list(inertias), np.asarray(gravity, dtype=float))
+        tree._model, tree._model_factory = None, model_factory
+        return tree
+
+    def _setup(self, parent_dof, R0, p0, revolute, axis, last, joint_parents, frames, inertias, gravity) -> None:
+        """The attributes shared by both constructors."""
+        self.nv = len(parent_dof)
+        self.gravity = gravity
         self.last_dof = last
         self.parent_dof = parent_dof
         self._R0, self._p0, self._rev, self._axis = R0, p0, revolute, axis
@@ -152,24 +190,41 @@ class TreeKinematics:
         self.support = support
         self.support_cols = [np.flatnonzero(row).astype(np.int64) for row in support]
         self.revolute = np.array(revolute, dtype=bool)
-        self.subtree_sets = {j: frozenset(model.subtrees[j]) for j in range(model.njoints)}
-        self._frames = [(last[f.parentJoint], np.array(f.placement.rotation), np.array(f.placement.translation))
-                        for f in model.frames]
+        self.joint_parents = joint_parents
+        subtrees: dict[int, set[int]] = {j: {j} for j in range(len(joint_parents))}
+        for j in range(len(joint_parents) - 1, 0, -1):  # parents before children
+            subtrees[joint_parents[j]] |= subtrees[j]
+        self.subtree_sets = {j: frozenset(s) for j, s in subtrees.items()}
+        self._frames = frames
         self.planar = _planar_layout(self)
-        self._bodies = [(j, last[j], float(model.inertias[j].mass), np.array(model.inertias[j].lever))
-                        for j in range(1, model.njoints) if model.inertias[j].mass > 0.0]
+        self._bodies = [(j, last[j], m, lever) for j, m, lever, _ in inertias if m > 0.0]
+        #: per joint with mass or rotational inertia: (its coordinate, mass, lever, inertia about the CoM)
+        self._inertia = [(last[j], m, lever, inertia) for j, m, lever, inertia in inertias
+                         if m > 0.0 or np.any(inertia)]
         self.total_mass = float(sum(m for _, _, m, _ in self._bodies))
         self._pool: tuple | None = None
         self._spatial: tuple | None = None  # the layout arrays of the compiled wrench kernel
         self._last: tuple | None = None
         self._sharing = 0
 
+    @property
+    def model(self) -> pin.Model:
+        """The Pinocchio model of this tree (built on first use for a tree made by :meth:`from_layout`)."""
+        if self._model is None:
+            self._model = self._model_factory()
+        return self._model
+
+    @model.setter
+    def model(self, model: pin.Model) -> None:
+        self._model = model
+
     def for_model(self, model: pin.Model) -> TreeKinematics:
         """This tree on ``model``, a copy of the model it was read from (same structure, e.g. another gravity)."""
         if model.njoints != self.model.njoints or model.nv != self.nv or len(model.frames) != len(self._frames):
             raise ModelFileError("<model>", None, "for_model needs a model with the same tree")
         other = copy.copy(self)
-        other.model, other._pool, other._last, other._sharing = model, None, None, 0
+        other._model, other._pool, other._last, other._sharing = model, None, None, 0
+        other.gravity = np.array(model.gravity.linear, dtype=float)
         return other
 
     # ------------------------------------------------------------------ frames
@@ -224,6 +279,8 @@ class TreeKinematics:
         OpenMP thread pool does not survive a ``fork`` of the process). The model pool is rebuilt when
         the model's gravity changed since it was made.
         """
+        import pinocchio as pin
+
         q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
         g = np.array(self.model.gravity.linear)
         if self._pool is None or not np.array_equal(self._pool[1], g):
@@ -258,7 +315,16 @@ class TreeKinematics:
         world axes, the moment about the world origin. ``J_b`` is the joint's Jacobian at the world
         origin in world axes (the LOCAL_WORLD_ALIGNED Jacobian of the point s = 0 moving with the body),
         so that ``J_bᵀ W_b`` is the wrench's virtual power. Wrenches on the world (joint 0) do nothing.
+
+        A trial that runs the NumPy kernels (:func:`~robowalk_pin.multibody.kernels.uses_numpy`) gets the same
+        forces from :func:`~robowalk_pin.multibody.newton_euler.newton_euler` (no Pinocchio import); a longer
+        one from Pinocchio's RNEA and the compiled wrench kernel.
         """
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        if uses_numpy(q.shape[0]):  # a short trial: NumPy's Newton–Euler, no Pinocchio import (its module)
+            from .newton_euler import newton_euler
+
+            return newton_euler(self, q, *(np.atleast_2d(np.asarray(x, dtype=float)) for x in (v, a)), loads)
         tau = self.rnea(q, v, a)
         if not loads:
             return tau

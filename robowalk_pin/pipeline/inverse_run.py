@@ -180,7 +180,7 @@ def run_inverse_dynamics(model: str | os.PathLike[str], motion: str | os.PathLik
         notes += list(m.notes)
         from ..dynamics.plate_checks import plate_force_warnings
 
-        gravity = np.asarray(tree.model.gravity.linear, dtype=float)
+        gravity = tree.gravity
         weight = tree.kinematics.total_mass * float(np.linalg.norm(gravity))
         loads_3d = ground_wrenches(external, plates, m.time)
         up = -gravity / np.linalg.norm(gravity)  # the file's vertical (OpenSim: +y)
