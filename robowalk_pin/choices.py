@@ -6,10 +6,12 @@ Each tuple is defined here and re-exported by the module that implements the cho
 
 from __future__ import annotations
 
-__all__ = ["DESIGN_MAX_EVALS", "DESIGN_OBJECTIVES", "DSP_METHODS", "DSP_SPLITS", "STRATEGIES"]
+__all__ = ["DEFAULT_DSP", "DESIGN_MAX_EVALS", "DESIGN_OBJECTIVES", "DSP_METHODS", "DSP_SPLITS", "STRATEGIES"]
 
 #: Double-support distributions of :func:`robowalk_pin.dynamics.inverse.inverse_dynamics`.
 DSP_METHODS = ("smooth", "min_norm", "qp")
+#: The default double-support distribution (``compare``, ``id``, :class:`~robowalk_pin.pipeline.trial.TrialOptions`).
+DEFAULT_DSP = "smooth"
 #: How two ON legs share p·W in double support (:mod:`robowalk_pin.device.seat_force`).
 DSP_SPLITS = ("equal", "transition")
 #: Support strategies of the seat-force module: the paper's ON-in-stance/OFF-in-swing, or the same with the

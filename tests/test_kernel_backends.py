@@ -177,7 +177,7 @@ def test_id_on_a_lab_trial_needs_no_scipy_nor_numba(data_dir, tmp_path):
     assert not {"scipy", "numba", "matplotlib", "opensim", "numpy.ma", "tomllib", "uuid", "difflib"} & mods
     # the 3-D solve of a short trial is NumPy's Newton–Euler (multibody/newton_euler.py), the report hashed in
     # this thread (io/report_dir.py): neither Pinocchio's import (~75 ms) nor a thread pool's
-    assert not {"pinocchio", "concurrent.futures"} & mods
+    assert not {"pinocchio", "concurrent.futures", "robowalk_pin.io.stream_table"} & mods
 
 
 def test_the_built_in_gait_needs_no_scipy():

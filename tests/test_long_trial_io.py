@@ -168,6 +168,7 @@ def test_frame_store_rows_and_columns(tmp_path):
 @pytest.mark.parametrize("suffix", [".mot", ".csv"])
 def test_the_whole_file_readers_take_large_files_through_the_pieces(tmp_path, monkeypatch, suffix):
     """Over WHOLE_BY_PIECES_BYTES read_table reads by pieces: the same Table and the same errors as line by line."""
+    import robowalk_pin.io.bounded as bounded
     import robowalk_pin.io.stream_table as stream_table
 
     path = tmp_path / f"t{suffix}"
@@ -180,7 +181,7 @@ def test_the_whole_file_readers_take_large_files_through_the_pieces(tmp_path, mo
 
         write_csv(path, ["a", "b"], t, data, in_degrees=True, metadata={"name": "walk"})
     slow = read_table(path)
-    monkeypatch.setattr(stream_table, "WHOLE_BY_PIECES_BYTES", 1000)
+    monkeypatch.setattr(bounded, "WHOLE_BY_PIECES_BYTES", 1000)
     monkeypatch.setattr(stream_table, "read_whole", lambda p, f=stream_table.read_whole: calls.append(p) or f(p))
     calls: list = []
     fast = read_table(path)
@@ -192,7 +193,7 @@ def test_the_whole_file_readers_take_large_files_through_the_pieces(tmp_path, mo
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(DataFileError) as by_pieces:
         read_table(path)
-    monkeypatch.setattr(stream_table, "WHOLE_BY_PIECES_BYTES", 1 << 40)
+    monkeypatch.setattr(bounded, "WHOLE_BY_PIECES_BYTES", 1 << 40)
     with pytest.raises(DataFileError) as by_lines:
         read_table(path)
     assert str(by_pieces.value) == str(by_lines.value)

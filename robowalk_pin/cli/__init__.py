@@ -110,8 +110,7 @@ def get_parser(command: str | None = None) -> argparse.ArgumentParser:
     lists them all); a command line parses the same, in a third of the time (:func:`main` passes the word
     that names the subcommand). None: every subcommand complete.
     """
-    from ..choices import DSP_METHODS
-    from ..pipeline.trial import TrialOptions
+    from ..choices import DEFAULT_DSP, DSP_METHODS
 
     parser = _OneLineParser(
         prog="robowalk",
@@ -227,7 +226,7 @@ def get_parser(command: str | None = None) -> argparse.ArgumentParser:
         idp.add_argument("--filter", choices=("opensim", "butterworth"), default="opensim",
                          help="coordinate filter: 'opensim' (3rd-order Butterworth forward-backward after half-length "
                          "point-symmetric padding, as OpenSim's ID tool; default) or 'butterworth' (4th order)")
-        idp.add_argument("--dsp", choices=DSP_METHODS, default=TrialOptions().dsp,
+        idp.add_argument("--dsp", choices=DSP_METHODS, default=DEFAULT_DSP,
                          help="without --grf: double-support distribution (default: smooth)")
         idp.add_argument("--sagittal", action="store_true",
                          help="with an .osim and plates: solve our 10-coordinate sagittal human (the out-of-plane "

@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 
 from ..io.report_dir import check_output_file, check_report_dir, replace_report
-from ..pipeline.trial import TrialOptions, run_comparison
 
 
 def _progress(done: int, total: int) -> None:
@@ -35,6 +34,8 @@ def _input_files(args) -> list[str]:
 
 def _compare(args):
     """Run the comparison of the trial the arguments name: (summary, result)."""
+    from ..pipeline.trial import TrialOptions, run_comparison
+
     return run_comparison(TrialOptions.from_mapping(args), args.gait, progress=_progress)
 
 
@@ -160,6 +161,7 @@ def _compare_streamed(args, staging: Path, spec):
     with the trial (no figures; ``summary.json`` says so).
     """
     from ..pipeline.long_trial import long_trial_stream, run_long_comparison
+    from ..pipeline.trial import TrialOptions
 
     options = TrialOptions.from_mapping(args)
     stream = long_trial_stream(options, args.gait)

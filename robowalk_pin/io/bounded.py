@@ -16,12 +16,29 @@ import stat
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["MODEL_LIMIT_BYTES", "TABLE_LIMIT_BYTES", "read_bounded"]
+__all__ = ["MODEL_LIMIT_BYTES", "TABLE_LIMIT_BYTES", "WHOLE_BY_PIECES_BYTES", "read_bounded", "reads_by_pieces"]
 
 #: Largest motion or plate table read [bytes].
 TABLE_LIMIT_BYTES = 4 * 1024**3
 #: Largest model (.osim, .urdf), parameter (.toml) or loads (.xml) file read [bytes].
 MODEL_LIMIT_BYTES = 256 * 1024**2
+#: Tables in regular files larger than this are read whole through the pieces
+#: (:func:`~robowalk_pin.io.stream_table.read_whole`) [bytes].
+WHOLE_BY_PIECES_BYTES = 4 << 20
+
+
+def reads_by_pieces(path: str | os.PathLike[str]) -> bool:
+    """Whether the whole-file table readers take ``path`` through its pieces.
+
+    A regular file over :data:`WHOLE_BY_PIECES_BYTES` and within :data:`TABLE_LIMIT_BYTES`; the whole-file
+    reader reads (or refuses) the others itself. Checked here, so that a lab trial's file never imports the
+    piece reader.
+    """
+    try:
+        st = Path(path).stat()
+    except OSError:
+        return False
+    return stat.S_ISREG(st.st_mode) and WHOLE_BY_PIECES_BYTES < st.st_size <= TABLE_LIMIT_BYTES
 
 
 def read_bounded(path: str | os.PathLike[str], limit: int, what: str, refuse: Callable[[str], Exception]) -> bytes:

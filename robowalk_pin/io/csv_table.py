@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import DataFileError, GaitDataError
 from .atomic import atomic_write_lines
+from .bounded import reads_by_pieces
 from .table import (
     _KEY_VALUE,
     Table,
@@ -51,9 +52,11 @@ def read_csv_table(path: str | os.PathLike[str], time_column: str = "time") -> T
             values, a missing or non-numeric value, or no data rows.
 
     """
-    from .stream_table import read_large
+    fast = None
+    if time_column == "time" and reads_by_pieces(path):
+        from .stream_table import read_whole
 
-    fast = read_large(path) if time_column == "time" else None
+        fast = read_whole(path)
     if fast is not None:  # a large file: through its pieces, 8 bytes a value
         return fast
     where, lines = _read_lines(path)

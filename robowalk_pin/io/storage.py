@@ -29,6 +29,7 @@ import numpy as np
 
 from ..errors import DataFileError, GaitDataError
 from .atomic import atomic_write_lines
+from .bounded import reads_by_pieces
 from .csv_table import read_csv_table
 from .table import (
     _KEY_VALUE,
@@ -70,9 +71,11 @@ def read_storage(path: str | os.PathLike[str]) -> Table:
             ``nColumns`` disagreeing with the data (``nColumns`` counts time).
 
     """
-    from .stream_table import read_large
+    fast = None
+    if reads_by_pieces(path):
+        from .stream_table import read_whole
 
-    fast = read_large(path)
+        fast = read_whole(path)
     if fast is not None:  # a large file: through its pieces, 8 bytes a value
         return fast
     where, lines = _read_lines(path)

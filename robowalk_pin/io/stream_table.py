@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import DataFileError
 from .atomic import atomic_open
-from .bounded import TABLE_LIMIT_BYTES
+from .bounded import reads_by_pieces
 from .table import Table, _check_time, _in_degrees, _parse_row
 from .table_header import (
     CSV_SUFFIXES,
@@ -43,7 +43,7 @@ from .table_header import (
     storage_header,
 )
 
-__all__ = ["PIECE_LINES", "WHOLE_BY_PIECES_BYTES", "Piece", "TableStream", "check_piece_time", "open_table_stream",
+__all__ = ["PIECE_LINES", "Piece", "TableStream", "check_piece_time", "open_table_stream",
            "parse_piece", "read_large", "read_whole", "table_writer"]
 
 #: Lines per piece of :meth:`TableStream.pieces`.
@@ -329,16 +329,13 @@ class _TableWriter:
         self.fh.write(data)
 
 
-#: Regular files larger than this are read whole through the pieces (:func:`read_whole`) [bytes].
-WHOLE_BY_PIECES_BYTES = 4 << 20
-
-
 def read_whole(path: str | os.PathLike[str]) -> Table | None:
     """The :class:`~robowalk_pin.io.table.Table` of a large storage or CSV file, read through its pieces.
 
-    The whole-file readers take this path for files over :data:`WHOLE_BY_PIECES_BYTES` (and within their size
-    limit): the same table and the same errors, in 8 bytes a value (a list of Python floats costs ~9 times
-    that) and several times faster. Returns None where this reader does not apply (the caller reads the file
+    The whole-file readers take this path for files over
+    :data:`~robowalk_pin.io.bounded.WHOLE_BY_PIECES_BYTES` (and within their size limit): the same table and
+    the same errors, in 8 bytes a value (a list of Python floats costs ~9 times that) and several times
+    faster. Returns None where this reader does not apply (the caller reads the file
     line by line): a CSV whose time column is not ``time``, old Mac line ends, no data rows.
     """
     stream = open_table_stream(path)
@@ -365,13 +362,7 @@ def read_whole(path: str | os.PathLike[str]) -> Table | None:
 def read_large(path: str | os.PathLike[str]) -> Table | None:
     """A large table read through its pieces (:func:`read_whole`), or None for any other file.
 
-    Large: a regular file over :data:`WHOLE_BY_PIECES_BYTES` and within
-    :data:`~robowalk_pin.io.bounded.TABLE_LIMIT_BYTES`; the whole-file reader reads (or refuses) the others itself.
+    Large: :func:`~robowalk_pin.io.bounded.reads_by_pieces`; the whole-file reader reads (or refuses) the
+    others itself.
     """
-    try:
-        st = Path(path).stat()
-    except OSError:
-        return None
-    if not stat.S_ISREG(st.st_mode) or not WHOLE_BY_PIECES_BYTES < st.st_size <= TABLE_LIMIT_BYTES:
-        return None
-    return read_whole(path)
+    return read_whole(path) if reads_by_pieces(path) else None

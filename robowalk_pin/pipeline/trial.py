@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
-from ..choices import DSP_METHODS, DSP_SPLITS
+from ..choices import DEFAULT_DSP, DSP_METHODS, DSP_SPLITS
 from ..choices import STRATEGIES as _STRATEGIES
 from ..errors import DataWarning, ParameterError
 
@@ -127,7 +127,7 @@ class TrialOptions:
     strategy: str = "paper"
     max_torque: float = 25.0
     dsp_split: str = "transition"
-    dsp: str = "smooth"
+    dsp: str = DEFAULT_DSP
     lowpass: float = 6.0
     speed: float | None = None
     cadence: float | None = None
