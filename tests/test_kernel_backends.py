@@ -156,6 +156,20 @@ def test_help_budget():
     assert not {"numpy", "scipy", "numba", "pinocchio", *HEAVY} & mods
 
 
+@pytest.mark.parametrize("preset", [None, "2"])
+def test_a_command_runs_blas_on_one_thread_unless_told(preset):
+    """``robowalk`` sets OPENBLAS_NUM_THREADS / MKL_NUM_THREADS to 1 before NumPy loads; a user's value stays."""
+    import os
+
+    code = ("import os\nfrom robowalk_pin.cli import main\ntry:\n    main(['--version'])\nexcept SystemExit:\n"
+            "    pass\nimport numpy\nprint(os.environ['OPENBLAS_NUM_THREADS'], os.environ['MKL_NUM_THREADS'])")
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    if preset is not None:
+        env["OPENBLAS_NUM_THREADS"] = preset
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env).stdout
+    assert out.split()[-2:] == [preset or "1", "1"]  # after the version line
+
+
 def test_a_short_comparison_needs_no_numba_nor_plotting():
     mods = set(_imported_after("import robowalk_pin as rw\nh = rw.HumanModel.paper()\n"
                                "rw.compare(h, rw.RoboWalk.paper(), rw.normal_gait(h, cycles=1))"))

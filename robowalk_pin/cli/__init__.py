@@ -317,6 +317,26 @@ def _sigterm_as_interrupt() -> Callable[[], None]:
     return lambda: None
 
 
+#: The BLAS thread-count variables a command sets to 1 unless the user set them (:func:`_single_threaded_blas`).
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _single_threaded_blas() -> None:
+    """Run NumPy's BLAS on one thread in a command, unless the environment says otherwise.
+
+    A command's linear algebra is small (a collocation solve of a few hundred rows, 3×3 and 6×6 blocks), and a
+    batch parallelises over processes. A multi-threaded OpenBLAS only waits on its threads there: on this
+    2-core machine, beside one other busy process, NumPy's import took 0.14 s instead of 0.08 s and
+    ``robowalk id``'s 600-row solve 116 ms instead of 6 ms. Only before NumPy's first import (it reads
+    the variables then); an in-process :func:`main` call after it changes nothing.
+    """
+    import os
+
+    if "numpy" not in sys.modules:
+        for name in BLAS_THREAD_VARIABLES:
+            os.environ.setdefault(name, "1")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``robowalk`` console script; returns the exit code.
 
@@ -329,6 +349,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     from ..errors import RobowalkError, one_line
 
+    _single_threaded_blas()
     words = sys.argv[1:] if argv is None else list(argv)
     named = next((w for w in words if not w.startswith("-")), None)  # the top level's options take no value
     parser = get_parser(named if named in _COMMANDS else None)
