@@ -119,6 +119,18 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: in the last single-support frame before the other heel strikes (0.19 / 0.22 N·m/kg at ~49 % of the
 #: cycle), where the whole body's CoP moves 12–13 mm in 10 ms under 1.2 BW (module docstring of
 #: :mod:`robowalk_pin.motion.normal_gait`); at 1.4 m/s it is the stance hip at ~46 % (0.44 N·m/kg).
+#: Why the planner alone cannot close it with the linear share (2026-12-18, 1.1 m/s): the share falls at 1/T from
+#: heel strike with the foot CoPs at their nominal points, so the whole body's CoP needs a velocity kink there of
+#: (leading heel − trailing CoP)/T ≈ 0.41 m / 0.128 s ≈ 3.2 m/s; a 14-harmonic motion rounds it over ~±3 frames and
+#: the stance foot's CoP carries the rounding (1.2 cm in the last single-support frame under 1.23 BW: 0.19 N·m/kg),
+#: while the share's own fall already costs M_hs/T ≈ 1.6/12.8 ≈ 0.13 N·m/kg per frame. Measured (smooth, max step
+#: at 0.8 / 0.96 / 1.1 m/s): a DSP CoP plan equal to the distribution's nominal one (quadratic in τ) 0.13/0.18/0.20
+#: (min_norm and qp CoP steps then ≤ 1.9 cm); more harmonics on x_p alone (20/28/40) 0.18/0.22/0.43 at 1.1;
+#: ``transition="cop"`` with a C¹ DSP CoP plan 0.16/0.20/0.21, with a share linear but for smoothstep ends (15 % of
+#: the DSP each) 0.14/0.17/0.18 (the share's steeper middle then sets it); pelvis crest at 22–25 % or the CoP end at
+#: 60 % of the foot: 0.24–0.25 at 1.1 and other bands lost. Left: lower the trailing ankle moment at heel strike
+#: (≲ 1.3 N·m/kg at 1.1 m/s) together with a share whose ends are rounded (``python tests/test_normal_gait_bands.py
+#: --where`` prints where each speed's largest steps are).
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
@@ -194,9 +206,30 @@ def test_cop_share_keeps_each_foot_cop_where_the_supports_leave_it(human):
     assert checked >= 3
 
 
-if __name__ == "__main__":  # a quick look: python tests/test_normal_gait_bands.py
+def _largest_steps(human: rw.HumanModel, speed: float, dsp: str = "smooth") -> list[str]:
+    """Per joint: the largest moment step [N·m/kg] inside the trial, its cycle fraction and phases (a diagnosis)."""
+    gait = rw.normal_gait(human, speed=speed, cycles=4)
+    res = rw.inverse_dynamics(human, gait, dsp=dsp)
+    t, hs = gait.time, np.array(gait.events.heel_strike["r"])
+    period = float(np.mean(np.diff(hs)))
+    inner = (t > t[0] + 0.3 * period) & (t < t[-1] - 0.3 * period)
+    steps = np.abs(np.diff(res.joint_torques, axis=0)) / human.total_mass
+    steps[~(inner[:-1] & inner[1:])] = 0.0
+    out = []
+    for j, name in enumerate(COORDINATES[3:]):
+        i = int(np.argmax(steps[:, j]))
+        phases = f"{rw.Phase(res.phase[i]).name}→{rw.Phase(res.phase[i + 1]).name}"
+        out.append(f"{speed} m/s {dsp} {name:<9} {steps[i, j]:.3f} at {((t[i + 1] - hs[0]) / period) % 1:.3f} {phases}")
+    return out
+
+
+if __name__ == "__main__":  # a quick look: python tests/test_normal_gait_bands.py [--where] [methods]
     import sys
 
     h = rw.HumanModel.paper()
-    methods = sys.argv[1:] or ["smooth"]
-    print(_table({(s, d): measure(h, s, d) for d in methods for s in SPEEDS}))
+    args = [a for a in sys.argv[1:] if a != "--where"]
+    methods = args or ["smooth"]
+    if "--where" in sys.argv[1:]:
+        print("\n".join(line for d in methods for s in SPEEDS for line in _largest_steps(h, s, d)))
+    else:
+        print(_table({(s, d): measure(h, s, d) for d in methods for s in SPEEDS}))
