@@ -127,7 +127,13 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: at 0.8 / 0.96 / 1.1 m/s): a DSP CoP plan equal to the distribution's nominal one (quadratic in τ) 0.13/0.18/0.20
 #: (min_norm and qp CoP steps then ≤ 1.9 cm); more harmonics on x_p alone (20/28/40) 0.18/0.22/0.43 at 1.1;
 #: ``transition="cop"`` with a C¹ DSP CoP plan 0.16/0.20/0.21, with a share linear but for smoothstep ends (15 % of
-#: the DSP each) 0.14/0.17/0.18 (the share's steeper middle then sets it); pelvis crest at 22–25 % or the CoP end at
+#: the DSP each) 0.14/0.17/0.18 (the share's steeper middle then sets it); the same share exactly in the distribution
+#: (fixed s(τ), not the CoP's) with its matching plan 0.14/0.22/0.26 (the motion's CoP leads the plan by ~1.5 cm at
+#: heel strike); ``"cop"`` with a DSP plan whose trailing ankle moment falls linearly (ends rounded, planned from
+#: each pass's GRF and ankle) 0.13/0.19/0.18: its ankle falls 0.15 per frame, and the heel-strike frame (0.16–0.18)
+#: and both hips in DSP (0.16) stay; Gaussian instead of Lanczos weights (40 harmonics): 0.14/0.18/0.19 at best,
+#: sharper x_p 0.6; a 4th pelvis-height harmonic (two vertical-force humps either side of double support) 0.17 at
+#: best, with the 1.1 m/s loading-response knee out (25.6–27°); pelvis crest at 22–25 % or the CoP end at
 #: 60 % of the foot: 0.24–0.25 at 1.1 and other bands lost. Left: lower the trailing ankle moment at heel strike
 #: (≲ 1.3 N·m/kg at 1.1 m/s) together with a share whose ends are rounded (``python tests/test_normal_gait_bands.py
 #: --where`` prints where each speed's largest steps are).
