@@ -133,3 +133,15 @@ def test_osim_inverse_dynamics_is_the_same_on_both_tiers(data_dir, monkeypatch):
     b = osim_inverse_dynamics(tree, motion, loads)
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
     assert np.abs(b).max() > 50.0
+
+
+def test_gravity_follows_the_pinocchio_model(data_dir):
+    """A tree's gravity is its Pinocchio model's once there is one (set after the tree was made, as the worn tree's)."""
+    tree = rw.human.OsimTree.from_file(data_dir / "subject01.osim")
+    kin = tree.kinematics
+    q = RNG.uniform(-0.5, 0.5, size=(4, kin.nv))
+    zero = np.zeros_like(q)
+    tree.model.gravity = pin.Motion(np.array([0.0, 0.0, -3.7]), np.zeros(3))  # Mars, along −z
+    np.testing.assert_array_equal(kin.gravity, [0.0, 0.0, -3.7])
+    ours = newton_euler(kin, q, zero, zero)
+    np.testing.assert_allclose(ours, kin.rnea(q, zero, zero), rtol=0, atol=1e-10 * np.abs(ours).max())

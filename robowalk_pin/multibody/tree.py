@@ -175,7 +175,7 @@ class TreeKinematics:
     def _setup(self, parent_dof, R0, p0, revolute, axis, last, joint_parents, frames, inertias, gravity) -> None:
         """The attributes shared by both constructors."""
         self.nv = len(parent_dof)
-        self.gravity = gravity
+        self._gravity = gravity
         self.last_dof = last
         self.parent_dof = parent_dof
         self._R0, self._p0, self._rev, self._axis = R0, p0, revolute, axis
@@ -208,6 +208,13 @@ class TreeKinematics:
         self._sharing = 0
 
     @property
+    def gravity(self) -> np.ndarray:
+        """(3,) gravity [m/s²]: the Pinocchio model's when there is one (it may be changed), else the layout's."""
+        if self._model is not None:
+            return np.array(self._model.gravity.linear, dtype=float)
+        return self._gravity
+
+    @property
     def model(self) -> pin.Model:
         """The Pinocchio model of this tree (built on first use for a tree made by :meth:`from_layout`)."""
         if self._model is None:
@@ -224,7 +231,6 @@ class TreeKinematics:
             raise ModelFileError("<model>", None, "for_model needs a model with the same tree")
         other = copy.copy(self)
         other._model, other._pool, other._last, other._sharing = model, None, None, 0
-        other.gravity = np.array(model.gravity.linear, dtype=float)
         return other
 
     # ------------------------------------------------------------------ frames
