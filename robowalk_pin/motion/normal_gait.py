@@ -80,7 +80,7 @@ import math
 
 import numpy as np
 
-from ..conventions import COORDINATES, rotate
+from ..conventions import COORDINATES
 from ..errors import GaitDataError
 from ..human.model import HumanModel
 from .cubic import hermite, periodic_cubic
@@ -129,8 +129,13 @@ class GaitPlan:
 
 
 def _rot(beta, x: float, z: float):
-    """The vector (x, z) turned by pitch β about +y (:func:`~robowalk_pin.conventions.rotate`), as (x', z')."""
-    return np.moveaxis(rotate(beta, (x, z)), -1, 0)
+    """The vector (x, z) turned by pitch β about +y (:func:`~robowalk_pin.conventions.rotate`), as (x', z').
+
+    ``(x cos β + z sin β, −x sin β + z cos β)``, written out (the same operations as ``rotate``; the planner's
+    bisections call it hundreds of times).
+    """
+    c, s = np.cos(beta), np.sin(beta)
+    return np.array([c * x + s * z, -s * x + c * z])
 
 
 class _Geometry:
@@ -324,7 +329,7 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], 
         xp = _lipm_com(phi, drive, stride, period, height, human.gravity) - offset
         hz = _pelvis_height(phi, xp + ox, stride / period, step, g, plan)
         q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, knee, step, period, plan)
-        com = np.array([human.com(qi)[0] for qi in q])
+        com = human.tree.state(q).com()[0]  # all samples at once (multibody.tree; = pin.centerOfMass to 1e-12)
         offset = com[:, 0] - xp
         height = com[:, 2]
         drive = drive + plan.cop_gain * (cop - _whole_body_cop(human, q, stride / period, period, harmonics))

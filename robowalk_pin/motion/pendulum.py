@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from ..human.model import HumanModel
 
@@ -98,17 +97,21 @@ def _cyclic_tridiagonal(off: float, diag: np.ndarray, rhs: np.ndarray) -> np.nda
     u[0], u[-1] = gamma, off
     rhs2 = np.stack([np.asarray(rhs, dtype=float), u], axis=1)
     # Thomas algorithm for both right-hand sides at once (sub- and super-diagonal both ``off``)
-    c = np.empty(n)
-    y = np.empty((n, 2))
-    c[0] = off / d[0]
-    y[0] = rhs2[0] / d[0]
+    # (on Python floats: a NumPy scalar per element costs several times more in this sequential loop)
+    dl, r0, r1 = d.tolist(), rhs2[:, 0].tolist(), rhs2[:, 1].tolist()
+    c = [0.0] * n
+    y0, y1 = [0.0] * n, [0.0] * n
+    c[0] = off / dl[0]
+    y0[0], y1[0] = r0[0] / dl[0], r1[0] / dl[0]
     for i in range(1, n):
-        m = d[i] - off * c[i - 1]
+        m = dl[i] - off * c[i - 1]
         c[i] = off / m
-        y[i] = (rhs2[i] - off * y[i - 1]) / m
+        y0[i] = (r0[i] - off * y0[i - 1]) / m
+        y1[i] = (r1[i] - off * y1[i - 1]) / m
     for i in range(n - 2, -1, -1):
-        y[i] -= c[i] * y[i + 1]
-    yv, zv = y[:, 0], y[:, 1]
+        y0[i] -= c[i] * y0[i + 1]
+        y1[i] -= c[i] * y1[i + 1]
+    yv, zv = np.array(y0), np.array(y1)
     factor = (yv[0] + off / gamma * yv[-1]) / (1.0 + zv[0] + off / gamma * zv[-1])
     return yv - factor * zv
 
@@ -133,5 +136,5 @@ def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: floa
     v = np.fft.irfft(w[:, None] * Q, n=n, axis=0)
     a = np.fft.irfft((w**2)[:, None] * Q, n=n, axis=0)
     v[:, 0] += speed
-    b = np.array([pin.rnea(human.model, human.data, q[i], v[i], a[i])[:3] for i in range(n)])
+    b = human.tree.rnea(q, v, a)[:, :3]  # Pinocchio's RNEA for all samples in one call
     return q[:, 0] - (b[:, 2] + q[:, 1] * b[:, 0]) / b[:, 1]
