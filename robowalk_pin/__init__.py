@@ -90,13 +90,14 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
         prepare_gait,
     )
     from .multibody import TreeKinematics, load_pinocchio_model, validate_urdf
-    from .pipeline import design_search
+    from .pipeline import compare_long_file, design_search
     from .report import plot_motor_check
     from .verification import newton_residuals
     from .viewer import show
 
 #: Public name → the module it is taken from (imported at first use, :mod:`robowalk_pin._lazy`).
 _EXPORTS = {
+    "compare_long_file": ".pipeline",
     "design_search": ".pipeline",
     "show": ".viewer",
     "COORDINATES": ".conventions",
@@ -265,6 +266,7 @@ __all__ = [
     # report
     "plot_motor_check",
     # pipeline
+    "compare_long_file",
     "design_search",
     # viewer
     "show",

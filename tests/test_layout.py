@@ -194,7 +194,8 @@ TreeKinematics __version__""".split()
 
 def test_the_public_api_keeps_every_name():
     assert len(PUBLIC_BEFORE) == 76
-    assert set(rw.__all__) == set(PUBLIC_BEFORE) | {"MissingDependencyError", "design_search", "show"}
+    added = {"MissingDependencyError", "compare_long_file", "design_search", "show"}
+    assert set(rw.__all__) == set(PUBLIC_BEFORE) | added
     assert len(rw.__all__) == len(set(rw.__all__))
     for name in rw.__all__:
         assert getattr(rw, name) is not None, name

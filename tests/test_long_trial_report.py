@@ -127,6 +127,32 @@ def test_workers_write_the_same_report(trial_file, tmp_path):
     assert len(summaries[1]["streamed"]["peak_rss_MiB"]["workers"]) == 2
 
 
+def test_compare_long_file_is_the_commands_streamed_path(trial_file, tmp_path, monkeypatch):
+    """``rw.compare_long_file``: the streamed report of ``robowalk compare LONG.mot``, written whole into ``out``;
+    a file this path does not stream, or an unknown option, is refused with one line before anything is written."""
+    from robowalk_pin.errors import ParameterError
+
+    monkeypatch.setattr(trial, "STREAM_FRAMES", 5000)
+    done = []
+    summary = rw.compare_long_file(trial_file, tmp_path / "api", workers=0, support=0.25,
+                                   progress=lambda a, b: done.append((a, b)))
+    reference, _ = run_long_comparison(trial.TrialOptions(support=0.25), trial_file, tmp_path / "direct", workers=0)
+    assert done and done[-1] == (10_000, 10_000)
+    stored = json.loads((tmp_path / "api" / "summary.json").read_text())
+    assert stored["support_fraction"] == 0.25 and stored["frames"] == 10_000 and stored["streamed"]
+    for name in TABLES:
+        assert np.array_equal(_table(tmp_path / "api" / name), _table(tmp_path / "direct" / name), equal_nan=True)
+    skip = {"summary.streamed", "summary.wall_time_s"}
+    _close(reference, summary, rel=0, floor=0, skip=skip)
+    _close(summary, stored, rel=0, floor=0, skip=skip)
+    with pytest.raises(ParameterError, match="not an option"):
+        rw.compare_long_file(trial_file, tmp_path / "bad", suport=0.25)
+    monkeypatch.setattr(trial, "STREAM_FRAMES", 10**9)
+    with pytest.raises(ParameterError, match="not a long trial"):
+        rw.compare_long_file(trial_file, tmp_path / "short")
+    assert not (tmp_path / "bad").exists() and not (tmp_path / "short").exists()
+
+
 def test_summary_fold_is_the_summary_of_the_whole_result():
     """Chunks of 700 frames folded give compare_long's summary (the same chunks, in memory) to round-off."""
     human, exo = rw.HumanModel.paper(), rw.RoboWalk.paper()

@@ -20,6 +20,7 @@ if TYPE_CHECKING:  # the plain imports, for type checkers; at run time the names
     )
     from .design import DEFAULT_MAX_EVALS, DesignResult, design_search
     from .inverse_run import InverseDynamicsRun, plates_window, reference_differences, run_inverse_dynamics
+    from .long_trial import compare_long_file
     from .trial import (
         FORMULATION_TOLERANCE,
         LOOP_TOLERANCE_M,
@@ -52,6 +53,7 @@ _EXPORTS = {
     "trial_names": ".batch_trial",
     "trial_options": ".batch_trial",
     "InverseDynamicsRun": ".inverse_run",
+    "compare_long_file": ".long_trial",
     "plates_window": ".inverse_run",
     "reference_differences": ".inverse_run",
     "run_inverse_dynamics": ".inverse_run",
@@ -81,6 +83,7 @@ __all__ = [
     "STREAM_FRAMES",
     "TRIAL_SUFFIXES",
     "TrialOptions",
+    "compare_long_file",
     "dask_executor",
     "design_search",
     "find_trials",

@@ -48,7 +48,7 @@ import numpy as np
 from ..errors import DataWarning
 from .stream_run import Runner, default_workers, prepared_trial, store, usage, windows, worker
 
-__all__ = ["CHUNK_FRAMES", "PAD_S", "long_trial_stream", "run_long_comparison"]
+__all__ = ["CHUNK_FRAMES", "PAD_S", "compare_long_file", "long_trial_stream", "run_long_comparison"]
 
 #: Frames of one compared chunk (without its padding).
 CHUNK_FRAMES = 5000
@@ -80,6 +80,54 @@ def long_trial_stream(options, gait: str | os.PathLike[str] | None):
         if not coordinate_map(stream, degrees=True).has_base:
             return None
     return stream
+
+
+def compare_long_file(gait: str | os.PathLike[str], out: str | os.PathLike[str], *,
+                      progress: Callable[[int, int], None] | None = None, workers: int | None = None,
+                      per_kg: bool = False, **options) -> dict:
+    """``robowalk compare LONG.mot --out OUT`` as a function: a long trial compared in memory that does not grow.
+
+    The API twin of the command's streamed path (:func:`run_long_comparison`): the gait file is read, prepared
+    and compared chunk by chunk, and the report (``summary.json``, the tables; no figures) is written whole into
+    ``out`` (:func:`~robowalk_pin.io.report_dir.replace_report`: nothing half-written on failure). Where
+    :func:`robowalk_pin.compare_long` returns the whole result (~2 KB a frame), this returns only the summary.
+
+    Args:
+        gait: a ``.mot``/``.sto``/``.csv`` gait file of more than
+            :data:`~robowalk_pin.pipeline.trial.STREAM_FRAMES` frames with its pelvis translation.
+        out: the report folder (replaced whole, as the command does).
+        progress: called as ``progress(frames_done, frames_total)`` after each compared chunk.
+        workers: worker processes (0: this process; default as the command).
+        per_kg: ``strides.csv`` per kg and % body weight.
+        **options: :class:`~robowalk_pin.pipeline.trial.TrialOptions` fields (``model``, ``device``, ``support``,
+            ``dsp``, ``filter``, …; not ``grf``: a trial with plates is not streamed).
+
+    Returns:
+        The summary written to ``summary.json``.
+
+    Raises:
+        ParameterError: an unknown or invalid option, or a file this path does not stream (short, with plates,
+            or without its pelvis translation: :func:`robowalk_pin.compare` takes it whole).
+        RobowalkError: the file, the model or a frame of the trial cannot be used.
+    """
+    from ..errors import ParameterError
+    from ..io.report_dir import replace_report
+    from .trial import STREAM_FRAMES, TrialOptions
+
+    unknown = sorted(set(options) - set(TrialOptions.fields()))
+    if unknown:
+        names = ", ".join(TrialOptions.fields())
+        raise ParameterError(unknown[0], f"not an option of the comparison (options: {names})")
+    trial = TrialOptions.from_mapping(options)
+    stream = long_trial_stream(trial, gait)
+    if stream is None:
+        raise ParameterError("gait", f"{gait}: not a long trial this path streams (a file of more than "
+                                     f"{STREAM_FRAMES} frames with the pelvis translation, no force plates); "
+                                     "compare it whole with robowalk_pin.compare or robowalk compare")
+    with replace_report(out, "compare") as staging:
+        summary, _ = run_long_comparison(trial, gait, staging, stream=stream, progress=progress, workers=workers,
+                                         per_kg=per_kg)
+    return summary
 
 
 # ----------------------------------------------------------------------------- the work of a worker
