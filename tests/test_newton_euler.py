@@ -2,7 +2,8 @@
 
 Two formulations of the same equations: Pinocchio's recursive Newton–Euler in C++, one configuration per call
 (``pin.rnea`` with external forces), and ours over all frames at once from the trajectory kinematics. They
-are compared on every stored OpenSim model in random states with random wrenches on several bodies, and on the
+are compared on every stored OpenSim model and the synthetic ones (every joint type and function the 3-D model
+supports, welded bodies, a coupled knee) in random states with random wrenches on several bodies, and on the
 real trials through ``osim_inverse_dynamics`` on both kernel tiers. The tree an :class:`OsimTree` builds without
 Pinocchio (``TreeKinematics.from_layout``) is compared with the one read back from the Pinocchio model.
 """
@@ -25,10 +26,18 @@ MODELS = {
 }
 
 
-@pytest.fixture(scope="module", params=sorted(MODELS))
-def tree(request, data_dir):
-    folder, name = MODELS[request.param]
-    return rw.human.OsimTree.from_file(data_dir.parent / folder / name)
+@pytest.fixture(scope="module", params=[*sorted(MODELS), "synthetic", "coupled_knee"])
+def tree(request, data_dir, tmp_path_factory):
+    """Both stored models, and the synthetic ones of every joint type and function (tests/synthetic_osim.py)."""
+    if request.param in MODELS:
+        folder, name = MODELS[request.param]
+        return rw.human.OsimTree.from_file(data_dir.parent / folder / name)
+    import synthetic_osim
+
+    xml = synthetic_osim.model_xml() if request.param == "synthetic" else synthetic_osim.coupled_knee_xml()
+    path = tmp_path_factory.mktemp("osim") / f"{request.param}.osim"
+    path.write_text(xml.replace("<locked>true", "<locked>false"))
+    return rw.human.OsimTree.from_file(path)
 
 
 def _pinocchio_rnea(model: pin.Model, q, v, a, loads: dict[int, np.ndarray]) -> np.ndarray:
