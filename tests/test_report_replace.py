@@ -166,6 +166,25 @@ def test_a_swap_killed_between_its_two_renames_is_undone_by_the_next_writer(tmp_
     assert not old.exists() and not stale.exists() and (foreign / "data.txt").exists()
 
 
+def test_a_staging_folder_killed_while_being_marked_is_removed_by_the_next_writer(tmp_path):
+    """A writer killed inside the atomic write of its staging folder's marker leaves only the marker's temporary
+    file there (seen once in a SIGKILL'd batch): the next writer removes that folder; one with anything else stays."""
+    from robowalk_pin.io.report_dir import MARKER, recover_report_dir
+
+    out = tmp_path / "D"
+    half = tmp_path / f".D{STAGING_INFIX}77-abc"
+    half.mkdir()
+    (half / f".{MARKER}.k3j2h1.tmp").write_text('{"comm')
+    empty = tmp_path / f".D{STAGING_INFIX}78-abd"
+    empty.mkdir()
+    other = tmp_path / f".D{STAGING_INFIX}79-abe"
+    other.mkdir()
+    (other / f".{MARKER}.x.tmp").write_text("")
+    (other / "data.csv").write_text("1")  # not only the marker's temporary file: not ours to remove
+    recover_report_dir(out)
+    assert not half.exists() and not empty.exists() and (other / "data.csv").exists()
+
+
 def test_the_two_rename_swap_where_there_is_no_directory_exchange(tmp_path, monkeypatch):
     from robowalk_pin.io import report_dir
 

@@ -247,7 +247,8 @@ def _exchange(a: Path, b: Path) -> bool:
 def recover_report_dir(path: str | os.PathLike[str]) -> None:
     """Finish or undo a swap a killed writer left half done, and remove its staging folders.
 
-    Only folders named after ``path`` with the staging/old infixes *and* a robowalk marker are touched.
+    Only folders named after ``path`` with the staging/old infixes *and* a robowalk marker are touched (or a
+    staging folder that is empty or holds only its marker's temporary file: a writer killed while marking it).
     When ``path`` is missing and an old report is beside it (killed between the two renames of the
     fallback swap), the old report is put back.
     """
@@ -260,8 +261,15 @@ def recover_report_dir(path: str | os.PathLike[str]) -> None:
         os.rename(olds[-1], out)
         olds = olds[:-1]
     for p in out.parent.iterdir():
-        if (p.name.startswith(prefix_new) or p in olds) and p.is_dir() and (is_report_dir(p) or not any(p.iterdir())):
+        if (p.name.startswith(prefix_new) or p in olds) and p.is_dir() and (is_report_dir(p) or _unmarked_staging(p)):
             shutil.rmtree(p, ignore_errors=True)
+
+
+def _unmarked_staging(folder: Path) -> bool:
+    """True if ``folder`` is empty or holds only the temporary file of its marker (killed while being marked)."""
+    marker_tmp = f"{MARKER}."
+    return all(f.name.startswith(f".{marker_tmp}") and f.name.endswith(".tmp") and f.is_file()
+               for f in folder.iterdir())
 
 
 #: Reports of at least this many bytes are hashed by a thread pool (:func:`write_manifest`).
