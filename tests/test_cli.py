@@ -199,3 +199,33 @@ def test_the_parser_of_one_subcommand_parses_as_the_whole_parser(argv):
     assert tuple(whole._subparsers._group_actions[0].choices) == _COMMANDS
     command = next(w for w in argv if not w.startswith("-"))
     assert vars(get_parser(command).parse_args(argv)) == vars(whole.parse_args(argv))
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_an_interrupt_that_surfaces_as_another_exception_exits_130(sig):
+    """A signal that lands in a C extension's import can fail it with an ImportError, the KeyboardInterrupt lost:
+    the command still reports an interruption (exit 130), not an internal error (3)."""
+    import subprocess
+    import sys
+
+    code = f"""
+import os, signal, sys, time
+import robowalk_pin.cli as cli
+
+def interrupted_import(args):
+    try:
+        os.kill(os.getpid(), signal.{sig})
+        time.sleep(5)
+    except KeyboardInterrupt:
+        pass
+    raise ImportError("initialization of an_extension raised unreported exception")
+
+cli.__dict__["_cmd_id"] = interrupted_import
+sys.exit(cli.main(["id", "m.osim", "walk.mot"]))
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.strip().endswith("robowalk id: interrupted")
+    plain = code.replace(f"os.kill(os.getpid(), signal.{sig})", "pass").replace("time.sleep(5)", "pass")
+    done = subprocess.run([sys.executable, "-c", plain], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 3 and "internal error" in done.stderr  # without a signal it is an internal error

@@ -302,19 +302,47 @@ _COMPUTING = ("compare", "motor", "play", "id", "verify", "batch", "design")
 def _sigterm_as_interrupt() -> Callable[[], None]:
     """Make SIGTERM raise KeyboardInterrupt in the main thread (cleanup then runs as for Ctrl-C).
 
+    SIGINT keeps raising KeyboardInterrupt; both also record that they came (:func:`_after_interrupt`). Only
+    signals whose handler is still Python's default are taken over.
+
     Returns:
-        A function that restores the previous handler.
+        A function that restores the previous handlers.
     """
     import signal
     import threading
 
     def _stop(signum, frame):
+        _SIGNALLED["stop"] = True
         raise KeyboardInterrupt
 
-    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
-        signal.signal(signal.SIGTERM, _stop)
-        return lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    return lambda: None
+    _SIGNALLED["stop"] = False
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    installed = []
+    for sig, default in ((signal.SIGTERM, signal.SIG_DFL), (signal.SIGINT, signal.default_int_handler)):
+        if signal.getsignal(sig) == default:
+            signal.signal(sig, _stop)
+            installed.append((sig, default))
+    return lambda: [signal.signal(sig, default) for sig, default in installed] and None
+
+
+#: Whether a SIGTERM or SIGINT reached the running command (:func:`_sigterm_as_interrupt`).
+_SIGNALLED = {"stop": False}
+
+
+def _after_interrupt(exc: BaseException) -> bool:
+    """True if ``exc`` comes of an interrupt: a signal reached the command, or a KeyboardInterrupt is in its chain.
+
+    A C extension's import interrupted by the signal may raise an ImportError or SystemError instead of the
+    KeyboardInterrupt (a pending interrupt fails its module initialisation); that is an interruption (exit 130),
+    not an internal error.
+    """
+    seen = exc
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return _SIGNALLED["stop"]
 
 
 #: The BLAS thread-count variables a command sets to 1 unless the user set them (:func:`_single_threaded_blas`).
@@ -347,8 +375,6 @@ def main(argv: list[str] | None = None) -> int:
     130, and so does SIGTERM (it stops like Ctrl-C, so a half-written report is removed and the previous one stays:
     ``io.report_dir.replace_report``). A second writer of a busy ``--out`` is refused with one line (exit 2).
     """
-    from ..errors import RobowalkError, one_line
-
     _single_threaded_blas()
     words = sys.argv[1:] if argv is None else list(argv)
     named = next((w for w in words if not w.startswith("-")), None)  # the top level's options take no value
@@ -379,30 +405,36 @@ def main(argv: list[str] | None = None) -> int:
             print(f"robowalk {args.command}: --strict: {len(shown)} warning(s) on the input: exit 1", file=sys.stderr)
             return EXIT_CHECK_FAILED
         return code
-    except RobowalkError as exc:
+    except KeyboardInterrupt:
+        print(f"robowalk {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - mapped to one line and an exit code below
         if args.debug:  # the traceback, then the documented exit code
             traceback.print_exc()
+        if _after_interrupt(exc):
+            print(f"robowalk {args.command}: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        return _exit_for(args, exc)
+    finally:
+        restore()
+        guard.__exit__(None, None, None)
+
+
+def _exit_for(args, exc: Exception) -> int:
+    """The one line and exit code of an exception of a command (:func:`main`'s docstring)."""
+    from ..errors import RobowalkError, one_line
+
+    if isinstance(exc, RobowalkError):
         print(f"robowalk {args.command}: error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as exc:  # a path the user gave cannot be read or written
-        if args.debug:  # the traceback, then the documented exit code
-            traceback.print_exc()
+    if isinstance(exc, OSError):  # a path the user gave cannot be read or written
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"robowalk {args.command}: error: {where}{' '.join(str(exc.strerror or exc).split())}",
               file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f"robowalk {args.command}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Exception as exc:  # noqa: BLE001 - one line for users; the traceback with --debug
-        if args.debug:  # the traceback, then the documented exit code
-            traceback.print_exc()
-        print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
-              file=sys.stderr)
-        return EXIT_INTERNAL
-    finally:
-        restore()
-        guard.__exit__(None, None, None)
+    print(f"robowalk {args.command}: internal error: {one_line(exc)} (rerun with --debug for the traceback)",
+          file=sys.stderr)
+    return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover
