@@ -129,11 +129,7 @@ class GaitPlan:
 
 
 def _rot(beta, x: float, z: float):
-    """The vector (x, z) turned by pitch β about +y (:func:`~robowalk_pin.conventions.rotate`), as (x', z').
-
-    ``(x cos β + z sin β, −x sin β + z cos β)``, written out (the same operations as ``rotate``; the planner's
-    bisections call it hundreds of times).
-    """
+    """(x, z) turned by pitch β about +y, as (x', z'): :func:`~robowalk_pin.conventions.rotate` written out."""
     c, s = np.cos(beta), np.sin(beta)
     return np.array([c * x + s * z, -s * x + c * z])
 
