@@ -326,8 +326,7 @@ def _cycle(human: HumanModel, step: float, period: float, plan: type[GaitPlan], 
         hz = _pelvis_height(phi, xp + ox, stride / period, step, g, plan)
         q, reach = _assemble(g, phi, xp, hz, theta, ox, oz, knee, step, period, plan)
         com = human.tree.state(q).com()[0]  # all samples at once (multibody.tree; = pin.centerOfMass to 1e-12)
-        offset = com[:, 0] - xp
-        height = com[:, 2]
+        offset, height = com[:, 0] - xp, com[:, 2]
         drive = drive + plan.cop_gain * (cop - _whole_body_cop(human, q, stride / period, period, harmonics))
     return q, reach, stride / period
 
