@@ -237,6 +237,12 @@ def test_closure_different_model(human, long_legs):
     assert np.abs(low_r[contact[:, 0]]).max() > 0.02
 
 
+@pytest.mark.parametrize("speed", [1.4, 1.5])
+def test_fast_walking_is_closed(human, speed):
+    """The speed schedules (Alexander's cadence, capped pelvis excursion, more swing lift) keep fast gaits closed."""
+    _assert_closed(_closure(human, rw.normal_gait(human, speed=speed)))
+
+
 def test_long_step_is_closed_or_rejected(human):
     try:
         g = rw.normal_gait(human, step_length=0.95, cadence=100.0)

@@ -137,10 +137,17 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: 60 % of the foot: 0.24–0.25 at 1.1 and other bands lost. Left: lower the trailing ankle moment at heel strike
 #: (≲ 1.3 N·m/kg at 1.1 m/s) together with a share whose ends are rounded (``python tests/test_normal_gait_bands.py
 #: --where`` prints where each speed's largest steps are).
+#: 1.4 m/s (2026-12-18, :mod:`robowalk_pin.motion.speed_schedule`: Alexander's cadence, the pelvis excursion capped at
+#: the 1.1 m/s plan's peak vertical acceleration): ankle 1.83 → 1.69, second GRF peak 1.41 → 1.29 BW, CoP step
+#: 2.06 → 1.93 cm are inside. Still outside: the knee in loading response (29.7°: the long step keeps the stance leg
+#: crouched; cadence ≥ 145 or a pelvis crest at 27 % and 61 % stance bring it to 24–26° but take the early knee
+#: extensor moment under 0.2) and the early hip extensor (1.74 N·m/kg, ~insensitive to cadence, excursion, crest,
+#: CoP plan, stance fraction, pelvis tilt: it is the whole body's angular-momentum rate about the CoM after the other
+#: toe off, −1.6 N·m/kg, −1.2 of it from the swing shank and foot accelerating forward at ~30 m/s²; only a reversed
+#: trunk oscillation lowered it, to 1.41 at −2°, which no source supports).
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
-    (1.4, "ankle_pf_peak"), (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "grf_peak2"),
-    (1.4, "max_dtau"), (1.4, "max_dcop_cm"), (1.4, "dsp_dtau"), (1.4, "dsp_dcop_cm"),
+    (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "max_dtau"), (1.4, "dsp_dtau"),
 }
 #: (speed, method) whose double support still steps by more than the continuity bands (strict xfails).
 KNOWN_JUMPY = {(1.1, "min_norm"), (1.4, "min_norm"), (1.1, "qp"), (1.4, "qp")}

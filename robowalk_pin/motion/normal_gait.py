@@ -47,7 +47,8 @@ gets the joint angles by inverse kinematics of each leg:
 * **Trunk**: 0.5° forward lean with ±0.75° oscillation (Perry: erect trunk).
 * **Speed only**: given the speed alone, cadence and step keep the default walk ratio step/cadence
   (constant across speeds: Y. Sekiya, H. Nagasaki, *Gait Posture* 7 (1998) 225–227), so
-  cadence = √(60 v · 105 / 0.55) steps/min.
+  cadence = √(60 v · 105 / 0.55) steps/min, up to 1.1 m/s; above it the cadence moves to Alexander's
+  (1984) stride–speed relation and the pelvis excursion is capped (:mod:`~robowalk_pin.motion.speed_schedule`).
 
 Speed, cadence and step length are linked by speed = step length × cadence / 60; give any two.
 Every signal is finally represented by its Fourier series up to ``harmonics`` with Lanczos σ-factors
@@ -69,9 +70,8 @@ body's CoP moves 12–13 mm in that frame under 1.2 BW. The linear share needs t
 passes leave a spread corner and ±8 mm ringing just before it. Delaying or smoothing the planned corner moves
 the step into double support (the foot CoPs must then shift to balance the base); ``transition="cop"``
 (:func:`~robowalk_pin.dynamics.inverse.inverse_dynamics`) removes that shift (CoP steps < 1 cm) but not this
-single-support step. At 1.4 m/s (0.85 m legs, long steps) the stance knee stays flexed (32° in loading
-response), ankle peak 1.83 N·m/kg, early hip extensor 1.76 N·m/kg, second GRF peak 1.41 BW, and the stance
-hip steps 0.44 N·m/kg at 46 % (the swing leg's upper harmonics, σ^0.3). The ankle is dorsiflexed at toe off.
+single-support step. At 1.4 m/s the loading-response knee and the early hip extensor moment are still outside
+(:mod:`~robowalk_pin.motion.speed_schedule`). The ankle is dorsiflexed at toe off.
 """
 
 from __future__ import annotations
@@ -87,6 +87,7 @@ from .cubic import hermite, periodic_cubic
 from .gait import Gait
 from .pendulum import _cop_plan, _Fourier, _lipm_com, _whole_body_cop
 from .phases import GaitEvents
+from .speed_schedule import resolve_walk, scheduled_plan, walk_ratio_of
 
 __all__ = [
     "normal_gait", "GaitPlan", "STANCE_FRACTION", "DEFAULT_CADENCE", "DEFAULT_STEP",
@@ -115,6 +116,7 @@ class GaitPlan:
     height_peak = 0.29  # cycle fraction of the highest pelvis (just before mid single support, module docstring)
     excursion_at_07 = 0.027  # vertical CoM excursion [m] at 0.7 m/s, and its rise per m/s (Orendurff 2004)
     excursion_slope = 0.023
+    excursion_scale = 1.0  # factor on that excursion (speed_schedule: < 1 above 1.1 m/s)
     height_shape = 0.0
     cop_start = 0.30  # CoP at the start of single support, fraction of the foot length from the heel
     cop_end = 0.70  # ... at its end (push-off over the forefoot)
@@ -220,7 +222,7 @@ def _pelvis_height(phi: np.ndarray, hx: np.ndarray, speed: float, step: float, g
     ``knee_mid_stance`` at the peak (:func:`_within_reach` then keeps every heel-down leg in reach).
     """
     legs = (g.thigh + g.shank) / 0.9
-    excursion = legs * (plan.excursion_at_07 + plan.excursion_slope * (speed - 0.7))
+    excursion = legs * (plan.excursion_at_07 + plan.excursion_slope * (speed - 0.7)) * plan.excursion_scale
     u = 4 * math.pi * (phi - plan.height_peak)
     shape = np.cos(u) + plan.height_shape * np.cos(2 * u)
     wave = excursion * shape / np.ptp(shape)
@@ -417,34 +419,6 @@ def _model_key(human: HumanModel) -> bytes:
     return b"".join(np.ascontiguousarray(x).tobytes() for x in parts) + plan
 
 
-def _resolve(speed, cadence, step_length) -> tuple[float, float, float]:
-    given = sum(v is not None for v in (speed, cadence, step_length))
-    if given == 0:
-        cadence, step_length = DEFAULT_CADENCE, DEFAULT_STEP
-    elif given == 1:
-        if speed is not None:  # the walk ratio step/cadence stays constant across speeds (Sekiya & Nagasaki)
-            cadence = math.sqrt(60.0 * speed * DEFAULT_CADENCE / DEFAULT_STEP)
-        elif cadence is None:
-            cadence = DEFAULT_CADENCE
-        if step_length is None and speed is None:
-            step_length = DEFAULT_STEP
-    if speed is None:
-        speed = step_length * cadence / 60.0
-    elif cadence is None:
-        cadence = 60.0 * speed / step_length
-    elif step_length is None:
-        step_length = 60.0 * speed / cadence
-    elif abs(speed - step_length * cadence / 60.0) > 0.01 * speed:
-        raise GaitDataError(
-            f"speed {speed} m/s, cadence {cadence} steps/min and step length {step_length} m are inconsistent "
-            f"(speed = step length × cadence / 60 = {step_length * cadence / 60:.3f} m/s); give any two")
-    for name, val, lo, hi in (("speed", speed, 0.3, 2.5), ("cadence", cadence, 60.0, 160.0),
-                              ("step_length", step_length, 0.3, 1.0)):
-        if not (lo <= val <= hi):
-            raise GaitDataError(f"{name} = {val:.4g} is outside the walking range [{lo}, {hi}] of the generator")
-    return float(speed), float(cadence), float(step_length)
-
-
 def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, cadence: float | None = None,
                 step_length: float | None = None, cycles: int = 4, rate_hz: float = 100.0,
                 harmonics: int = 14) -> Gait:
@@ -470,16 +444,19 @@ def normal_gait(human: HumanModel | None = None, *, speed: float | None = None, 
             model's legs cannot reach.
     """
     human = human or HumanModel.paper()
-    speed, cadence, step_length = _resolve(speed, cadence, step_length)
+    g = _Geometry(human)
+    speed, cadence, step_length = resolve_walk(speed, cadence, step_length, g.thigh + g.shank - float(g.heel[1]),
+                                               DEFAULT_CADENCE, DEFAULT_STEP)
+    plan = scheduled_plan(GaitPlan, speed, cadence, walk_ratio_of(DEFAULT_CADENCE, DEFAULT_STEP))
     if not (1 <= int(cycles) <= 1000) or not (10.0 <= rate_hz <= 10000.0) or not (1 <= harmonics <= 40):
         raise GaitDataError("cycles must be in [1, 1000], rate_hz in [10, 10000], harmonics in [1, 40]")
     cycles = int(cycles)
     period = 120.0 / cadence  # one stride = two steps [s]
-    key = (_model_key(human), step_length, period, harmonics)
+    key = (_model_key(human), step_length, period, harmonics, plan.excursion_scale, plan.swing_lift)
     if key not in _CYCLES:  # the plan takes ~1 s (CoP passes); a trial asks for the same one many times
         if len(_CYCLES) >= 16:
             _CYCLES.pop(next(iter(_CYCLES)))
-        _CYCLES[key] = _cycle(human, step_length, period, GaitPlan, harmonics)
+        _CYCLES[key] = _cycle(human, step_length, period, plan, harmonics)
     q_cyc, reach, vel = _CYCLES[key]
     q_cyc, reach = q_cyc.copy(), reach.copy()
     q_cyc[:, 0] -= vel * period * np.arange(_SAMPLES) / _SAMPLES  # periodic part of x_p
