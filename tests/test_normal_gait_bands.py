@@ -118,7 +118,8 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: The largest joint-moment step at 0.96 and 1.1 m/s is not in double support: it is the stance ankle's
 #: in the last single-support frame before the other heel strikes (0.19 / 0.22 N·m/kg at ~49 % of the
 #: cycle), where the whole body's CoP moves 12–13 mm in 10 ms under 1.2 BW (module docstring of
-#: :mod:`robowalk_pin.motion.normal_gait`); at 1.4 m/s it is the stance hip at ~46 % (0.44 N·m/kg).
+#: :mod:`robowalk_pin.motion.normal_gait`); at 1.4 m/s it is the stance hip at ~47 % (0.30 N·m/kg; 0.44 before the
+#: speed schedules).
 #: Why the planner alone cannot close it with the linear share (2026-12-18, 1.1 m/s): the share falls at 1/T from
 #: heel strike with the foot CoPs at their nominal points, so the whole body's CoP needs a velocity kink there of
 #: (leading heel − trailing CoP)/T ≈ 0.41 m / 0.128 s ≈ 3.2 m/s; a 14-harmonic motion rounds it over ~±3 frames and
