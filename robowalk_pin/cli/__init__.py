@@ -323,7 +323,12 @@ def _sigterm_as_interrupt() -> Callable[[], None]:
         if signal.getsignal(sig) == default:
             signal.signal(sig, _stop)
             installed.append((sig, default))
-    return lambda: [signal.signal(sig, default) for sig, default in installed] and None
+
+    def restore() -> None:
+        for sig, default in installed:
+            signal.signal(sig, default)
+
+    return restore
 
 
 #: Whether a SIGTERM or SIGINT reached the running command (:func:`_sigterm_as_interrupt`).
@@ -354,9 +359,9 @@ def _single_threaded_blas() -> None:
 
     A command's linear algebra is small (a collocation solve of a few hundred rows, 3×3 and 6×6 blocks), and a
     batch parallelises over processes. A multi-threaded OpenBLAS only waits on its threads there: on this
-    2-core machine, beside one other busy process, NumPy's import took 0.14 s instead of 0.08 s and
-    ``robowalk id``'s 600-row solve 116 ms instead of 6 ms. Only before NumPy's first import (it reads
-    the variables then); an in-process :func:`main` call after it changes nothing.
+    2-core machine, beside one other busy process, NumPy's import took 0.14 s instead of 0.08 s and the first
+    151-row solve of ``robowalk id`` (its spline derivatives) 40–50 ms instead of 0.7 ms. Only before NumPy's
+    first import (it reads the variables then); an in-process :func:`main` call after it changes nothing.
     """
     import os
 
