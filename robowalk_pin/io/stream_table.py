@@ -31,7 +31,6 @@ import numpy as np
 
 from ..errors import DataFileError
 from .atomic import atomic_open
-from .bounded import reads_by_pieces
 from .table import Table, _check_time, _in_degrees, _parse_row
 from .table_header import (
     CSV_SUFFIXES,
@@ -44,7 +43,7 @@ from .table_header import (
 )
 
 __all__ = ["PIECE_LINES", "Piece", "TableStream", "check_piece_time", "open_table_stream",
-           "parse_piece", "read_large", "read_whole", "table_writer"]
+           "parse_piece", "read_whole", "table_writer"]
 
 #: Lines per piece of :meth:`TableStream.pieces`.
 PIECE_LINES = 20_000
@@ -357,12 +356,3 @@ def read_whole(path: str | os.PathLike[str]) -> Table | None:
     values = values[:rows]
     return Table(columns=stream.columns, time=values[:, stream.time_index].copy(), data=values[:, keep],
                  header=stream.header, in_degrees=stream.in_degrees, path=stream.path, name=stream.name)
-
-
-def read_large(path: str | os.PathLike[str]) -> Table | None:
-    """A large table read through its pieces (:func:`read_whole`), or None for any other file.
-
-    Large: :func:`~robowalk_pin.io.bounded.reads_by_pieces`; the whole-file reader reads (or refuses) the
-    others itself.
-    """
-    return read_whole(path) if reads_by_pieces(path) else None
