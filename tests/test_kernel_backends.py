@@ -46,7 +46,11 @@ def test_planar_recursion_jacobian_and_points_agree(motion):
         k.points_motion(state, dofs, local, pos, vel, acc)
         jacs = np.empty((4, q.shape[0], 3, human.tree.nv))
         k.planar_jacobians(human.tree.support, layout[1], layout[3], state, dofs, pos, jacs)
-        outs.append((state, jac, pos, vel, acc, jacs))
+        tau = np.empty((q.shape[0], human.tree.nv))
+        planar = human.tree.planar
+        k.planar_rnea(layout[0], layout[1], layout[3], planar.body_dof, planar.body_inertia, np.array([0.0, -9.81]),
+                      state, tau)
+        outs.append((state, jac, pos, vel, acc, jacs, tau))
         RNG.bit_generator.state = np.random.default_rng(7).bit_generator.state  # the same s, local for both
     for x, y in zip(*outs, strict=True):
         np.testing.assert_allclose(x, y, rtol=0, atol=1e-10)

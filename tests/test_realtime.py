@@ -63,6 +63,23 @@ def test_human_kernel_equals_pinocchio(models):
             assert np.allclose(row[6:9], acc.vector[[0, 2, 4]], atol=1e-10)
 
 
+def test_worn_rnea_kernel_equals_pinocchio(models):
+    """The step's compiled worn-tree RNEA (planar Newton–Euler) equals Pinocchio's ``rnea`` on the worn model
+    over random worn states (the device rows included), and the step writes it where the solve reads it."""
+    human, exo = models
+    controller = Controller(human, exo)
+    model = controller.worn.model
+    data = model.createData()
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        q, v, a = rng.uniform(-1.5, 1.5, 18), rng.normal(size=18) * 3, rng.normal(size=18) * 20
+        controller._q[:], controller._v[:], controller._a[:] = q, v, a
+        b = kernels.worn_bias(controller._ints, controller._floats, controller._work)
+        ref = pin.rnea(model, data, q, v, a)
+        assert np.abs(b - ref).max() < 1e-10 * np.abs(ref).max()
+        assert np.shares_memory(b, controller._b)
+
+
 def test_unreachable_state_is_an_error(models):
     """The frames compare() refuses (the right roller off its rail) are refused by step() too."""
     human, exo = models

@@ -10,12 +10,15 @@ then maps ``(q, q̇, q̈, contact)`` of the human to the two motor torques:
 
        L1 u(ψ_L) + d u(φ) = E − O        La u(ψ_a) + Lb u(ψ_b) = C − M,    u(ψ) = (sin ψ, cos ψ)
 
-3. one Pinocchio RNEA pass on the worn tree (18 coordinates) for the device rows, and per leg the
-   5 × 5 system of :mod:`robowalk_pin.dynamics.augmented` with the strategy row, solved by blocks.
+3. one RNEA pass on the worn tree (18 coordinates) for the device rows ``b = M q̈ + h`` (the planar
+   Newton–Euler recursion of :func:`~robowalk_pin.multibody.kernels.planar_rnea`, tested against Pinocchio's
+   ``rnea``), and per leg the 5 × 5 system of :mod:`robowalk_pin.dynamics.augmented` with the strategy row,
+   solved by blocks.
 
-Steps 1, 2 and the block solve of 3 are compiled scalar kernels (:mod:`robowalk_pin.dynamics.realtime_kernels`,
-numba) working in preallocated buffers; the only Python-level work per call is the three kernel calls
-and ``pin.rnea``. The torques equal :func:`robowalk_pin.compare`'s to round-off (``tests/test_realtime.py``).
+All three are compiled scalar kernels (:mod:`robowalk_pin.dynamics.realtime_kernels`, numba) working in
+preallocated buffers, run by one call (:func:`~robowalk_pin.dynamics.realtime_kernels.step`); the only
+Python-level work per call is checking the arguments. The torques equal :func:`robowalk_pin.compare`'s to
+round-off (``tests/test_realtime.py``). The worn model's gravity is read when the controller is built.
 """
 
 from __future__ import annotations
@@ -23,7 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from ..device.model import RoboWalk, WornModel
 from ..device.seat_force import MotorLimitedStrategy, PaperStrategy
@@ -93,7 +95,6 @@ class Controller:
         if tree.planar is None:
             raise ModelFileError(human.source, None, "the real-time step needs a planar (sagittal) human model")
         p = self.exo.params
-        self._wm, self._wd = self.worn.model, self.worn.data
         self._layout = tree.planar.layout
         frames = [human.frame_ids["seat_arc_center"], human.model.getFrameId("foot_r"),
                   human.model.getFrameId("foot_l")]
@@ -108,18 +109,21 @@ class Controller:
                                 dtype=float)
         self._params = np.array([float(self.strategy.support) * human.weight,
                                  float(getattr(self.strategy, "max_torque", None) or 0.0), float(p.arc_radius)])
-        # the prepare kernel's fixed arguments in three buffers; the worn state (q, v, a (18,)), the scratch,
-        # points and geometry are views into the work buffer
-        self._ints, self._floats, self._work, views = kernels.pack(self._layout, self._frame_dof, self._frame_local,
-                                                                   self._consts, 18)
+        worn = self.worn.tree
+        if worn.planar is None or worn.nv != 18:
+            raise ModelFileError(human.source, None, "the real-time step needs the planar 18-coordinate worn tree")
+        wp = worn.planar
+        # the step kernel's fixed arguments in three buffers; the worn state (q, v, a (18,)), the scratch,
+        # points, geometry and the RNEA's b are views into the work buffer
+        self._ints, self._floats, self._work, views = kernels.pack(
+            self._layout, self._frame_dof, self._frame_local, self._consts, 18,
+            worn=(wp.layout, wp.body_dof, wp.body_inertia, worn.gravity[::2].copy()))
         self._q, self._v, self._a = views["q"], views["v"], views["a"]
-        self._scratch, self._points, self._geo = views["scratch"], views["points"], views["geo"]
+        self._scratch, self._points, self._geo, self._b = views["scratch"], views["points"], views["geo"], views["b"]
         self._out = np.zeros(2)
         kernels.compile_kernels()
-        self._prepare = _compiled_entry(kernels.prepare, *self._prepare_args(self._q[:10], self._v[:10],
-                                                                             self._a[:10]))
-        self._motor_torques = _compiled_entry(kernels.motor_torques, np.zeros(18), self._geo, self._points, True,
-                                              False, self._params, self._out)
+        self._step = _compiled_entry(kernels.step, *self._prepare_args(self._q[:10], self._v[:10], self._a[:10]),
+                                     True, False, self._params, self._out)
 
     def _prepare_args(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple:
         """The arguments of :func:`~robowalk_pin.dynamics.realtime_kernels.prepare` for the human state."""
@@ -144,14 +148,12 @@ class Controller:
             v = _as_state(v, "v")
         if not (type(a) is np.ndarray and a.shape == _SHAPE and a.dtype == _F64 and a.strides == _STRIDES):
             a = _as_state(a, "a")
-        status = self._prepare(self._ints, self._floats, q, v, a, self._work)
+        right, left = _as_contact(contact)
+        status = self._step(self._ints, self._floats, q, v, a, self._work, right, left, self._params, self._out)
         if status:
             what = ("knee loop cannot close", "transmission cannot close",
                     "roller runs off the rail")[(status - 1) // 2]
             raise UnreachablePoseError(f"the {'right' if status % 2 else 'left'} device leg's {what} at this state")
-        right, left = _as_contact(contact)
-        b = pin.rnea(self._wm, self._wd, self._q, self._v, self._a)
-        self._motor_torques(b, self._geo, self._points, right, left, self._params, self._out)
         return self._out
 
 

@@ -10,6 +10,8 @@
 
   (one 2 × 2 solve for the rates, one for the accelerations with the centripetal terms
   ``L1 u ψ̇_L² + d u φ̇²``), written into the worn tree's (q, q̇, q̈);
+* :func:`worn_bias` — the worn tree's RNEA ``b = M(q) q̈ + h`` (the planar Newton–Euler recursion of
+  :func:`~robowalk_pin.multibody.kernels_numba.rnea_at` for one state);
 * :func:`motor_torques` — per leg the 5 × 5 system of :mod:`robowalk_pin.dynamics.augmented` from the worn
   tree's RNEA ``b``, by blocks: planar loop Jacobian columns as cross products about each pivot
   (``∂p/∂θ_j = (p_z − j_z, −(p_x − j_x))``); ON: ankle and strategy rows give the roller forces, knee
@@ -25,10 +27,10 @@ import numpy as np
 from numba import njit
 
 from ..device.kernels_numba import intersect, wrap
-from ..multibody.kernels_numba import recursion_at
+from ..multibody.kernels_numba import recursion_at, rnea_at
 
 __all__ = [
-    "human_points", "device_state", "motor_torques", "pack", "prepare",
+    "device_state", "human_points", "motor_torques", "pack", "prepare", "step", "worn_bias",
 ]
 
 #: Columns of the per-leg geometry rows written by :func:`device_state`.
@@ -231,25 +233,82 @@ def prepare(ints, floats, q, v, a, work):
     return device_state(points, consts, wq[0], wv[0], wa[0], geo)
 
 
-def pack(layout, frame_dof, frame_local, consts, nw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
-    """The packed arguments of :func:`prepare` and named views into its work buffer.
+@njit(cache=True, error_model="numpy", inline="always")
+def worn_bias(ints, floats, work):
+    """The worn tree's RNEA ``b`` (nw,) at the worn state of ``work`` (:func:`pack`'s layout), in ``work``.
 
-    ``ints``: nv, F, nw, parent (nv), revolute (nv, 0/1), frame_dof (F); ``floats``: θ₀ (nv), σ (nv),
-    p₀ (nv, 2), axis (nv, 2), frame_local (F, 3), consts (18); ``work``: the worn rows q, q̇, q̈ (3, nw), the
-    recursion's scratch (13, nv, 1), the frame points (F, 9) and the leg geometry (2, 14). The views (keys
-    q, v, a, scratch, points, geo) alias ``work``: what the kernel writes there, they show.
+    The planar recursion of the worn tree (its 18 coordinates) for the one state, then
+    :func:`~robowalk_pin.multibody.kernels_numba.rnea_at`; returns the view of ``b``.
+    """
+    nv, nf, nw = ints[0], ints[1], ints[2]
+    i0 = 3 + 2 * nv + nf
+    nb = ints[i0]
+    parent, revolute = ints[i0 + 1:i0 + 1 + nw], ints[i0 + 1 + nw:i0 + 1 + 2 * nw]
+    body_dof = ints[i0 + 1 + 2 * nw:i0 + 1 + 2 * nw + nb]
+    f0 = 6 * nv + 3 * nf + 18
+    theta0, sigma = floats[f0:f0 + nw], floats[f0 + nw:f0 + 2 * nw]
+    p0, axis = floats[f0 + 2 * nw:f0 + 4 * nw].reshape((nw, 2)), floats[f0 + 4 * nw:f0 + 6 * nw].reshape((nw, 2))
+    body_inertia = floats[f0 + 6 * nw:f0 + 6 * nw + 4 * nb].reshape((nb, 4))
+    gravity = floats[f0 + 6 * nw + 4 * nb:f0 + 6 * nw + 4 * nb + 2]
+    rows = work[0:3 * nw].reshape((3, nw))
+    o = 3 * nw + 13 * nv + 9 * nf + 28
+    state = work[o:o + 13 * nw].reshape((13, nw, 1))
+    o += 13 * nw
+    force, moment, b = work[o:o + 2 * nw].reshape((nw, 2)), work[o + 2 * nw:o + 3 * nw], work[o + 3 * nw:o + 4 * nw]
+    recursion_at(parent, revolute, theta0, sigma, p0, axis, rows[0:1], rows[1:2], rows[2:3], 0, state, 0)
+    rnea_at(parent, revolute, sigma, body_dof, body_inertia, gravity, state, 0, force, moment, b)
+    return b
+
+
+@njit(cache=True, error_model="numpy")
+def step(ints, floats, q, v, a, work, on_r, on_l, params, out):
+    """The whole real-time step in one call: :func:`prepare`, :func:`worn_bias`, :func:`motor_torques`.
+
+    Returns :func:`device_state`'s status; ``out`` (the two motor torques) is written only when it is 0.
+    """
+    status = prepare(ints, floats, q, v, a, work)
+    if status:
+        return status
+    b = worn_bias(ints, floats, work)
+    nv, nf, nw = ints[0], ints[1], ints[2]
+    o = 3 * nw + 13 * nv
+    points = work[o:o + 9 * nf].reshape((nf, 9))
+    geo = work[o + 9 * nf:o + 9 * nf + 28].reshape((2, 14))
+    motor_torques(b, geo, points, on_r, on_l, params, out)
+    return 0
+
+
+def pack(layout, frame_dof, frame_local, consts, nw: int, worn=None) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                                             dict]:
+    """The packed arguments of :func:`prepare` (and :func:`step`) and named views into its work buffer.
+
+    ``ints``: nv, F, nw, parent (nv), revolute (nv, 0/1), frame_dof (F), then the worn tree's B, parent (nw),
+    revolute (nw), body coordinates (B); ``floats``: θ₀ (nv), σ (nv), p₀ (nv, 2), axis (nv, 2), frame_local
+    (F, 3), consts (18), then the worn tree's θ₀, σ (nw), p₀, axis (nw, 2), body inertias (B, 4), gravity
+    (g_x, g_z); ``work``: the worn rows q, q̇, q̈ (3, nw), the recursion's scratch (13, nv, 1), the frame
+    points (F, 9), the leg geometry (2, 14), the worn recursion (13, nw, 1), the RNEA's scratch (nw, 3) and
+    ``b`` (nw). ``worn``: (its planar layout, body_dof, body_inertia, gravity (2,)); without it, a worn tree
+    without bodies (enough for :func:`prepare`). The views (keys q, v, a, scratch, points, geo, b) alias
+    ``work``: what the kernels write there, they show.
     """
     parent, revolute, theta0, sigma, p0, axis = layout
     nv, nf = parent.shape[0], frame_dof.shape[0]
-    ints = np.concatenate([[nv, nf, nw], parent, revolute.astype(np.int64), frame_dof]).astype(np.int64)
-    floats = np.concatenate([theta0, sigma, np.ravel(p0), np.ravel(axis), np.ravel(frame_local), consts])
-    sizes = {"rows": 3 * nw, "scratch": 13 * nv, "points": 9 * nf, "geo": 28}
+    if worn is None:
+        worn = ((np.full(nw, -1), np.ones(nw, dtype=bool), np.zeros(nw), np.ones(nw), np.zeros((nw, 2)),
+                 np.zeros((nw, 2))), np.zeros(0, dtype=np.int64), np.zeros((0, 4)), np.zeros(2))
+    (wparent, wrevolute, wtheta0, wsigma, wp0, waxis), body_dof, body_inertia, gravity = worn
+    ints = np.concatenate([[nv, nf, nw], parent, revolute.astype(np.int64), frame_dof, [body_dof.shape[0]],
+                           wparent, wrevolute.astype(np.int64), body_dof]).astype(np.int64)
+    floats = np.concatenate([theta0, sigma, np.ravel(p0), np.ravel(axis), np.ravel(frame_local), consts,
+                             wtheta0, wsigma, np.ravel(wp0), np.ravel(waxis), np.ravel(body_inertia), gravity])
+    sizes = {"rows": 3 * nw, "scratch": 13 * nv, "points": 9 * nf, "geo": 28, "worn_state": 13 * nw,
+             "rnea_scratch": 3 * nw, "b": nw}
     work = np.zeros(sum(sizes.values()))
     ends = np.cumsum(list(sizes.values()))
     parts = {k: work[e - n:e] for (k, n), e in zip(sizes.items(), ends, strict=True)}
     rows = parts["rows"].reshape(3, nw)
     views = {"q": rows[0], "v": rows[1], "a": rows[2], "scratch": parts["scratch"].reshape(13, nv, 1),
-             "points": parts["points"].reshape(nf, 9), "geo": parts["geo"].reshape(2, 14)}
+             "points": parts["points"].reshape(nf, 9), "geo": parts["geo"].reshape(2, 14), "b": parts["b"]}
     return ints, floats, work, views
 
 
@@ -266,3 +325,4 @@ def compile_kernels() -> None:
     layout = (np.array([-1, 0]), np.array([False, True]), np.zeros(2), np.ones(2), np.zeros((2, 2)), np.zeros((2, 2)))
     ints, floats, work, _ = pack(layout, np.array([1, 1, 1]), np.zeros((3, 3)), np.ones(18), 18)
     prepare(ints, floats, np.zeros(2), np.zeros(2), np.zeros(2), work)
+    step(ints, floats, np.zeros(2), np.zeros(2), np.zeros(2), work, True, False, np.ones(3), np.zeros(2))

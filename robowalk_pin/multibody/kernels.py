@@ -28,8 +28,8 @@ from . import kernels_numpy as _np_kernels
 __all__ = [
     "NUMPY_MAX_FRAMES", "ROWS", "TIER_WORK_FRAMES", "announce_compilation", "backend", "batch_solve",
     "compile_kernels", "first_use", "inverse_condition", "kernels_cached", "planar_jacobian", "planar_jacobians",
-    "planar_rates", "planar_recursion", "points_motion", "solve_lu", "use_compiled_kernels", "uses_numpy",
-    "wrench_forces",
+    "planar_rates", "planar_recursion", "planar_rnea", "points_motion", "solve_lu", "use_compiled_kernels",
+    "uses_numpy", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -88,6 +88,16 @@ def planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
     terms) with the lever r from the parent's cos, sin; no trigonometry.
     """
     return backend(q.shape[0]).planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out)
+
+
+def planar_rnea(parent, revolute, sigma, body_dof, body_inertia, gravity, state, tau):
+    """Planar RNEA ``τ = M q̈ + h`` (N, nv) of every frame of the recursion rows ``state`` (13, nv, N).
+
+    Per body ``f = m (a_c − g)``, ``n = I_yy α + (r × f)_y`` about its joint's origin; leaves to root
+    ``F_p += F_d``, ``M_p += M_d + ((o_d − o_p) × F_d)_y``; ``τ_d = σ_d M_d`` (revolute) or ``a_d · F_d``
+    (prismatic). ``body_inertia[b] = (m, l_x, l_z, I_yy)`` on coordinate ``body_dof[b]``; gravity (g_x, g_z).
+    """
+    return backend(state.shape[2]).planar_rnea(parent, revolute, sigma, body_dof, body_inertia, gravity, state, tau)
 
 
 def planar_jacobian(cols, revolute, sigma, state, s, out):
@@ -189,6 +199,7 @@ def compile_kernels() -> None:
     state = np.zeros((13, 2, 1))
     k.planar_recursion(*layout, q, q, q, state)
     k.planar_rates(*layout, q, q, q, state)
+    k.planar_rnea(layout[0], layout[1], layout[3], np.array([1]), np.ones((1, 4)), np.zeros(2), state, np.zeros((1, 2)))
     k.planar_jacobian(np.array([0, 1]), layout[1], layout[3], state, np.zeros((1, 3)), np.zeros((1, 3, 2)))
     k.planar_jacobians(np.ones((2, 2), dtype=np.bool_), layout[1], layout[3], state, np.array([1]), np.zeros((1, 1, 3)),
                        np.zeros((1, 1, 3, 2)))

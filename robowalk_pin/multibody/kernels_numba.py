@@ -22,7 +22,7 @@ from numba import njit
 
 __all__ = [
     "ROWS", "inverse_condition", "planar_jacobian", "planar_jacobians", "planar_rates", "planar_recursion",
-    "points_motion", "recursion_at", "solve_lu", "wrench_forces",
+    "planar_rnea", "points_motion", "recursion_at", "rnea_at", "solve_lu", "wrench_forces",
 ]
 
 ROWS = ("theta", "cos", "sin", "ox", "oz", "ux", "uz", "omega", "vx", "vz", "alpha", "accx", "accz")
@@ -101,6 +101,62 @@ def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
         p0x, p0z, ax, az = p0[d, 0], p0[d, 1], axis[d, 0], axis[d, 1]
         for i in range(n):
             recursion_step(rev, th0, sg, p0x, p0z, ax, az, q[i, d], v[i, d], a[i, d], out, i, d, p)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def rnea_at(parent, revolute, sigma, body_dof, body_inertia, gravity, state, col, force, moment, tau):
+    """Planar RNEA ``τ = M(q) q̈ + h(q, q̇)`` of column ``col`` of the recursion rows into ``tau`` (nv,).
+
+    Body b on coordinate d (mass m, CoM lever l in d's frame, rotational inertia I_yy about the CoM;
+    ``body_inertia[b] = (m, l_x, l_z, I_yy)``) with r = Ry(θ_d) l:
+
+        a_c = a_d + α_d × r − ω_d² r        f_b = m (a_c − g)        n_b = I_yy α_d + (r × f_b)_y
+
+    (the gyroscopic ``ω × Iω`` has no y part when ω is along y), the wrench (f_b, n_b) about the joint
+    origin o_d. Leaves to root, each coordinate's subtree wrench (F_d, M_d) about o_d is passed to its parent
+    p as ``F_p += F_d``, ``M_p += M_d + ((o_d − o_p) × F_d)_y``, with ``(r × f)_y = r_z f_x − r_x f_z``; the
+    generalized force is ``τ_d = σ_d M_d`` (revolute about σ_d e_y) or ``τ_d = a_d · F_d`` (prismatic, world
+    axis a_d). ``gravity`` (2,) is (g_x, g_z); ``force`` (nv, 2) and ``moment`` (nv,) are scratch.
+    """
+    nv = parent.shape[0]
+    for d in range(nv):
+        force[d, 0] = 0.0
+        force[d, 1] = 0.0
+        moment[d] = 0.0
+    gx, gz = gravity[0], gravity[1]
+    for b in range(body_dof.shape[0]):
+        d = body_dof[b]
+        m, lx, lz, iyy = body_inertia[b, 0], body_inertia[b, 1], body_inertia[b, 2], body_inertia[b, 3]
+        c, s = state[1, d, col], state[2, d, col]
+        rx, rz = c * lx + s * lz, c * lz - s * lx
+        w, al = state[7, d, col], state[10, d, col]
+        fx = m * (state[11, d, col] + al * rz - w * w * rx - gx)
+        fz = m * (state[12, d, col] - al * rx - w * w * rz - gz)
+        force[d, 0] += fx
+        force[d, 1] += fz
+        moment[d] += iyy * al + rz * fx - rx * fz
+    for d in range(nv - 1, -1, -1):
+        fx, fz, md = force[d, 0], force[d, 1], moment[d]
+        if revolute[d]:
+            tau[d] = sigma[d] * md
+        else:
+            tau[d] = state[5, d, col] * fx + state[6, d, col] * fz
+        p = parent[d]
+        if p >= 0:
+            dx, dz = state[3, d, col] - state[3, p, col], state[4, d, col] - state[4, p, col]
+            force[p, 0] += fx
+            force[p, 1] += fz
+            moment[p] += md + dz * fx - dx * fz
+
+
+@njit(cache=True, error_model="numpy")
+def planar_rnea(parent, revolute, sigma, body_dof, body_inertia, gravity, state, tau):
+    """:func:`rnea_at` for every frame of the recursion rows ``state`` (13, nv, N) into ``tau`` (N, nv)."""
+    nv = parent.shape[0]
+    force = np.empty((nv, 2))
+    moment = np.empty(nv)
+    for i in range(state.shape[2]):
+        rnea_at(parent, revolute, sigma, body_dof, body_inertia, gravity, state, i, force, moment, tau[i])
 
 
 @njit(cache=True, error_model="numpy")

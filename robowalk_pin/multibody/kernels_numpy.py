@@ -13,8 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["inverse_condition", "planar_jacobian", "planar_jacobians", "planar_rates", "planar_recursion",
-           "points_motion", "solve_lu",
-           "wrench_forces"]
+           "planar_rnea", "points_motion", "solve_lu", "wrench_forces"]
 
 
 def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
@@ -54,6 +53,31 @@ def planar_recursion(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):
             accx, accz = accx + ex * ad + 2.0 * wp * ez * vd, accz + ez * ad - 2.0 * wp * ex * vd
         out[7, d], out[8, d], out[9, d] = w, vx, vz
         out[10, d], out[11, d], out[12, d] = al, accx, accz
+
+
+def planar_rnea(parent, revolute, sigma, body_dof, body_inertia, gravity, state, tau):
+    """Planar RNEA of every frame of ``state`` (13, nv, N) into ``tau`` (N, nv): bodies, then leaves to root."""
+    nv, n = parent.shape[0], state.shape[2]
+    force, moment = np.zeros((nv, 2, n)), np.zeros((nv, n))
+    for b in range(body_dof.shape[0]):
+        d = body_dof[b]
+        m, lx, lz, iyy = body_inertia[b]
+        c, s = state[1, d], state[2, d]
+        rx, rz = c * lx + s * lz, c * lz - s * lx
+        w, al = state[7, d], state[10, d]
+        w2 = w * w
+        fx = m * (state[11, d] + al * rz - w2 * rx - gravity[0])
+        fz = m * (state[12, d] - al * rx - w2 * rz - gravity[1])
+        force[d, 0] += fx
+        force[d, 1] += fz
+        moment[d] += iyy * al + rz * fx - rx * fz
+    for d in range(nv - 1, -1, -1):
+        fx, fz, md = force[d, 0], force[d, 1], moment[d]
+        tau[:, d] = sigma[d] * md if revolute[d] else state[5, d] * fx + state[6, d] * fz
+        p = parent[d]
+        if p >= 0:
+            force[p] += force[d]
+            moment[p] += md + (state[4, d] - state[4, p]) * fx - (state[3, d] - state[3, p]) * fz
 
 
 def planar_rates(parent, revolute, theta0, sigma, p0, axis, q, v, a, out):

@@ -22,26 +22,31 @@ and its LOCAL_WORLD_ALIGNED Jacobian column of joint k supporting j is ``(a_k ×
 
 A planar tree (the human, RoboWalk and the worn tree all are) gets the scalar form of this recursion,
 compiled, from :mod:`robowalk_pin.multibody.planar_state`; the 3-D form here serves any other tree. The joint
-placements, axes, frames and inertias are read from the Pinocchio model, and every
-quantity is tested against Pinocchio's own per-configuration algorithms
-(``tests/test_tree_kinematics.py``). The inverse dynamics itself is Pinocchio's RNEA, evaluated
-for all frames in one call (``pin.rneaInParallel``); a 3-D tree's measured-load inverse dynamics on a short
-trial is the same Newton–Euler equations in NumPy (:mod:`robowalk_pin.multibody.newton_euler`, checked
-against Pinocchio's RNEA), so that a command on a lab trial never imports Pinocchio. Such a tree
-(:meth:`TreeKinematics.from_layout`, an OpenSim model's) builds its Pinocchio model only when asked for.
+placements, axes, frames and inertias are read from the Pinocchio model, and every quantity is tested against
+Pinocchio's own per-configuration algorithms (``tests/test_tree_kinematics.py``).
+
+The inverse dynamics ``M q̈ + h`` of a planar tree is the planar Newton–Euler recursion on the same rows
+(:func:`~robowalk_pin.multibody.kernels.planar_rnea`, equal to Pinocchio's ``rnea`` to 1e-10 of the scale,
+``tests/test_planar_rnea.py``). Any other tree's is Pinocchio's RNEA for all frames in one call
+(``pin.rneaInParallel``), which ``ROBOWALK_RNEA=pinocchio`` selects for planar trees too. A 3-D tree's
+measured-load inverse dynamics on a short trial is the same Newton–Euler equations in NumPy
+(:mod:`robowalk_pin.multibody.newton_euler`, checked against Pinocchio's RNEA), so that a command on a lab
+trial never imports Pinocchio. Such a tree (:meth:`TreeKinematics.from_layout`, an OpenSim model's) builds
+its Pinocchio model only when asked for.
 """
 
 from __future__ import annotations
 
 import contextlib
 import copy
+import os
 from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ModelFileError
-from .kernels import uses_numpy, wrench_forces
+from .kernels import planar_rnea, uses_numpy, wrench_forces
 from .planar_state import PlanarTreeState
 from .spatial_state import TreeState
 
@@ -202,6 +207,11 @@ class TreeKinematics:
         self._inertia = [(last[j], m, lever, inertia) for j, m, lever, inertia in inertias
                          if m > 0.0 or np.any(inertia)]
         self.total_mass = float(sum(m for _, _, m, _ in self._bodies))
+        if self.planar is not None:  # per body (coordinate; m, CoM lever x, z, I_yy about the CoM) for planar_rnea
+            moving = [(d, m, lever, inertia) for d, m, lever, inertia in self._inertia if d >= 0]
+            self.planar.body_dof = np.array([d for d, _, _, _ in moving], dtype=np.int64)
+            self.planar.body_inertia = np.array([(m, lever[0], lever[2], inertia[1, 1])
+                                                 for _, m, lever, inertia in moving], dtype=float).reshape(-1, 4)
         self._pool: tuple | None = None
         self._spatial: tuple | None = None  # the layout arrays of the compiled wrench kernel
         self._last: tuple | None = None
@@ -253,6 +263,13 @@ class TreeKinematics:
         """
         cls = PlanarTreeState if planar and self.planar is not None else TreeState
         arrays = [None if x is None else np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a)]
+        state = self._new_or_shared(cls, arrays)
+        if self._sharing and (self._last is None or state is not self._last[1]):
+            self._last = ([None if x is None else x.copy() for x in arrays], state)
+        return state
+
+    def _new_or_shared(self, cls, arrays: list) -> TreeState | PlanarTreeState:
+        """The kept state (:meth:`sharing`) when it is of the same motion, else a new one (not kept here)."""
         last = self._last
         same = last is not None and type(last[1]) is cls and [
             x is None or (y is not None and x.shape == y.shape and np.array_equal(x, y))
@@ -260,12 +277,8 @@ class TreeKinematics:
         if same and all(same):
             return last[1]
         if same and same[0] and cls is PlanarTreeState:
-            state = PlanarTreeState(self, *arrays, positions=last[1])
-        else:
-            state = cls(self, *arrays)
-        if self._sharing:
-            self._last = ([None if x is None else x.copy() for x in arrays], state)
-        return state
+            return PlanarTreeState(self, *arrays, positions=last[1])
+        return cls(self, *arrays)
 
     @contextlib.contextmanager
     def sharing(self):
@@ -279,15 +292,26 @@ class TreeKinematics:
                 self._last = None
 
     def rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """(N, nv) Pinocchio's ``rnea(q_i, q̇_i, q̈_i) = M q̈ + h`` for every frame, in one call.
+        """(N, nv) the inverse dynamics ``rnea(q_i, q̇_i, q̈_i) = M q̈ + h`` of every frame, in one call.
 
-        ``pin.rneaInParallel`` on one thread: processes, not threads, scale a batch of trials (and an
-        OpenMP thread pool does not survive a ``fork`` of the process). The model pool is rebuilt when
-        the model's gravity changed since it was made.
+        A planar tree: the planar Newton–Euler recursion (:func:`~robowalk_pin.multibody.kernels.planar_rnea`,
+        ``f = m (a_c − g)``, ``n = I_yy α + (r × f)_y`` per body, summed leaves to root and projected on each
+        joint) on the rows of :meth:`state` (kept and reused within :meth:`sharing`); tested against
+        Pinocchio's ``rnea`` (``tests/test_planar_rnea.py``). Any other tree, or any tree with
+        ``ROBOWALK_RNEA=pinocchio`` in the environment: Pinocchio's ``rneaInParallel`` on one thread
+        (processes, not threads, scale a batch of trials, and an OpenMP pool does not survive a ``fork``),
+        its model pool rebuilt when the model's gravity changed.
         """
+        q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+        if self.planar is not None and os.environ.get("ROBOWALK_RNEA", "").strip().lower() != "pinocchio":
+            state = self.state(q, v, a)
+            tau = np.empty((q.shape[0], self.nv))
+            pl = self.planar
+            planar_rnea(pl.layout[0], pl.layout[1], pl.layout[3], pl.body_dof, pl.body_inertia,
+                        self.gravity[::2].copy(), state._state, tau)
+            return tau
         import pinocchio as pin
 
-        q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
         g = np.array(self.model.gravity.linear)
         if self._pool is None or not np.array_equal(self._pool[1], g):
             self._pool = (pin.ModelPool(self.model, 1), g)
