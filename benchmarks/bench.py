@@ -31,9 +31,11 @@ It asserts nothing about speed: it measures and prints (and writes JSON with one
 from __future__ import annotations
 
 import argparse
+import atexit
 import gc
 import json
 import os
+import shutil
 import statistics
 import sys
 import tempfile
@@ -111,11 +113,18 @@ def bench_measured_id(repeats: int) -> dict:
     return out
 
 
+def _scratch(prefix: str) -> Path:
+    """A new temporary folder, removed when the benchmark process exits (also after an error)."""
+    path = Path(tempfile.mkdtemp(prefix=prefix))
+    atexit.register(shutil.rmtree, path, True)
+    return path
+
+
 def _opensim_id_runs(osim, model_path: Path, motion: Path, loads: Path, window: tuple[float, float],
                      repeats: int) -> list[float]:
     """Wall times of OpenSim's InverseDynamicsTool.run() on a trial (6 Hz coordinate filter, muscles off)."""
     osim.Logger.setLevelString("error")
-    workdir = Path(tempfile.mkdtemp(prefix="bench_osim_"))
+    workdir = _scratch("bench_osim_")
     model = osim.Model(str(model_path))
     model.initSystem()
     times = []
@@ -309,7 +318,7 @@ def bench_batch(trials: int = 8, repeats: int = 3) -> dict:
     """
     from robowalk_pin.pipeline.batch import run_batch
 
-    work = Path(tempfile.mkdtemp(prefix="bench_batch_"))
+    work = _scratch("bench_batch_")
     gait = rw.normal_gait()
     files = [gait.to_csv(work / "trials" / f"t{i:02d}.csv") for i in range(trials)]
     out = {"trials": trials, "frames_per_trial": gait.n_frames, "repeats": repeats}
@@ -430,7 +439,7 @@ def _process_time(cmd: list[str]) -> float:
 def bench_whole_process(runs: int = 5) -> dict:
     """Whole commands as processes (module docstring): medians [s] and run-by-run ratios against OpenSim."""
     robowalk = [sys.executable, "-m", "robowalk_pin"]
-    work = Path(tempfile.mkdtemp(prefix="bench_process_"))
+    work = _scratch("bench_process_")
     out: dict = {"runs": runs}
     _process_time([*robowalk, "compare", "--no-figures", "--out", str(work / "warm")])  # caches warm
     out["help_s"] = float(np.median([_process_time([*robowalk, "--help"]) for _ in range(runs)]))
