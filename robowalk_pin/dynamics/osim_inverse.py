@@ -12,8 +12,9 @@ origin, ground axes — :func:`~robowalk_pin.io.plate_wrenches.ground_wrenches`)
 
 RNEA with the wrenches comes from :meth:`~robowalk_pin.multibody.tree.TreeKinematics.rnea_with_wrenches`:
 on a lab trial (the NumPy kernels' tier) the Newton–Euler equations over all frames at once in NumPy
-(:mod:`robowalk_pin.multibody.newton_euler`; Pinocchio is not imported), on a longer one a single
-``pin.rneaInParallel`` call and the compiled Jacobian-transpose kernel. The two agree to 1e-10 relative
+(:mod:`robowalk_pin.multibody.newton_euler`; Pinocchio is not imported), on a longer one the tree's batched
+RNEA (:meth:`~robowalk_pin.multibody.tree.TreeKinematics.rnea`: the planar recursion for a planar model,
+``pin.rneaInParallel`` for any other) and the compiled Jacobian-transpose kernel. The two agree to 1e-10 relative
 (``tests/test_newton_euler.py``).
 
 τ_c is the generalised force OpenSim's InverseDynamicsSolver reports for coordinate c (``<c>_moment``

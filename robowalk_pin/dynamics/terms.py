@@ -61,9 +61,10 @@ class HumanTerms:
 def human_terms(human: HumanModel, gait: Gait) -> HumanTerms:
     """Compute :class:`HumanTerms` for ``gait`` (which must carry its pelvis translation).
 
-    ``b`` is Pinocchio's RNEA for all frames in one call; the sole Jacobians, points and centre of mass
-    come from the trajectory kinematics of :mod:`robowalk_pin.multibody.tree` (tested against
-    Pinocchio's per-configuration algorithms).
+    ``b = M q̈ + h`` is the tree's RNEA for all frames in one call (the planar Newton–Euler recursion of
+    :meth:`~robowalk_pin.multibody.tree.TreeKinematics.rnea`, tested against Pinocchio's ``rnea``); the sole
+    Jacobians, points and centre of mass come from the trajectory kinematics of :mod:`robowalk_pin.multibody.tree`
+    (tested against Pinocchio's per-configuration algorithms).
     """
     tree = human.tree
     q, v, a = gait.q, gait.v, gait.a

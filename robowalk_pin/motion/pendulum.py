@@ -136,5 +136,5 @@ def _whole_body_cop(human: HumanModel, q: np.ndarray, speed: float, period: floa
     v = np.fft.irfft(w[:, None] * Q, n=n, axis=0)
     a = np.fft.irfft((w**2)[:, None] * Q, n=n, axis=0)
     v[:, 0] += speed
-    b = human.tree.rnea(q, v, a)[:, :3]  # Pinocchio's RNEA for all samples in one call
+    b = human.tree.rnea(q, v, a)[:, :3]  # the tree's RNEA for all samples in one call
     return q[:, 0] - (b[:, 2] + q[:, 1] * b[:, 0]) / b[:, 1]

@@ -20,7 +20,8 @@ which is the virtual power ``Σ_i J_iᵀ (f_i, n_i)`` of the inertial and extern
 Why a second formulation: Pinocchio's import (~75 ms) is a quarter of a short ``robowalk id`` as a process;
 on a lab trial of a few hundred frames these NumPy loops take a few milliseconds.
 :meth:`~robowalk_pin.multibody.tree.TreeKinematics.rnea_with_wrenches` uses them for the trials that run the
-NumPy kernels (:func:`~robowalk_pin.multibody.kernels.uses_numpy`) and Pinocchio's RNEA above.
+NumPy kernels (:func:`~robowalk_pin.multibody.kernels.uses_numpy`), and the tree's batched RNEA
+(:meth:`~robowalk_pin.multibody.tree.TreeKinematics.rnea`) above.
 """
 
 from __future__ import annotations
