@@ -146,6 +146,25 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: CoP plan, stance fraction, pelvis tilt: it is the whole body's angular-momentum rate about the CoM after the other
 #: toe off, −1.6 N·m/kg, −1.2 of it from the swing shank and foot accelerating forward at ~30 m/s²; only a reversed
 #: trunk oscillation lowered it, to 1.41 at −2°, which no source supports).
+#: 1.4 m/s, second look (2026-12-18; hip_ext_early / knee_lr / knee_ext_early / hip_flex_late, base 1.74 / 29.7° /
+#: 0.29 / 1.18). Where the hip's comes from: at 14 % the stance hip's −1.73 ≈ −(swing hip flexor 1.03 + lumbar
+#: extensor 0.50 + pelvis ~0.2); the lumbar one holds the trunk while the pelvis decelerates ~3 m/s² against the swing
+#: leg's forward push. The swing thigh is still at its peak extension (−9 to −10°) at 58–62 % (Perry, Winter: ~50 %)
+#: because the stance knee stays crouched (24–34° from 10 to 50 %: pre-swing flexes it only 24 → 40°), so the whole
+#: swing (−9 → 44° hip) happens after toe off. Tried: a bump 64 c s³(1−s)³ on the swing ankle's x quintic: c = −3 / −6
+#: cm → 1.58 / 1.46 but hip_flex_late 1.28 / 1.42 (the other leg's late-swing braking), +3 cm 1.94; a skewed one
+#: ±4 cm 1.59 (flex 1.34) / 1.90; a septic of least ∫ẍ² 1.64–1.94: the two hip peaks' sum stays 2.9 ± 0.05 (the
+#: bands need ≤ 2.4). Swing knee knots (peak at 70 %; 87 % at 20 or 40°; 73 % at 55°; 45° at toe off) 1.70–1.81.
+#: Trunk lean 3 / 6° (forward, as at speed) 1.81 / 1.91 and knee 30.5 / 31.4°. CoP start 0.15–0.40 or end 0.6–0.8
+#: of the foot 1.71–1.80. Knee: at contact the hip is 0.327 m behind the ankle (0.296 at 1.1 m/s), so 4° there
+#: puts it at 0.796 m and 5° at the crest needs ~5.3 cm of excursion; the capped plan has 2.3 cm (Orendurff 3.8), and
+#: excursion ×0.6–1.0 with height_shape 0–0.2 gives 28.8–30.5° (GRF bands lost above ×0.6). The early knee
+#: extensor falls with the knee flexion: contact pitch −30° 26.9° / 0.21 (CoP step 2.06 cm), with the crest at 27 %
+#: 25.2° / 0.14; −28° at 142 steps/min 23.4° / 0.06 (CoP 2.21 cm); knee_at_contact 2–6° no change. Both figures
+#: trace back to the angular-momentum rate Ḣ: F_x z_c = −Ḣ − (x_p − x_c) F_z leaves a braking force of −0.03 BW at
+#: the first GRF peak (Winter: ~−0.2), so the GRF passes 17 cm ahead of the hip and close to the knee. Left: a stance
+#: fraction below 0.62 at speed (plan.toe_off 0.60 alone fails the ground check: events and _check_ground use
+#: STANCE_FRACTION), and a less crouched stance that lets the trailing thigh flex from ~50 %.
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "max_dtau"), (1.4, "dsp_dtau"),
