@@ -135,9 +135,32 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: and both hips in DSP (0.16) stay; Gaussian instead of Lanczos weights (40 harmonics): 0.14/0.18/0.19 at best,
 #: sharper x_p 0.6; a 4th pelvis-height harmonic (two vertical-force humps either side of double support) 0.17 at
 #: best, with the 1.1 m/s loading-response knee out (25.6–27°); pelvis crest at 22–25 % or the CoP end at
-#: 60 % of the foot: 0.24–0.25 at 1.1 and other bands lost. Left: lower the trailing ankle moment at heel strike
-#: (≲ 1.3 N·m/kg at 1.1 m/s) together with a share whose ends are rounded (``python tests/test_normal_gait_bands.py
-#: --where`` prints where each speed's largest steps are).
+#: 60 % of the foot: 0.24–0.25 at 1.1 and other bands lost (``python tests/test_normal_gait_bands.py --where`` prints
+#: where each speed's largest steps are).
+#: Second session (2026-12-18; max step at 0.8 / 0.96 / 1.1 m/s, ``smooth``, linear share unless said): the lead left
+#: above, a share rounded in the distribution (smoothstep share-rate ramps over 15 or 25 % of the DSP at both ends, or
+#: 30 % at the start; plan matched) with the trailing ankle lowered by the CoP end at 55–60 % (peak 1.35–1.52 at 1.1):
+#: 0.15–0.18 at 0.8 and 0.23–0.29 at 1.1, and 0.8 m/s loses the ankle peak (1.14–1.18) or hip extension (3.3–4.7°); at
+#: 70 % they give 0.14–0.20/0.21–0.26/0.26–0.30 (the ankle peak moves into DSP, 1.73–1.77, and falls 0.29 per frame
+#: there). The passes' target σ-smoothed like the motion (Lanczos, 14 harmonics): 0.14/0.22/0.26 (the rounded corner
+#: puts the CoP ahead before heel strike: ankle peak 1.91 at 1.1). Single-support CoP roll ending at 45 % or 40 % (CoP
+#: at its end until heel strike): 0.14/0.17/0.20, 0.14/0.17/0.20 (0.8 hip flexor 0.29 at 40 %); with the quadratic DSP
+#: plan, CoP end 60–70 % and pelvis crest 25–29 %: 0.179 at best at 1.1 (other bands lost; 0.195 keeping them). Corner
+#: 0.5 % of the cycle late: 0.188 at 1.1 (1 % late 0.215, early 0.28–0.33). Pelvis crest 29/31/33 % × CoP end
+#: 65/70/75 %: 0.210–0.221 at 1.1 throughout; excursion × 0.6/0.8: 0.212/0.216; stance 63/64 %: 0.26/0.32 (CoP steps
+#: 2.4–3.0 cm); all harmonics 18/22/28: 0.15/0.20/0.23, 0.16/0.19/0.26, 0.22/0.33/0.32; x_p alone 17–24 harmonics or
+#: σ_k^p on it (p = 0–0.5): 0.201–0.211 at 1.1. Why: with the linear share the whole body's CoP must change speed at
+#: heel strike by (leading heel − trailing CoP)/T_DSP = 2.46/3.05/3.55 m/s (4.67 at 1.4), and the largest step follows
+#: it at ~0.06 N·m/kg per m/s (0.138/0.190/0.216), so the band needs ≲ 2.5 m/s. A bound: a 14-harmonic correction of the
+#: passes' CoP target (|Δp| ≤ 2 cm) chosen by sequential LP to minimise the largest step of all seven joint moments
+#: (numerical Jacobian through the passes and ``smooth``) reaches 0.145–0.149 at 1.1 on this test's 100 Hz frames, with
+#: a CoP step of 2.04–2.14 cm, but only 0.155–0.158 over five sampling phases (500 Hz, 10 ms differences; 0.171–0.172
+#: measured at 100 Hz), 0.144 with |Δp| ≤ 4 cm (0.159 measured); at 0.96 0.131 (0.142 measured, early knee extensor 0.16
+#: and CoP step 2.13 cm out). Its correction is not a normal CoP path: 2 cm ahead at 45 % (ankle peak at 45–48 %), back
+#: 4 cm by heel strike (the stance CoP retreating), 2 cm behind the nominal one through DSP, and ±1–2 cm at the
+#: 10th–14th harmonics against the passes' ringing. So no CoP plan near the normative one meets 0.15 at 1.1 m/s with the
+#: linear share; left: the distribution itself (a trailing share measured on plates), or the DSP split inside the
+#: planner's passes (the bound needs ``smooth``'s split, which :mod:`robowalk_pin.motion` may not import).
 #: 1.4 m/s (2026-12-18, :mod:`robowalk_pin.motion.speed_schedule`: Alexander's cadence, the pelvis excursion capped at
 #: the 1.1 m/s plan's peak vertical acceleration): ankle 1.83 → 1.69, second GRF peak 1.41 → 1.29 BW, CoP step
 #: 2.06 → 1.93 cm are inside. Still outside: the knee in loading response (29.7°: the long step keeps the stance leg
