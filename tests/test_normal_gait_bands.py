@@ -262,6 +262,40 @@ def test_cop_share_keeps_each_foot_cop_where_the_supports_leave_it(human):
     assert checked >= 3
 
 
+def _measured_walking_steps(data_dir) -> dict[str, float]:
+    """Largest hip/knee/ankle moment step [N·m/kg] per 10 ms in OpenSim's own ID of both stored real walks.
+
+    OpenSim's ``*_ID.sto`` (6 Hz coordinate filter), divided by the model's mass, interpolated linearly on 10 ms
+    frames (subject01 is sampled at 60 Hz; Rajagopal 2016 at 100 Hz, its own frames).
+    """
+    from robowalk_pin.io.storage import read_table
+
+    out = {}
+    for folder, sto, osim in (("opensim_gait10dof18musc_subject01", "subject01_walk_ID.sto", "subject01.osim"),
+                              ("opensim_rajagopal2016_walk", "walk_ID.sto", "subject_scaled_walk.osim")):
+        table = read_table(data_dir.parent / folder / sto)
+        mass = rw.human.OsimTree.from_file(data_dir.parent / folder / osim).kinematics.total_mass
+        frames = np.arange(table.time[0], table.time[-1], 0.01)
+        for j, name in enumerate(table.columns):
+            if name.split("_")[0] in ("hip", "knee", "ankle") and name.endswith("_moment") and "adduction" not in name \
+                    and "rotation" not in name:
+                step = np.abs(np.diff(np.interp(frames, table.time, table.data[:, j]))).max() / mass
+                out[f"{folder.split('_')[1]} {name}"] = float(step)
+    return out
+
+
+def test_measured_walking_steps_more_than_the_continuity_band(data_dir):
+    """A reference for the continuity band, not a band: OpenSim's ID of both real walks steps by more than
+    0.15 N·m/kg between 10 ms frames at the ankle (0.16–0.19; the Rajagopal walk is at 1.25 m/s), as the built-in
+    gait does at 0.96–1.1 m/s (0.19–0.22). The band is stricter than the measured walking it is meant to resemble
+    (issue 18's note)."""  # noqa: D205
+    steps = _measured_walking_steps(data_dir)
+    print("\n" + "\n".join(f"{k:<44} {v:.3f} N·m/kg per 10 ms" for k, v in steps.items()))
+    ankles = [v for k, v in steps.items() if "ankle" in k]
+    assert len(ankles) == 4 and min(ankles) > BANDS["max_dtau"][1]
+    assert max(steps.values()) < 0.25  # and no real jump: the measured moments are continuous at this scale
+
+
 def _largest_steps(human: rw.HumanModel, speed: float, dsp: str = "smooth") -> list[str]:
     """Per joint: the largest moment step [N·m/kg] inside the trial, its cycle fraction and phases (a diagnosis)."""
     gait = rw.normal_gait(human, speed=speed, cycles=4)
