@@ -266,7 +266,7 @@ def _measured_walking_steps(data_dir) -> dict[str, float]:
     """Largest hip/knee/ankle moment step [N·m/kg] per 10 ms in OpenSim's own ID of both stored real walks.
 
     OpenSim's ``*_ID.sto`` (6 Hz coordinate filter), divided by the model's mass, interpolated linearly on 10 ms
-    frames (subject01 is sampled at 60 Hz; Rajagopal 2016 at 100 Hz, its own frames).
+    frames (subject01 is sampled at 60 Hz; Rajagopal 2016 at 100 Hz, its own frames), 0.1 s in from each end.
     """
     from robowalk_pin.io.storage import read_table
 
@@ -275,7 +275,7 @@ def _measured_walking_steps(data_dir) -> dict[str, float]:
                               ("opensim_rajagopal2016_walk", "walk_ID.sto", "subject_scaled_walk.osim")):
         table = read_table(data_dir.parent / folder / sto)
         mass = rw.human.OsimTree.from_file(data_dir.parent / folder / osim).kinematics.total_mass
-        frames = np.arange(table.time[0], table.time[-1], 0.01)
+        frames = np.arange(table.time[0] + 0.1, table.time[-1] - 0.1, 0.01)  # not the filter's end frames
         for j, name in enumerate(table.columns):
             if name.split("_")[0] in ("hip", "knee", "ankle") and name.endswith("_moment") and "adduction" not in name \
                     and "rotation" not in name:
