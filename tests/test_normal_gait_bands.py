@@ -185,9 +185,10 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: extensor falls with the knee flexion: contact pitch −30° 26.9° / 0.21 (CoP step 2.06 cm), with the crest at 27 %
 #: 25.2° / 0.14; −28° at 142 steps/min 23.4° / 0.06 (CoP 2.21 cm); knee_at_contact 2–6° no change. Both figures
 #: trace back to the angular-momentum rate Ḣ: F_x z_c = −Ḣ − (x_p − x_c) F_z leaves a braking force of −0.03 BW at
-#: the first GRF peak (Winter: ~−0.2), so the GRF passes 17 cm ahead of the hip and close to the knee. Left: a stance
-#: fraction below 0.62 at speed (plan.toe_off 0.60 alone fails the ground check: events and _check_ground use
-#: STANCE_FRACTION), and a less crouched stance that lets the trailing thigh flex from ~50 %.
+#: the first GRF peak (Winter: ~−0.2), so the GRF passes 17 cm ahead of the hip and close to the knee. A stance
+#: fraction below 0.62 at 1.4 m/s (plan toe-off, events and ground check together) 0.61 / 0.60 / 0.59: hip 1.70 /
+#: 1.66 / 1.62, knee 28.8 / 27.9 / 26.9°, but the early knee extensor 0.25 / 0.19 / 0.16 and the CoP step 2.17 /
+#: 2.42 / 2.79 cm. Left: a less crouched stance that lets the trailing thigh flex from ~50 %.
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "max_dtau"), (1.4, "dsp_dtau"),
