@@ -327,8 +327,9 @@ class TreeKinematics:
         point p. ``loads``: frame id of the body → (points (N, 2) x, z, wrenches (N, 3) Fx, Fz, My about
         those points), world axes.
         """
-        tau = self.rnea(q, v, a)
-        state = self.state(q)
+        with self.sharing():  # the RNEA's recursion serves the Jacobians too (a planar tree)
+            tau = self.rnea(q, v, a)
+            state = self.state(q)
         for fid, (p, w) in loads.items():
             p = np.asarray(p, dtype=float)
             points = np.zeros((p.shape[0], 3))
