@@ -113,13 +113,13 @@ class Controller:
         if worn.planar is None or worn.nv != 18:
             raise ModelFileError(human.source, None, "the real-time step needs the planar 18-coordinate worn tree")
         wp = worn.planar
-        # the step kernel's fixed arguments in three buffers; the worn state (q, v, a (18,)), the scratch,
-        # points, geometry and the RNEA's b are views into the work buffer
+        # the step kernel's fixed arguments in three buffers; the worn state (q, v, a (18,)) and the RNEA's b
+        # are views into the work buffer
         self._ints, self._floats, self._work, views = kernels.pack(
             self._layout, self._frame_dof, self._frame_local, self._consts, 18,
             worn=(wp.layout, wp.body_dof, wp.body_inertia, worn.gravity[::2].copy()))
         self._q, self._v, self._a = views["q"], views["v"], views["a"]
-        self._scratch, self._points, self._geo, self._b = views["scratch"], views["points"], views["geo"], views["b"]
+        self._b = views["b"]  # the worn tree's RNEA of the last step (the kernel writes it)
         self._out = np.zeros(2)
         kernels.compile_kernels()
         self._step = _compiled_entry(kernels.step, *self._prepare_args(self._q[:10], self._v[:10], self._a[:10]),
