@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import robowalk_pin as rw
-from robowalk_pin.errors import ModelFileError
+from robowalk_pin.errors import ModelFileError, ParameterError
 from robowalk_pin.multibody.tree import TreeKinematics
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -155,3 +155,14 @@ def test_shared_positions_give_the_full_recursions_state(backend, monkeypatch):
         np.testing.assert_array_equal(state._state, ref)
     np.testing.assert_array_equal(other._state[:7], tree.state(q + 1e-3)._state[:7])
     assert not np.array_equal(other._state[:7], first._state[:7])
+
+
+def test_unknown_frame_name_is_a_one_line_error(human):
+    """Pinocchio answers ``nframes`` for a name it does not know; the model's frame lookups refuse it by name."""
+    q = np.zeros((2, human.model.nq))
+    for call in (lambda: human.frame_positions(q, ("p1_heel_l",)), lambda: human.frame_position(q[0], "heel"),
+                 lambda: human.frame_velocities(q, q, ("toe_left",)), lambda: human.frame_jacobian(q[0], "nope")):
+        with pytest.raises(ParameterError, match="has no frame") as info:
+            call()
+        assert "\n" not in str(info.value)
+    assert human.frame_positions(q, ("p3_heel_l",)).shape == (2, 1, 3)

@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..conventions import CONTACT_POINTS, COORDINATES, JOINT_COORDINATES, SOLE_FRAMES
-from ..errors import ModelFileError
+from ..errors import ModelFileError, ParameterError
 from ..multibody.loading import load_pinocchio_model, validate_urdf
 from ..multibody.tree import TreeKinematics
 from .params import HumanParams
@@ -180,14 +180,23 @@ class HumanModel:
             pin.forwardKinematics(self.model, self.data, q, v, a)
         pin.updateFramePlacements(self.model, self.data)
 
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio's id of the frame named ``frame``; :class:`~robowalk_pin.errors.ParameterError` if none."""
+        fid = self.model.getFrameId(frame)
+        if fid >= self.model.nframes:  # Pinocchio answers nframes for an unknown name
+            close = sorted(f.name for f in self.model.frames if frame.split("_")[0] in f.name)[:6]
+            raise ParameterError("frame", f"the model has no frame {frame!r}"
+                                 + (f" (similar: {', '.join(close)})" if close else ""))
+        return fid
+
     def frame_position(self, q: np.ndarray, frame: str) -> np.ndarray:
         """World position (3,) of ``frame`` at q [m]."""
         self.update(q)
-        return self.data.oMf[self.model.getFrameId(frame)].translation.copy()
+        return self.data.oMf[self.frame_id(frame)].translation.copy()
 
     def frame_jacobian(self, q: np.ndarray, frame: str, sagittal: bool = True) -> np.ndarray:
         """LOCAL_WORLD_ALIGNED Jacobian of ``frame`` at q; the (3, 10) rows vx, vz, ωy if ``sagittal``."""
-        J = pin.computeFrameJacobian(self.model, self.data, q, self.model.getFrameId(frame), _LWA)
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id(frame), _LWA)
         return J[SAGITTAL_ROWS] if sagittal else J
 
     def com(self, q: np.ndarray, v: np.ndarray | None = None, a: np.ndarray | None = None):
@@ -212,12 +221,12 @@ class HumanModel:
     def frame_positions(self, q: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World positions of ``frames`` over a trajectory: q (N, 10) → (N, len(frames), 3) [m]."""
         state = self.tree.state(np.atleast_2d(q))
-        return np.moveaxis(state.frames_point_motion([self.model.getFrameId(f) for f in frames])[0], 0, 1)
+        return np.moveaxis(state.frames_point_motion([self.frame_id(f) for f in frames])[0], 0, 1)
 
     def frame_velocities(self, q: np.ndarray, v: np.ndarray, frames: tuple[str, ...]) -> np.ndarray:
         """World linear velocities of ``frames`` (N, len(frames), 3) [m/s]."""
         state = self.tree.state(np.atleast_2d(q), np.atleast_2d(v))
-        return np.stack([state.frame_point_motion(self.model.getFrameId(f))[1] for f in frames], axis=1)
+        return np.stack([state.frame_point_motion(self.frame_id(f))[1] for f in frames], axis=1)
 
     def com_trajectory(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Whole-body CoM position, velocity and acceleration over a trajectory, each (N, 3)."""
