@@ -189,6 +189,21 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: fraction below 0.62 at 1.4 m/s (plan toe-off, events and ground check together) 0.61 / 0.60 / 0.59: hip 1.70 /
 #: 1.66 / 1.62, knee 28.8 / 27.9 / 26.9°, but the early knee extensor 0.25 / 0.19 / 0.16 and the CoP step 2.17 /
 #: 2.42 / 2.79 cm. Left: a less crouched stance that lets the trailing thigh flex from ~50 %.
+#: Third session (2026-12-18), a search: a (1+1) evolution strategy over 24 plan numbers at 1.4 m/s (excursion, crest,
+#: height shape, contact pitch, CoP start/end, pelvis tilt mean 4–12° and arc, trunk lean 0–4° and oscillation, swing
+#: lift, ankle neutral, foot flat, heel rise, both stance-knee minima, knee knots in Perry's and Winter's ranges,
+#: cadence ×0.92–1.08 of Alexander's, stance 59–63 %), cost = Σ band misses / band width, ~8 000 gaits per seed, two
+#: seeds: best 0.90 (hip_ext_early 1.46–1.49, knee_lr 24.8°, max step 0.195, early knee extensor 0.20–0.22, first GRF
+#: peak 1.00): the hip and continuity still out, every other band inside. Not landed: it is brittle (cadence ×0.984 →
+#: ×1.0 takes the max step 0.195 → 0.26 and the early knee extensor 0.22 → 0.08; stance 0.607 → 0.61 makes the plan
+#: unreachable), and the hip stays out. With ranges past the sources (trunk lean −2°, pelvis tilt 3°, trunk oscillation
+#: 0) it reached hip 1.20, knee 23.7°, max step 0.188. The real walks' hips are inside the bands
+#: (:func:`test_measured_walking_hip_moments_are_inside_the_hip_bands`); the built-in gait's differ in shape: at 1.1 m/s
+#: the hip is a +0.16 flexor at heel strike (the Rajagopal walk −0.63: the end of swing's extensor carries on), the
+#: stance hip stops extending at 3–8 % (−0.17 rad/s) while the knee flexes at 3.3 rad/s, and the re-start (−25 rad/s² at
+#: 10 %) sets the 14 % peak; the whole body's angular momentum is no larger than the real walk's at 1.1 m/s (H/M
+#: ±0.075–0.080 m²/s, Ḣ/M ±1.05 N·m/kg; the Rajagopal walk at 1.24 m/s −0.084…+0.044 and −1.03…+0.81, 6 Hz), ±0.11 and
+#: ±1.66 at 1.4.
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "max_dtau"), (1.4, "dsp_dtau"),
@@ -295,6 +310,56 @@ def test_measured_walking_steps_more_than_the_continuity_band(data_dir):
     ankles = [v for k, v in steps.items() if "ankle" in k]
     assert len(ankles) == 4 and min(ankles) > BANDS["max_dtau"][1]
     assert max(steps.values()) < 0.25  # and no real jump: the measured moments are continuous at this scale
+
+
+#: The two stored real walks: folder, ID, GRF, model, and each side's vertical-force column (their ``*_grf.xml``).
+_WALKS = (("opensim_gait10dof18musc_subject01", "subject01_walk_ID.sto", "subject01_walk_grf.mot", "subject01.osim",
+           {"r": "ground_force_vy", "l": "1_ground_force_vy"}),
+          ("opensim_rajagopal2016_walk", "walk_ID.sto", "walk_grf.mot", "subject_scaled_walk.osim",
+           {"r": "ground_force_r_vy", "l": "ground_force_l_vy"}))
+
+
+def _measured_walking_hip_moments(data_dir) -> dict[str, tuple[float, float]]:
+    """Early hip extensor and late hip flexor peaks [N·m/kg] of every whole stride in OpenSim's ID of the real walks.
+
+    The same windows as :func:`measure` (0–30 % and 30–62 % of the cycle from heel strike); heel strikes where the
+    side's plate force rises through 2 % of body weight; OpenSim's ``hip_flexion_<s>_moment`` is > 0 flexor, as ours.
+    """
+    from robowalk_pin.io.storage import read_table
+
+    out = {}
+    for folder, sto, grf, osim, force in _WALKS:
+        table, plates = read_table(data_dir.parent / folder / sto), read_table(data_dir.parent / folder / grf)
+        kin = rw.human.OsimTree.from_file(data_dir.parent / folder / osim).kinematics
+        for side, col in force.items():
+            on = plates.data[:, plates.columns.index(col)] > 0.02 * kin.total_mass * 9.81
+            hs = plates.time[1:][on[1:] & ~on[:-1]]
+            hip = table.data[:, table.columns.index(f"hip_flexion_{side}_moment")] / kin.total_mass
+            for t0, t1 in zip(hs[:-1], hs[1:], strict=True):
+                if t0 < table.time[0] or t1 > table.time[-1]:
+                    continue
+                ph = (table.time - t0) / (t1 - t0)
+                early, late = (ph >= 0) & (ph <= 0.30), (ph >= 0.30) & (ph <= 0.62)
+                out[f"{folder.split('_')[1]} {side} stride at {t0:.2f} s"] = (float(-hip[early].min()),
+                                                                           float(hip[late].max()))
+    return out
+
+
+def test_measured_walking_hip_moments_are_inside_the_hip_bands(data_dir, measured):
+    """Unlike the continuity band, the hip bands hold for measured walking: OpenSim's ID of every whole stride of
+    both real walks (subject01, the Rajagopal walk at 1.25 m/s) has its early extensor and late flexor peaks in
+    0.3–1.2 N·m/kg (0.60–0.81 and 0.60–0.73). The built-in gait's early extensor is larger and later (1.18 at 14 % of
+    the cycle at 1.1 m/s, 1.74 at 1.4 m/s; the Rajagopal walk's is 0.63 from heel strike on): a fault of the planner,
+    not of the band (issue 18's note)."""  # noqa: D205
+    hips = _measured_walking_hip_moments(data_dir)
+    lines = [f"{k:<34} hip extensor early {e:.2f}, flexor late {f:.2f} N·m/kg" for k, (e, f) in hips.items()]
+    print("\n" + "\n".join(lines))
+    print("\n".join(f"built-in {s} m/s{'':<19} hip extensor early {measured[(s, 'smooth')]['hip_ext_early']:.2f}, "
+                    f"flexor late {measured[(s, 'smooth')]['hip_flex_late']:.2f} N·m/kg" for s in SPEEDS))
+    assert len(hips) >= 3
+    for name, (ext, flex) in hips.items():
+        assert BANDS["hip_ext_early"][0] <= ext <= BANDS["hip_ext_early"][1], name
+        assert BANDS["hip_flex_late"][0] <= flex <= BANDS["hip_flex_late"][1], name
 
 
 def _largest_steps(human: rw.HumanModel, speed: float, dsp: str = "smooth") -> list[str]:
