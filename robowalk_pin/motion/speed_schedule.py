@@ -39,6 +39,10 @@ and the early hip extensor moment. The latter is the whole body's angular-moment
 after the other toe off (−1.6 N·m/kg, −1.2 of it from the swing shank and foot accelerating forward at
 ~30 m/s²), which the ground reaction's moment about the stance hip must supply; cadence, excursion, pelvis
 crest, CoP plan, stance fraction and pelvis tilt hardly change it (``tests/test_normal_gait_bands.py``).
+That is not the whole cause: at 1.1 m/s the gait's angular-momentum rate is no larger than the Rajagopal
+walk's at 1.24 m/s (±1.05 against −1.03…+0.81 N·m/kg), yet its early hip extensor is 1.18 against 0.67. The
+shapes differ: the built-in hip is a small flexor at heel strike where the measured one is already an
+extensor, and its stance hip stalls in loading response while the knee flexes (README, "The built-in gait").
 """
 
 from __future__ import annotations
