@@ -204,6 +204,18 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: 10 %) sets the 14 % peak; the whole body's angular momentum is no larger than the real walk's at 1.1 m/s (H/M
 #: ±0.075–0.080 m²/s, Ḣ/M ±1.05 N·m/kg; the Rajagopal walk at 1.24 m/s −0.084…+0.044 and −1.03…+0.81, 6 Hz), ±0.11 and
 #: ±1.66 at 1.4.
+#: By body group (Pinocchio's per-joint momenta about the whole-body CoM, d/dt, N·m/kg; Rajagopal right stride |
+#: built-in 1.1 m/s) the difference is timing: the other leg (toe off at 15.5 % in the Rajagopal walk, 12 % here) gives
+#: +0.56/+0.79/+0.63/+0.46 at 4/8/12/16 % there, during its double support, and +0.27/+0.40/+0.77/+0.92 here, after it,
+#: on the first vertical-force peak; total +0.50/+0.45 against +0.79/+1.01 at 12/16 %. So the ground reaction passes ~10
+#: cm ahead of the CoM at 13 % (4 cm in the real walk): F_x is −0.085 BW where −0.21 BW would put it through the hip,
+#: and the hip's 1.17 at 13 % is that lever (GRF about the hip −1.13, the leg's own dynamics −0.03). The same lag shows
+#: in the trailing leg before toe off: the Rajagopal hip flexes at +57/+136 °/s at 56/60 %, the built-in one at −26/+44.
+#: Both real walks stand longer than Perry's 62 %: 64.1 % (subject01, double supports 13.8 and 13.2 % of the cycle) and
+#: 66.1 % (Rajagopal, 16.4 %). Measured with the plan's toe off, the events and the ground check together at 1.1 m/s,
+#: stance 0.62/0.63/0.64/0.65: max step 0.22/0.20/0.19/0.19, but hip_ext_early 1.18/1.21/1.23/1.25 and knee_lr
+#: 24.3/25.1/25.9/26.6°. A joint-space swing (the thigh pitch as quintics through a held contact angle at 84–92 %, the
+#: Rajagopal walk's shape) made the hip worse (1.19–1.40 at 1.1 m/s) or put the heel through the ground before contact.
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "max_dtau"), (1.4, "dsp_dtau"),
