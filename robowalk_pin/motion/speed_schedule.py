@@ -39,10 +39,12 @@ and the early hip extensor moment. The latter is the whole body's angular-moment
 after the other toe off (−1.6 N·m/kg, −1.2 of it from the swing shank and foot accelerating forward at
 ~30 m/s²), which the ground reaction's moment about the stance hip must supply; cadence, excursion, pelvis
 crest, CoP plan, stance fraction and pelvis tilt hardly change it (``tests/test_normal_gait_bands.py``).
-That is not the whole cause: at 1.1 m/s the gait's angular-momentum rate is no larger than the Rajagopal
-walk's at 1.24 m/s (±1.05 against −1.03…+0.81 N·m/kg), yet its early hip extensor is 1.18 against 0.67. The
-shapes differ: the built-in hip is a small flexor at heel strike where the measured one is already an
-extensor, and its stance hip stalls in loading response while the knee flexes (README, "The built-in gait").
+Measured against the Rajagopal walk (1.24 m/s; ``tests/test_normal_gait_bands.py``), it is the timing of that
+rate, not its size: over the cycle the 1.1 m/s gait's range is the real walk's (±1.05 against −1.03…+0.81
+N·m/kg), but the other leg gains its forward angular momentum after its toe off, on the first vertical-force
+peak (+0.77 / +0.92 N·m/kg at 12 / 16 %), where the real leg gains it during its double support (+0.79 at 8 %,
++0.46 at 16 %). At 13 % the ground reaction then passes ~10 cm ahead of the CoM (4 cm in the real walk), and
+the early hip extensor is 1.18 against the real walk's 0.67.
 """
 
 from __future__ import annotations
