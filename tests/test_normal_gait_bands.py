@@ -216,6 +216,11 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: stance 0.62/0.63/0.64/0.65: max step 0.22/0.20/0.19/0.19, but hip_ext_early 1.18/1.21/1.23/1.25 and knee_lr
 #: 24.3/25.1/25.9/26.6°. A joint-space swing (the thigh pitch as quintics through a held contact angle at 84–92 %, the
 #: Rajagopal walk's shape) made the hip worse (1.19–1.40 at 1.1 m/s) or put the heel through the ground before contact.
+#: The stance leg is crouched: reach (hip–ankle / (thigh + shank), joint centres) at 0/30/50 % is 1.000/0.991/0.995
+#: (Rajagopal), 1.000/0.996/1.000 (subject01), 0.997/0.988/0.987 here (knee 17–20° at 40–48 %, real 1–7°; ankle +20…+24°
+#: there, real +10…+16°), and it has no push-off (ankle +13° at toe off, real −4 to −12°): with this plan's hip and toe
+#: at 60 %, a −15° ankle would need a 72° knee. The forefoot rocker's knee on the spline (9° at 50 %) with excursion
+#: ×1.0–1.3: hip 1.13–1.15 (1.1 m/s), 1.72 (1.4 m/s), max step 0.29–0.31 / 0.63.
 KNOWN_OUTSIDE = {
     (1.1, "max_dtau"), (1.1, "dsp_dtau"),
     (1.4, "hip_ext_early"), (1.4, "knee_lr"), (1.4, "max_dtau"), (1.4, "dsp_dtau"),
