@@ -218,7 +218,7 @@ def _table(rows: dict[tuple[float, str], dict[str, float]]) -> str:
 #: Rajagopal walk's shape) made the hip worse (1.19–1.40 at 1.1 m/s) or put the heel through the ground before contact.
 #: The stance leg is crouched: reach (hip–ankle / (thigh + shank), joint centres) at 0/30/50 % is 1.000/0.991/0.995
 #: (Rajagopal), 1.000/0.996/1.000 (subject01), 0.997/0.988/0.987 here (knee 17–20° at 40–48 %, real 1–7°; ankle +20…+24°
-#: there, real +10…+16°), and it has no push-off (ankle +13° at toe off, real −4 to −12°): with this plan's hip and toe
+#: there, real +10…+16°), and it has no push-off (ankle +13° at toe off, real −4 to −15°): with this plan's hip and toe
 #: at 60 %, a −15° ankle would need a 72° knee. The forefoot rocker's knee on the spline (9° at 50 %) with excursion
 #: ×1.0–1.3: hip 1.13–1.15 (1.1 m/s), 1.72 (1.4 m/s), max step 0.29–0.31 / 0.63.
 KNOWN_OUTSIDE = {
