@@ -295,6 +295,13 @@ def test_cop_share_keeps_each_foot_cop_where_the_supports_leave_it(human):
     assert checked >= 3
 
 
+#: The two stored real walks: folder, ID, GRF, model, and each side's vertical-force column (their ``*_grf.xml``).
+_WALKS = (("opensim_gait10dof18musc_subject01", "subject01_walk_ID.sto", "subject01_walk_grf.mot", "subject01.osim",
+           {"r": "ground_force_vy", "l": "1_ground_force_vy"}),
+          ("opensim_rajagopal2016_walk", "walk_ID.sto", "walk_grf.mot", "subject_scaled_walk.osim",
+           {"r": "ground_force_r_vy", "l": "ground_force_l_vy"}))
+
+
 def _measured_walking_steps(data_dir) -> dict[str, float]:
     """Largest hip/knee/ankle moment step [N·m/kg] per 10 ms in OpenSim's own ID of both stored real walks.
 
@@ -304,8 +311,7 @@ def _measured_walking_steps(data_dir) -> dict[str, float]:
     from robowalk_pin.io.storage import read_table
 
     out = {}
-    for folder, sto, osim in (("opensim_gait10dof18musc_subject01", "subject01_walk_ID.sto", "subject01.osim"),
-                              ("opensim_rajagopal2016_walk", "walk_ID.sto", "subject_scaled_walk.osim")):
+    for folder, sto, _grf, osim, _force in _WALKS:
         table = read_table(data_dir.parent / folder / sto)
         mass = rw.human.OsimTree.from_file(data_dir.parent / folder / osim).kinematics.total_mass
         frames = np.arange(table.time[0] + 0.1, table.time[-1] - 0.1, 0.01)  # not the filter's end frames
@@ -327,13 +333,6 @@ def test_measured_walking_steps_more_than_the_continuity_band(data_dir):
     ankles = [v for k, v in steps.items() if "ankle" in k]
     assert len(ankles) == 4 and min(ankles) > BANDS["max_dtau"][1]
     assert max(steps.values()) < 0.25  # and no real jump: the measured moments are continuous at this scale
-
-
-#: The two stored real walks: folder, ID, GRF, model, and each side's vertical-force column (their ``*_grf.xml``).
-_WALKS = (("opensim_gait10dof18musc_subject01", "subject01_walk_ID.sto", "subject01_walk_grf.mot", "subject01.osim",
-           {"r": "ground_force_vy", "l": "1_ground_force_vy"}),
-          ("opensim_rajagopal2016_walk", "walk_ID.sto", "walk_grf.mot", "subject_scaled_walk.osim",
-           {"r": "ground_force_r_vy", "l": "ground_force_l_vy"}))
 
 
 def _measured_walking_hip_moments(data_dir) -> dict[str, tuple[float, float]]:
