@@ -32,6 +32,11 @@ on the device: :class:`DesignTrial` holds it, computed once. The felt-load reduc
 follows from the device alone by Newton on the human (compare's module docstring):
 
     felt_without − felt_with = F_seat,stance,z − (λ_s,swing,z − F_seat,swing,z)
+
+Length: the module is a little over 500 lines because the variables, their bounds (:class:`DesignSpace`, read
+from TOML), the limits and the constraint margins are one contract with :func:`evaluate_design`: every name in
+:data:`CONSTRAINTS` is defined, bounded and evaluated here, and a split would put one constraint's definition
+and its evaluation in two modules.
 """
 
 from __future__ import annotations
